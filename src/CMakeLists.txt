@@ -1,0 +1,6 @@
+# Order follows the dependency direction: nothing below may use what comes after it.
+foreach(module core config particles parallel mesh io app)
+  if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/${module}/CMakeLists.txt)
+    add_subdirectory(${module})
+  endif()
+endforeach()

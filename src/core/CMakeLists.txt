@@ -1,0 +1,1 @@
+tubebed_module(core SOURCES error.cpp log.cpp timer.cpp LIBS Eigen3::Eigen)

@@ -1,0 +1,1 @@
+tubebed_test(test_core SOURCES test_timer.cpp DEPENDS core)
