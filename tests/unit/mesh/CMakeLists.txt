@@ -1,0 +1,2 @@
+tubebed_test(test_mesh SOURCES test_predicates.cpp test_mesh.cpp test_locate.cpp test_mesh_file.cpp
+             DEPENDS mesh io)
