@@ -1,0 +1,1 @@
+tubebed_module(particles SOURCES store.cpp DEPENDS core)
