@@ -23,18 +23,16 @@ pkg_search_module(PETSC REQUIRED IMPORTED_TARGET PETSc petsc)
 
 set(HDF5_PREFER_PARALLEL TRUE)
 find_package(HDF5 REQUIRED COMPONENTS C)
-if(NOT HDF5_IS_PARALLEL)
-  # FindHDF5 only guesses; the header is the truth.
-  include(CheckSymbolExists)
-  set(CMAKE_REQUIRED_INCLUDES ${HDF5_INCLUDE_DIRS} ${MPI_C_INCLUDE_DIRS})
-  check_symbol_exists(H5_HAVE_PARALLEL "H5pubconf.h" TUBEBED_HDF5_PARALLEL)
-  unset(CMAKE_REQUIRED_INCLUDES)
-  if(NOT TUBEBED_HDF5_PARALLEL)
-    message(FATAL_ERROR
-      "The HDF5 found (${HDF5_INCLUDE_DIRS}) is not a parallel build (H5_HAVE_PARALLEL is "
-      "not defined). Install libhdf5-openmpi-dev (Debian) or point HDF5_ROOT at an "
-      "MPI-enabled HDF5.")
-  endif()
+# FindHDF5 only guesses whether the build is parallel; the configuration header is the truth.
+include(CheckSymbolExists)
+set(CMAKE_REQUIRED_INCLUDES ${HDF5_INCLUDE_DIRS} ${MPI_C_INCLUDE_DIRS})
+check_symbol_exists(H5_HAVE_PARALLEL "H5pubconf.h" TUBEBED_HDF5_PARALLEL)
+unset(CMAKE_REQUIRED_INCLUDES)
+if(NOT TUBEBED_HDF5_PARALLEL)
+  message(FATAL_ERROR
+    "The HDF5 found (${HDF5_INCLUDE_DIRS}) is not a parallel build (H5_HAVE_PARALLEL is not "
+    "defined in H5pubconf.h). Install libhdf5-openmpi-dev (Debian) or point HDF5_ROOT at an "
+    "MPI-enabled HDF5.")
 endif()
 
 find_path(METIS_INCLUDE_DIR metis.h HINTS ${METIS_DIR} ENV METIS_DIR PATH_SUFFIXES include)

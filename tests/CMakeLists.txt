@@ -38,3 +38,14 @@ foreach(dir IN LISTS test_dirs)
     add_subdirectory(${dir})
   endif()
 endforeach()
+
+# Every C++ file must be as .clang-format says; skipped (with a message) where clang-format is absent.
+find_program(CLANG_FORMAT clang-format)
+if(CLANG_FORMAT)
+  add_test(NAME format
+           COMMAND ${CMAKE_COMMAND} -DCLANG_FORMAT=${CLANG_FORMAT} -DROOT=${PROJECT_SOURCE_DIR}
+                   -P ${CMAKE_CURRENT_SOURCE_DIR}/check_format.cmake)
+  set_tests_properties(format PROPERTIES LABELS "style")
+else()
+  message(STATUS "clang-format not found: the format test is skipped")
+endif()

@@ -46,6 +46,8 @@ void Logger::write(LogLevel level, std::string_view message) {
     }
 }
 
-LogLine::~LogLine() { log().write(level_, stream_.str()); }
+LogLine::~LogLine() {
+    log().write(level_, stream_.str());
+}
 
 } // namespace tubebed

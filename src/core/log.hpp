@@ -61,9 +61,17 @@ private:
     std::ostringstream stream_;
 };
 
-inline LogLine logInfo() { return LogLine(LogLevel::info); }
-inline LogLine logWarning() { return LogLine(LogLevel::warning); }
-inline LogLine logError() { return LogLine(LogLevel::error); }
-inline LogLine logDebug() { return LogLine(LogLevel::debug); }
+inline LogLine logInfo() {
+    return LogLine(LogLevel::info);
+}
+inline LogLine logWarning() {
+    return LogLine(LogLevel::warning);
+}
+inline LogLine logError() {
+    return LogLine(LogLevel::error);
+}
+inline LogLine logDebug() {
+    return LogLine(LogLevel::debug);
+}
 
 } // namespace tubebed

@@ -36,8 +36,8 @@ std::string TimerRegistry::summary(double wall_seconds) const {
     char row[160];
     for (const auto& [name, entry] : totals_) {
         const double share = wall_seconds > 0 ? 100.0 * entry.seconds / wall_seconds : 0.0;
-        std::snprintf(row, sizeof row, "%-32s %10.3f %10ld %6.1f %%\n", name.c_str(),
-                      entry.seconds, entry.calls, share);
+        std::snprintf(row, sizeof row, "%-32s %10.3f %10ld %6.1f %%\n", name.c_str(), entry.seconds,
+                      entry.calls, share);
         out += row;
     }
     return out;

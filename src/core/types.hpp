@@ -2,7 +2,6 @@
 // Basic numeric types shared by every module. SI units throughout.
 
 #include <Eigen/Core>
-
 #include <cstdint>
 
 namespace tubebed {

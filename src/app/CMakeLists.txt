@@ -1,0 +1,4 @@
+tubebed_module(app SOURCES cli.cpp simulation.cpp DEPENDS core config particles parallel mesh io)
+add_executable(tubebed main.cpp)
+target_link_libraries(tubebed PRIVATE tubebed::app tubebed_warnings)
+target_compile_definitions(tubebed_app PRIVATE TUBEBED_VERSION="${PROJECT_VERSION}")

@@ -1,0 +1,187 @@
+#include "app/cli.hpp"
+
+#include "app/simulation.hpp"
+#include "config/case.hpp"
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "parallel/communicator.hpp"
+
+#include <cstdio>
+#include <exception>
+#include <filesystem>
+#include <iostream>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace tubebed::app {
+namespace {
+
+constexpr const char* main_help =
+    R"(tubebed - CFD-DEM simulator for liquid-fluidized beds in narrow tubes
+
+usage:
+  tubebed run CASE.yaml [-o RUN_DIR] [--restart RUN_DIR] [--set KEY=VALUE ...]
+  tubebed check CASE.yaml [--set KEY=VALUE ...]   validate, print the resolved case
+  tubebed check --schema                          print every case key (Markdown)
+  tubebed --help | --version
+
+Run under MPI for several ranks: mpirun -n 4 tubebed run CASE.yaml
+Exit status: 0 success, 1 usage error, 2 input error, 3 run fault.
+'tubebed run --help' lists the run options.
+)";
+
+constexpr const char* run_help = R"(usage: tubebed run CASE.yaml [options]
+
+options:
+  -o, --output RUN_DIR   run folder (default: output.directory of the case, else runs/<name>)
+  --restart RUN_DIR      continue the run in RUN_DIR from its checkpoint
+  --set KEY=VALUE        override one case key, e.g. --set parallel.partitioner=metis
+                         (repeatable; the value is YAML, validated like the file)
+  -h, --help             this text
+
+The run folder receives case.yaml (the resolved case) and log.txt.
+)";
+
+constexpr const char* check_help = R"(usage: tubebed check CASE.yaml [--set KEY=VALUE ...]
+       tubebed check --schema
+
+Validates the case file and prints it resolved (every default filled in). Exit status 2 and
+a one-line message naming the key, value and allowed range on bad input.
+)";
+
+struct UsageError {
+    std::string message;
+};
+
+struct CommandLine {
+    std::string command;
+    std::string case_path;
+    std::string run_dir;
+    std::string restart_dir;
+    std::vector<std::string> overrides;
+    bool help = false;
+    bool schema = false;
+};
+
+CommandLine parseCommandLine(int argc, char** argv) {
+    CommandLine line;
+    std::vector<std::string> args(argv + 1, argv + argc);
+    if (args.empty())
+        throw UsageError{"no command given"};
+    std::size_t i = 0;
+    const std::string first = args[i++];
+    if (first == "-h" || first == "--help" || first == "help") {
+        line.help = true;
+        return line;
+    }
+    if (first == "--version") {
+        line.command = "version";
+        return line;
+    }
+    if (first != "run" && first != "check")
+        throw UsageError{"unknown command '" + first + "' (allowed: run, check)"};
+    line.command = first;
+    auto value_of = [&](const std::string& flag) {
+        if (i >= args.size())
+            throw UsageError{"option " + flag + " needs a value"};
+        return args[i++];
+    };
+    while (i < args.size()) {
+        const std::string arg = args[i++];
+        if (arg == "-h" || arg == "--help")
+            line.help = true;
+        else if (line.command == "run" && (arg == "-o" || arg == "--output"))
+            line.run_dir = value_of(arg);
+        else if (line.command == "run" && arg == "--restart")
+            line.restart_dir = value_of(arg);
+        else if (arg == "--set") {
+            const std::string assignment = value_of(arg);
+            if (assignment.find('=') == std::string::npos)
+                throw UsageError{"--set needs KEY=VALUE, got '" + assignment + "'"};
+            line.overrides.push_back(assignment);
+        } else if (line.command == "check" && arg == "--schema")
+            line.schema = true;
+        else if (!arg.empty() && arg[0] == '-')
+            throw UsageError{"unknown option '" + arg + "' for '" + line.command + "'"};
+        else if (line.case_path.empty())
+            line.case_path = arg;
+        else
+            throw UsageError{"more than one case file given ('" + line.case_path + "', '" + arg +
+                             "')"};
+    }
+    if (!line.help && !line.schema && line.case_path.empty())
+        throw UsageError{"'" + line.command + "' needs a case file"};
+    return line;
+}
+
+std::string defaultRunDir(const config::Case& simulation_case) {
+    if (!simulation_case.output.directory.empty())
+        return simulation_case.output.directory;
+    return (std::filesystem::path("runs") / simulation_case.name).string();
+}
+
+int runCommand(const CommandLine& line, const parallel::Communicator& comm) {
+    if (line.command == "version") {
+        logInfo() << "tubebed " << TUBEBED_VERSION;
+        return 0;
+    }
+    if (line.command == "check" && line.schema) {
+        if (comm.rank() == 0)
+            std::cout << config::schemaMarkdown();
+        return 0;
+    }
+    const config::Case simulation_case = config::loadCase(line.case_path, line.overrides);
+    if (line.command == "check") {
+        if (comm.rank() == 0)
+            std::cout << config::resolvedYaml(simulation_case);
+        return 0;
+    }
+    if (!line.restart_dir.empty())
+        throw InputError("--restart " + line.restart_dir +
+                         ": this version writes no checkpoints yet, so there is nothing to "
+                         "restart from");
+    const std::string run_dir =
+        line.run_dir.empty() ? defaultRunDir(simulation_case) : line.run_dir;
+    Simulation simulation(simulation_case, comm, run_dir);
+    simulation.run();
+    return 0;
+}
+
+} // namespace
+
+int tubebedMain(int argc, char** argv) {
+    parallel::MpiSession session(argc, argv);
+    const parallel::Communicator comm; // MPI_COMM_WORLD
+    log().setRank(comm.rank(), comm.size());
+    try {
+        const CommandLine line = parseCommandLine(argc, argv);
+        if (line.help) {
+            if (comm.rank() == 0)
+                std::cout << (line.command == "run"     ? run_help
+                              : line.command == "check" ? check_help
+                                                        : main_help);
+            return 0;
+        }
+        return runCommand(line, comm);
+    } catch (const UsageError& error) {
+        if (comm.rank() == 0)
+            std::cerr << "tubebed: " << error.message << "\n" << main_help;
+        return 1;
+    } catch (const InputError& error) {
+        // Every rank reads the same input, so rank 0 alone speaks for all of them.
+        if (comm.rank() == 0)
+            std::cerr << "error: " << error.what() << '\n';
+        return exit_input_error;
+    } catch (const Fault& error) {
+        log().error(error.what());
+        comm.abort(exit_fault); // other ranks may be waiting in a collective
+        return exit_fault;
+    } catch (const std::exception& error) {
+        log().error(std::string("internal error: ") + error.what());
+        comm.abort(exit_fault);
+        return exit_fault;
+    }
+}
+
+} // namespace tubebed::app

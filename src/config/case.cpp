@@ -1,0 +1,503 @@
+// The case-file schema — every key declared once, here — and the functions that read a case,
+// check what spans several keys, echo it resolved and render the key reference.
+
+#include "config/case.hpp"
+
+#include "config/schema.hpp"
+
+#include <charconv>
+#include <fstream>
+#include <set>
+#include <sstream>
+#include <system_error>
+
+namespace tubebed::config {
+
+using namespace schema;
+
+// A reference to the member a key fills, for any constness of the target.
+#define TUBEBED_MEMBER(member)                                                                     \
+    [](auto& target) -> auto& {                                                                    \
+        return target.member;                                                                      \
+    }
+
+const NameRegistry<Partitioner>& partitioners() {
+    static const NameRegistry<Partitioner> registry(
+        "partitioner",
+        {{"slab", Partitioner::slab, "contiguous ranges of axial layers, one slab per rank"},
+         {"metis", Partitioner::metis, "METIS k-way partition of the cell adjacency graph"}});
+    return registry;
+}
+
+std::string_view partitionerName(Partitioner partitioner) {
+    return partitioners().name(partitioner);
+}
+
+namespace {
+
+// Mesh spec keys: the `mesh.spec` map, and the whole of a standalone spec file.
+const Schema<MeshSpec>& meshSpecSchema() {
+    static const Schema<MeshSpec> schema = [] {
+        Schema<MeshSpec> s;
+        s.real("diameter", TUBEBED_MEMBER(diameter), 0.0254, greaterThan(0), "m",
+               "Inner diameter of the tube.");
+        s.real("length", TUBEBED_MEMBER(length), 0.45, greaterThan(0), "m",
+               "Length of the tube; the inlet is at z = 0, the outlet at z = length.");
+        s.integer("core_cells", TUBEBED_MEMBER(core_cells), 8, closed(1, 512), "-",
+                  "Cells along a side of the square core block.");
+        s.integer("radial_cells", TUBEBED_MEMBER(radial_cells), 8, closed(1, 512), "-",
+                  "Cells from the edge of the core block to the wall.");
+        s.integer("axial_layers", TUBEBED_MEMBER(axial_layers), 100, closed(1, 100000), "-",
+                  "Cell layers along the tube axis.");
+        s.real("radial_grading", TUBEBED_MEMBER(radial_grading), 1.0, closed(0.01, 100), "-",
+               "Size of the last (wall) radial cell over the first; < 1 refines at the wall.");
+        s.real("core_fraction", TUBEBED_MEMBER(core_fraction), 0.4, closed(0.1, 0.7), "-",
+               "Half-width of the core square as a fraction of the tube radius.");
+        return s;
+    }();
+    return schema;
+}
+
+// Keys of each entry of `species`.
+const Schema<Species>& speciesSchema() {
+    static const Schema<Species> schema = [] {
+        Schema<Species> s;
+        s.text("name", TUBEBED_MEMBER(name), required,
+               "Name of the species, unique in the case (e.g. alumina).");
+        s.real("diameter", TUBEBED_MEMBER(diameter), required, greaterThan(0), "m",
+               "Particle diameter; must be smaller than the tube diameter.");
+        s.real("density", TUBEBED_MEMBER(density), required, greaterThan(0), "kg/m³",
+               "Particle density.");
+        s.real("youngs_modulus", TUBEBED_MEMBER(youngs_modulus), required, greaterThan(0), "Pa",
+               "Young's modulus of the particle material.");
+        s.real("poisson_ratio", TUBEBED_MEMBER(poisson_ratio), required, openAbove(0, 0.5), "-",
+               "Poisson ratio of the particle material.");
+        s.real("restitution", TUBEBED_MEMBER(restitution), 0.5, openBelow(0, 1), "-",
+               "Normal coefficient of restitution (particle-particle and particle-wall).");
+        s.real("friction", TUBEBED_MEMBER(friction), 0.5, atLeast(0), "-",
+               "Coulomb friction coefficient.");
+        s.integer("count", TUBEBED_MEMBER(count), 0, atLeast(0), "-",
+                  "Number of particles of this species to insert.");
+        return s;
+    }();
+    return schema;
+}
+
+std::filesystem::path resolveAgainst(const std::filesystem::path& folder,
+                                     const std::string& given) {
+    std::filesystem::path path(given);
+    if (path.is_relative())
+        path = folder / path;
+    return std::filesystem::absolute(path).lexically_normal();
+}
+
+std::string readFile(const std::string& path, std::string_view what) {
+    std::error_code error;
+    if (std::filesystem::is_directory(path, error))
+        throw InputError(path + ": is a folder, not " + std::string(what));
+    std::ifstream in(path, std::ios::binary);
+    if (!in)
+        throw InputError(path + ": cannot open " + std::string(what) + " (" +
+                         std::error_code(errno, std::generic_category()).message() + ")");
+    std::ostringstream text;
+    text << in.rdbuf();
+    return text.str();
+}
+
+Document documentFor(const std::string& source_name) {
+    std::filesystem::path folder = std::filesystem::path(source_name).parent_path();
+    return {source_name, folder.empty() ? std::filesystem::path(".") : folder};
+}
+
+// The `name` key: its default is the case file's stem.
+Key<Case> nameKey() {
+    Key<Case> key;
+    key.path = "name";
+    key.type = "string";
+    key.default_text = "the case file's name without extension";
+    key.allowed = "non-empty, no '/'";
+    key.description = "Name of the case; the default output folder is named after it.";
+    key.apply_default = [](Case& c, const ParseContext& context) {
+        c.name = std::filesystem::path(context.document->name).stem().string();
+        if (c.name.empty())
+            c.name = "case";
+    };
+    key.read = [](Case& c, const YAML::Node& node, int line, const ParseContext& context) {
+        c.name = readString({node, "name", line, *context.document});
+        if (c.name.empty() || c.name.find('/') != std::string::npos)
+            fail(*context.document, line,
+                 "name = '" + c.name + "' must be non-empty and contain no '/'");
+    };
+    key.write = [](const Case& c, int) -> std::optional<std::string> {
+        return formatString(c.name);
+    };
+    return key;
+}
+
+Key<Case> meshFileKey() {
+    Key<Case> key;
+    key.path = "mesh.file";
+    key.type = "path";
+    key.default_text = "—";
+    key.allowed = "an existing file";
+    key.description = "HDF5 mesh file (from tubebed-mesh), relative to the case file's folder. "
+                      "Give exactly one of mesh.file and mesh.spec.";
+    key.read = [](Case& c, const YAML::Node& node, int line, const ParseContext& context) {
+        const std::string given = readString({node, "mesh.file", line, *context.document});
+        const std::filesystem::path path = resolveAgainst(context.document->folder, given);
+        std::error_code error;
+        if (!std::filesystem::is_regular_file(path, error))
+            fail(*context.document, line,
+                 "mesh.file = '" + given + "': no such file (looked for " + path.string() + ")");
+        c.mesh.file = path.string();
+    };
+    key.write = [](const Case& c, int) -> std::optional<std::string> {
+        if (c.mesh.file.empty())
+            return std::nullopt;
+        return formatString(c.mesh.file);
+    };
+    return key;
+}
+
+Key<Case> meshSpecKey() {
+    Key<Case> key;
+    key.path = "mesh.spec";
+    key.type = "path or map";
+    key.default_text = "—";
+    key.allowed = "a mesh spec file, or a map of the mesh spec keys below";
+    key.description = "The O-grid mesh to build: a spec file (relative to the case file's "
+                      "folder, e.g. ../mesh/tube-32k.yaml) or the spec keys inline.";
+    key.read = [](Case& c, const YAML::Node& node, int line, const ParseContext& context) {
+        if (node.IsScalar()) {
+            const std::string given = node.Scalar();
+            const std::filesystem::path path = resolveAgainst(context.document->folder, given);
+            std::error_code error;
+            if (!std::filesystem::is_regular_file(path, error))
+                fail(*context.document, line,
+                     "mesh.spec = '" + given + "': no such file (looked for " + path.string() +
+                         ")");
+            c.mesh.spec = loadMeshSpec(path.string());
+        } else if (node.IsMap()) {
+            MeshSpec spec;
+            ParseContext inner = context;
+            inner.prefix = "mesh.spec.";
+            meshSpecSchema().read(spec, node, line, inner);
+            c.mesh.spec = spec;
+        } else {
+            fail(*context.document, line,
+                 "mesh.spec must be a spec file path or a map of spec keys, not " +
+                     describeNode(node));
+        }
+    };
+    key.write = [](const Case& c, int child_indent) -> std::optional<std::string> {
+        if (!c.mesh.spec)
+            return std::nullopt;
+        return "\n" + meshSpecSchema().write(*c.mesh.spec, child_indent);
+    };
+    return key;
+}
+
+Key<Case> speciesKey() {
+    Key<Case> key;
+    key.path = "species";
+    key.type = "list of maps";
+    key.required = true;
+    key.allowed = "at least one entry";
+    key.description = "The particle species, numbered from 1 in this order (as in the output "
+                      "files and in messages: species[1] is the first); keys below.";
+    key.read = [](Case& c, const YAML::Node& node, int line, const ParseContext& context) {
+        if (!node.IsSequence() || node.size() == 0)
+            fail(*context.document, line,
+                 "species must be a non-empty list of species (- name: ...), not " +
+                     (node.IsSequence() ? std::string("an empty list") : describeNode(node)));
+        c.species.clear();
+        for (std::size_t i = 0; i < node.size(); ++i) {
+            const YAML::Node entry = node[i];
+            const int entry_line = lineOf(entry, line);
+            const std::string label = "species[" + std::to_string(i + 1) + "]";
+            if (!entry.IsMap())
+                fail(*context.document, entry_line,
+                     label + " must be a map of species keys, not " + describeNode(entry));
+            Species species;
+            ParseContext inner = context;
+            inner.prefix = label + ".";
+            speciesSchema().read(species, entry, entry_line, inner);
+            c.species.push_back(species);
+        }
+    };
+    key.write = [](const Case& c, int child_indent) -> std::optional<std::string> {
+        std::string out = "\n";
+        const std::size_t item_indent = static_cast<std::size_t>(child_indent);
+        for (const Species& species : c.species) {
+            std::string lines = speciesSchema().write(species, child_indent + 2);
+            // "    name: ..." → "  - name: ..." for the first line of each entry
+            lines.replace(item_indent, 2, "- ");
+            out += lines;
+        }
+        return out;
+    };
+    return key;
+}
+
+const Schema<Case>& caseSchema() {
+    static const Schema<Case> schema = [] {
+        Schema<Case> s;
+        s.add(nameKey());
+        s.add(meshFileKey());
+        s.add(meshSpecKey());
+        s.real("fluid.density", TUBEBED_MEMBER(fluid.density), 1000.0, greaterThan(0), "kg/m³",
+               "Density of the liquid.");
+        s.real("fluid.viscosity", TUBEBED_MEMBER(fluid.viscosity), 1.0e-3, greaterThan(0), "Pa·s",
+               "Dynamic viscosity of the liquid.");
+        s.real("fluid.inlet_velocity", TUBEBED_MEMBER(fluid.inlet_velocity), 0.137, closed(0, 10),
+               "m/s", "Superficial velocity at the inlet (volume flux over the tube section).");
+        s.vector3("gravity", TUBEBED_MEMBER(gravity), Vec3(0.0, 0.0, -9.81), "m/s²",
+                  "Gravitational acceleration; the tube axis is z, the inlet at the bottom.");
+        s.add(speciesKey());
+        s.real("time.end", TUBEBED_MEMBER(time.end), required, greaterThan(0), "s",
+               "Simulated time at which the run stops.");
+        s.real("time.fluid_dt", TUBEBED_MEMBER(time.fluid_dt), 5.0e-4, greaterThan(0), "s",
+               "Fluid time step.");
+        s.real("time.dem_dt", TUBEBED_MEMBER(time.dem_dt), 1.0e-6, greaterThan(0), "s",
+               "DEM time step; at most time.fluid_dt.");
+        s.choice("parallel.partitioner", TUBEBED_MEMBER(parallel.partitioner), Partitioner::slab,
+                 partitioners(), "How the cells are divided among ranks.");
+        s.integer("parallel.halo_depth", TUBEBED_MEMBER(parallel.halo_depth), 1, closed(1, 4),
+                  "cells", "Layers of halo cells copied from neighbouring ranks.");
+        s.real("parallel.ghost_distance", TUBEBED_MEMBER(parallel.ghost_distance), 0.0, atLeast(0),
+               "m",
+               "Reach of ghost particles beyond a rank's cells; 0: the largest particle "
+               "diameter.");
+        s.text("output.directory", TUBEBED_MEMBER(output.directory), "",
+               "Run folder; empty: runs/<name> in the working directory.");
+        s.real("output.particles_interval", TUBEBED_MEMBER(output.particles_interval), 0.01,
+               greaterThan(0), "s", "Simulated time between particle snapshots.");
+        s.real("output.fields_interval", TUBEBED_MEMBER(output.fields_interval), 0.1,
+               greaterThan(0), "s", "Simulated time between fluid field snapshots.");
+        s.real("output.monitor_interval", TUBEBED_MEMBER(output.monitor_interval), 0.001,
+               greaterThan(0), "s", "Simulated time between rows of monitor.csv.");
+        return s;
+    }();
+    return schema;
+}
+
+#undef TUBEBED_MEMBER
+
+int lineFor(const std::map<std::string, int>& key_lines, const std::string& key) {
+    auto found = key_lines.find(key);
+    return found == key_lines.end() ? 0 : found->second;
+}
+
+// Checks that span several keys, once each key is valid on its own.
+void checkAcrossKeys(const Case& c, const Document& document,
+                     const std::map<std::string, int>& key_lines) {
+    if (c.mesh.file.empty() && !c.mesh.spec)
+        fail(document, lineFor(key_lines, "mesh"),
+             "missing required key 'mesh.file' or 'mesh.spec' (give exactly one)");
+    if (!c.mesh.file.empty() && c.mesh.spec)
+        fail(document, lineFor(key_lines, "mesh.spec"),
+             "give only one of 'mesh.file' and 'mesh.spec', not both");
+
+    for (std::size_t i = 0; i < c.species.size(); ++i) {
+        const std::string label = "species[" + std::to_string(i + 1) + "]";
+        const Species& species = c.species[i];
+        if (species.name.empty())
+            fail(document, lineFor(key_lines, label + ".name"), label + ".name is empty");
+        for (std::size_t j = 0; j < i; ++j)
+            if (c.species[j].name == species.name)
+                fail(document, lineFor(key_lines, label + ".name"),
+                     label + ".name = '" + species.name + "' is already the name of species[" +
+                         std::to_string(j + 1) + "]");
+        if (c.mesh.spec && species.diameter >= c.mesh.spec->diameter)
+            fail(document, lineFor(key_lines, label + ".diameter"),
+                 label + ".diameter = " + formatReal(species.diameter) +
+                     " must be smaller than the tube diameter mesh.spec.diameter = " +
+                     formatReal(c.mesh.spec->diameter) + " (m)");
+    }
+
+    if (c.time.dem_dt > c.time.fluid_dt)
+        fail(document, lineFor(key_lines, "time.dem_dt"),
+             "time.dem_dt = " + formatReal(c.time.dem_dt) +
+                 " must not exceed time.fluid_dt = " + formatReal(c.time.fluid_dt) +
+                 " (s): the DEM takes several steps within each fluid step");
+}
+
+// Puts one "KEY=VALUE" into the tree, creating sections as needed; returns the key in the
+// form the schema names it ("species[2].count"), so its messages can say it came from --set.
+std::string applyOverride(YAML::Node& root, const std::string& assignment,
+                          const Document& document) {
+    const auto equals = assignment.find('=');
+    if (equals == std::string::npos || equals == 0)
+        fail(document, from_command_line,
+             "'" + assignment + "' must be KEY=VALUE, e.g. parallel.partitioner=metis");
+    const std::string key = assignment.substr(0, equals);
+    YAML::Node value;
+    try {
+        value = YAML::Load(assignment.substr(equals + 1));
+    } catch (const YAML::Exception& error) {
+        fail(document, from_command_line,
+             "'" + assignment + "': malformed YAML value: " + error.msg);
+    }
+
+    std::vector<std::string> parts;
+    for (std::size_t start = 0;;) {
+        const std::size_t dot = key.find('.', start);
+        parts.push_back(key.substr(start, dot == std::string::npos ? dot : dot - start));
+        if (dot == std::string::npos)
+            break;
+        start = dot + 1;
+    }
+    // yaml-cpp assigns through a Node, so the cursor moves with reset(), never with '='.
+    YAML::Node cursor;
+    cursor.reset(root);
+    std::string canonical;
+    for (std::size_t i = 0; i < parts.size(); ++i) {
+        std::string name = parts[i];
+        std::optional<std::size_t> index;
+        if (const auto bracket = name.find('['); bracket != std::string::npos) {
+            const std::string digits =
+                name.back() == ']' ? name.substr(bracket + 1, name.size() - bracket - 2) : "";
+            std::size_t parsed = 0;
+            auto [stop, error] =
+                std::from_chars(digits.data(), digits.data() + digits.size(), parsed);
+            if (digits.empty() || error != std::errc() || stop != digits.data() + digits.size() ||
+                parsed == 0)
+                fail(document, from_command_line,
+                     "'" + assignment + "': '" + name + "' must be NAME[N] with N from 1");
+            index = parsed;
+            name = name.substr(0, bracket);
+        }
+        if (name.empty())
+            fail(document, from_command_line, "'" + assignment + "': empty key name");
+        if (!cursor.IsMap() && !cursor.IsNull())
+            fail(document, from_command_line,
+                 "'" + assignment + "': '" + canonical + "' is not a section");
+        canonical += (canonical.empty() ? "" : ".") + name;
+        const bool last = i + 1 == parts.size();
+        if (!index) {
+            if (last) {
+                cursor[name] = value;
+            } else {
+                if (!cursor[name].IsDefined() || cursor[name].IsNull())
+                    cursor[name] = YAML::Node(YAML::NodeType::Map); // a section the file lacks
+                cursor.reset(cursor[name]);
+            }
+            continue;
+        }
+        YAML::Node list = cursor[name];
+        if (!list.IsSequence() || list.size() < *index)
+            fail(document, from_command_line,
+                 "'" + assignment + "': the case has no " + name + "[" + std::to_string(*index) +
+                     "]");
+        canonical += "[" + std::to_string(*index) + "]";
+        if (last)
+            list[*index - 1] = value;
+        else
+            cursor.reset(list[*index - 1]);
+    }
+    return canonical;
+}
+
+} // namespace
+
+Real Case::largestParticleDiameter() const {
+    Real largest = 0.0;
+    for (const Species& s : species)
+        largest = std::max(largest, s.diameter);
+    return largest;
+}
+
+bool Case::operator==(const Case& other) const {
+    return name == other.name && source_path == other.source_path && mesh == other.mesh &&
+           fluid == other.fluid && gravity == other.gravity && species == other.species &&
+           time == other.time && parallel == other.parallel && output == other.output;
+}
+
+Case parseCase(const std::string& yaml_text, const std::string& source_name,
+               const std::vector<std::string>& overrides) {
+    const Document document = documentFor(source_name);
+    YAML::Node root = parseTopLevelMap(yaml_text, document);
+    std::set<std::string> overridden;
+    for (const std::string& assignment : overrides)
+        overridden.insert(applyOverride(root, assignment, document));
+    std::map<std::string, int> key_lines;
+    Case result;
+    result.source_path = source_name;
+    caseSchema().read(result, root, 0, ParseContext{&document, "", &key_lines, &overridden});
+    checkAcrossKeys(result, document, key_lines);
+    return result;
+}
+
+Case loadCase(const std::string& path, const std::vector<std::string>& overrides) {
+    return parseCase(readFile(path, "a case file"), path, overrides);
+}
+
+MeshSpec parseMeshSpec(const std::string& yaml_text, const std::string& source_name) {
+    const Document document = documentFor(source_name);
+    const YAML::Node root = parseTopLevelMap(yaml_text, document);
+    MeshSpec spec;
+    meshSpecSchema().read(spec, root, 0, ParseContext{&document, "", nullptr, nullptr});
+    return spec;
+}
+
+MeshSpec defaultMeshSpec() {
+    return parseMeshSpec("{}", "defaults");
+}
+
+MeshSpec loadMeshSpec(const std::string& path) {
+    return parseMeshSpec(readFile(path, "a mesh spec file"), path);
+}
+
+std::string resolvedYaml(const Case& case_config) {
+    return "# Resolved case: every key with its value, defaults filled in (SI units).\n"
+           "# Read from " +
+           case_config.source_path + "\n" + caseSchema().write(case_config, 0);
+}
+
+std::string schemaMarkdown() {
+    std::string out =
+        "<!-- Generated by `tubebed check --schema` from the schema in src/config/case.cpp; "
+        "do not edit by hand. -->\n"
+        "# Case file reference\n"
+        "\n"
+        "A case is one YAML file in SI units; `tubebed check case.yaml` validates it and "
+        "`tubebed run` writes it back, resolved (every key with its value), into the run "
+        "folder. `demo.yaml` here is the reference scene.\n"
+        "\n"
+        "- Every key not listed is an error (with a suggestion for near misses), and so are "
+        "duplicate keys, values of the wrong type, numbers out of range, NaN and infinities.\n"
+        "- Keys marked **required** must be given; every other key has the default shown.\n"
+        "- Ranges: `[a, b]` includes both ends, `(a, b]` excludes a, `[a, b)` excludes b.\n"
+        "- Integers are written without a decimal point.\n"
+        "- Relative paths (`mesh.file`, `mesh.spec`) are resolved against the case file's "
+        "folder.\n"
+        "\n"
+        "## Case keys\n"
+        "\n" +
+        caseSchema().markdownTable("") +
+        "\n"
+        "## Mesh spec keys\n"
+        "\n"
+        "The keys of `mesh.spec` when given inline, and the whole content of a mesh spec file "
+        "such as `mesh/tube-32k.yaml` (there without the `mesh.spec.` prefix). The cross-section "
+        "has core_cells² + 4·core_cells·radial_cells cells.\n"
+        "\n" +
+        meshSpecSchema().markdownTable("mesh.spec.") +
+        "\n"
+        "## Species keys\n"
+        "\n"
+        "The keys of each entry of the `species` list.\n"
+        "\n" +
+        speciesSchema().markdownTable("species[].") +
+        "\n"
+        "## Model names\n"
+        "\n"
+        "| key | name | meaning |\n"
+        "|---|---|---|\n";
+    for (const auto& entry : partitioners().entries())
+        out += "| `parallel.partitioner` | `" + std::string(entry.name) + "` | " +
+               markdownCell(entry.description) + " |\n";
+    return out;
+}
+
+} // namespace tubebed::config

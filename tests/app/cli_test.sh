@@ -1,0 +1,51 @@
+#!/usr/bin/env bash
+# Command-line behaviour a user relies on: help texts, exit status 2 with a one-line message on
+# bad input, check printing the resolved case, and the mesher writing a readable file.
+set -uo pipefail
+tubebed=$1 mesher=$2 source=$3 work=$4
+rm -rf "$work" && mkdir -p "$work"
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+
+expect_status() { # expected-status description command...
+  local want=$1 what=$2; shift 2
+  "$@" >"$work/out" 2>"$work/err"
+  local got=$?
+  [[ $got -eq $want ]] || fail "$what: exit status $got, expected $want ($(head -c 300 "$work/err"))"
+}
+
+expect_status 0 "tubebed --help" "$tubebed" --help
+grep -q "usage:" "$work/out" || fail "--help prints no usage"
+expect_status 0 "tubebed run --help" "$tubebed" run --help
+grep -q -- "--restart" "$work/out" || fail "run --help does not list --restart"
+expect_status 1 "no command" "$tubebed"
+expect_status 1 "unknown command" "$tubebed" frobnicate
+
+expect_status 0 "check demo" "$tubebed" check "$source/cases/demo.yaml"
+grep -q "inlet_velocity" "$work/out" || fail "check does not print the resolved case"
+
+printf 'fluid:\n  densty: 1000\n' >"$work/typo.yaml"
+expect_status 2 "unknown key" "$tubebed" check "$work/typo.yaml"
+[[ $(wc -l <"$work/err") -eq 1 ]] || fail "unknown key: message is not one line: $(cat "$work/err")"
+grep -q "did you mean" "$work/err" || fail "unknown key: no suggestion: $(cat "$work/err")"
+
+expect_status 2 "missing case file" "$tubebed" check "$work/does-not-exist.yaml"
+expect_status 2 "bad --set value" "$tubebed" check "$source/cases/demo.yaml" --set fluid.density=-1
+grep -q "fluid.density" "$work/err" || fail "bad --set: message does not name the key"
+
+expect_status 0 "mesher" "$mesher" "$source/mesh/tube-4k.yaml" -o "$work/tube-4k.h5"
+grep -q "non-orthogonality" "$work/out" || fail "mesher prints no quality figures"
+[[ -s "$work/tube-4k.h5" ]] || fail "mesher wrote no file"
+expect_status 2 "mesher bad spec" "$mesher" "$work/typo.yaml" -o "$work/x.h5"
+
+# A case that names the mesh file just written runs like one that names the spec.
+sed "s|^mesh:.*|mesh:|; /^  spec:/c\\  file: $work/tube-4k.h5" "$source/tests/cases/smoke-4k.yaml" >"$work/from-file.yaml"
+expect_status 0 "run from a mesh file" "$tubebed" run "$work/from-file.yaml" -o "$work/run-file"
+grep -q "scatter-add verified" "$work/out" || fail "run from a mesh file: $(tail -3 "$work/err")"
+[[ -s "$work/run-file/case.yaml" && -s "$work/run-file/log.txt" ]] || fail "run folder lacks case.yaml or log.txt"
+
+if [[ $failures -gt 0 ]]; then
+  echo "$failures check(s) failed"
+  exit 1
+fi
+echo "all command-line checks passed"

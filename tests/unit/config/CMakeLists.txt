@@ -1,0 +1,1 @@
+tubebed_test(test_config SOURCES test_case.cpp test_schema.cpp DEPENDS config)

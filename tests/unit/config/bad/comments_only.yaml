@@ -1,0 +1,3 @@
+# expect: the file is empty (no keys)
+# a comment
+# and nothing else

@@ -1,0 +1,3 @@
+# expect: :2: the top level must be a map of keys (key: value), not a list
+- name: bad
+- mesh: x
