@@ -1,3 +1,4 @@
+# shellcheck shell=bash
 # Sourced by the job scripts: the environment every tubebed run and test needs.
 # Open MPI refuses to run as root unless told twice; containers and CI run as root.
 export OMPI_ALLOW_RUN_AS_ROOT=1

@@ -49,3 +49,16 @@ if(CLANG_FORMAT)
 else()
   message(STATUS "clang-format not found: the format test is skipped")
 endif()
+
+# The job and test scripts must parse and be shellcheck-clean (users run them on clusters).
+find_program(SHELLCHECK shellcheck)
+if(SHELLCHECK)
+  file(GLOB job_scripts ${PROJECT_SOURCE_DIR}/jobs/*.sh ${PROJECT_SOURCE_DIR}/jobs/*/*.sh
+       ${PROJECT_SOURCE_DIR}/jobs/slurm/*.sbatch ${PROJECT_SOURCE_DIR}/tests/*.sh
+       ${PROJECT_SOURCE_DIR}/tests/*/*.sh ${PROJECT_SOURCE_DIR}/.ci/run)
+  add_test(NAME shellcheck COMMAND ${SHELLCHECK} -x ${job_scripts}
+           WORKING_DIRECTORY ${PROJECT_SOURCE_DIR})
+  set_tests_properties(shellcheck PROPERTIES LABELS "style")
+else()
+  message(STATUS "shellcheck not found: the script check is skipped")
+endif()

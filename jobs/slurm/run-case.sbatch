@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# One tubebed case on N ranks under Slurm. Usage:
+#   sbatch -n 8 jobs/slurm/run-case.sbatch cases/demo.yaml [RUN_DIR]
+# The run folder defaults to runs/<case stem>-<job id>. Set TUBEBED_BIN to a tubebed built
+# elsewhere (default: build/bin/tubebed of this checkout).
+#SBATCH --job-name=tubebed
+#SBATCH --ntasks=2
+#SBATCH --time=02:00:00
+#SBATCH --output=tubebed-%j.out
+# Ask for SIGTERM 5 minutes before the limit, so that the run can stop cleanly.
+#SBATCH --signal=TERM@300
+set -euo pipefail
+
+# ---- cluster modules (edit for your site) ----
+# module load gcc openmpi petsc hdf5/parallel metis eigen yaml-cpp
+
+root=${SLURM_SUBMIT_DIR:-$(pwd)}
+cd "$root"
+case_file=${1:?usage: sbatch jobs/slurm/run-case.sbatch CASE.yaml [RUN_DIR]}
+stem=$(basename "$case_file" .yaml)
+run_dir=${2:-runs/$stem-${SLURM_JOB_ID:-local}}
+tubebed=${TUBEBED_BIN:-$root/build/bin/tubebed}
+[[ -f jobs/env.sh ]] && source jobs/env.sh
+
+launcher=(mpirun -n "${SLURM_NTASKS:-2}")
+command -v srun >/dev/null 2>&1 && [[ -n "${SLURM_JOB_ID:-}" ]] && launcher=(srun)
+
+mkdir -p "$run_dir"
+echo "tubebed: case $case_file, run folder $run_dir, ${SLURM_NTASKS:-2} ranks"
+"${launcher[@]}" "$tubebed" run "$case_file" -o "$run_dir"
