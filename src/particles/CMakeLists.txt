@@ -1,1 +1,1 @@
-tubebed_module(particles SOURCES store.cpp DEPENDS core)
+tubebed_module(particles SOURCES store.cpp neighbours.cpp insertion.cpp DEPENDS core)
