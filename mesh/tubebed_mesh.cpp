@@ -6,6 +6,7 @@
 #include "config/case.hpp"
 #include "core/error.hpp"
 #include "core/timer.hpp"
+#include "io/case_mesh.hpp"
 #include "io/mesh_file.hpp"
 #include "mesh/ogrid.hpp"
 
@@ -61,21 +62,9 @@ Arguments parseArguments(int argc, char** argv) {
     return arguments;
 }
 
-tubebed::mesh::OGridSpec toOGridSpec(const tubebed::config::MeshSpec& spec) {
-    tubebed::mesh::OGridSpec ogrid;
-    ogrid.diameter = spec.diameter;
-    ogrid.length = spec.length;
-    ogrid.core_cells = spec.core_cells;
-    ogrid.radial_cells = spec.radial_cells;
-    ogrid.axial_layers = spec.axial_layers;
-    ogrid.radial_grading = spec.radial_grading;
-    ogrid.core_fraction = spec.core_fraction;
-    return ogrid;
-}
-
 int run(const Arguments& arguments) {
     using namespace tubebed;
-    const mesh::OGridSpec spec = toOGridSpec(config::loadMeshSpec(arguments.spec_path));
+    const mesh::OGridSpec spec = io::toOGridSpec(config::loadMeshSpec(arguments.spec_path));
     const double start = wallSeconds();
     const mesh::Mesh tube = mesh::buildOGrid(spec);
     const double built = wallSeconds();

@@ -38,6 +38,7 @@ foreach(dir IN LISTS test_dirs)
     add_subdirectory(${dir})
   endif()
 endforeach()
+add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/postproc)
 
 # Every C++ file must be as .clang-format says; skipped (with a message) where clang-format is absent.
 find_program(CLANG_FORMAT clang-format)

@@ -76,8 +76,18 @@ const Schema<Species>& speciesSchema() {
                "Normal coefficient of restitution (particle-particle and particle-wall).");
         s.real("friction", TUBEBED_MEMBER(friction), 0.5, atLeast(0), "-",
                "Coulomb friction coefficient.");
+        s.real("rolling_friction", TUBEBED_MEMBER(rolling_friction), 0.0, atLeast(0), "-",
+               "Rolling friction coefficient; used only with dem.rolling_model: constant_torque.");
+        s.real("drag_coefficient", TUBEBED_MEMBER(drag_coefficient), 0.0, atLeast(0), "N·s/m",
+               "Linear stand-in drag F = -c v of DEM-only scenes; used only with "
+               "dem.stand_in_drag: true.");
         s.integer("count", TUBEBED_MEMBER(count), 0, atLeast(0), "-",
                   "Number of particles of this species to insert.");
+        s.real("insert_z_min", TUBEBED_MEMBER(insert_z_min), 0.0, atLeast(0), "m",
+               "Bottom of the insertion zone (sphere extent); insert_z_min = insert_z_max = 0: "
+               "species are stacked from the bottom, the last species lowest.");
+        s.real("insert_z_max", TUBEBED_MEMBER(insert_z_max), 0.0, atLeast(0), "m",
+               "Top of the insertion zone; see insert_z_min.");
         return s;
     }();
     return schema;
@@ -251,6 +261,38 @@ const Schema<Case>& caseSchema() {
                "Dynamic viscosity of the liquid.");
         s.real("fluid.inlet_velocity", TUBEBED_MEMBER(fluid.inlet_velocity), 0.137, closed(0, 10),
                "m/s", "Superficial velocity at the inlet (volume flux over the tube section).");
+        s.text("fluid.inlet_profile", TUBEBED_MEMBER(fluid.inlet_profile), "uniform",
+               "Inlet profile of the superficial velocity: uniform or parabolic (mean kept).");
+        s.text("fluid.convection", TUBEBED_MEMBER(fluid.convection), "limited_linear",
+               "Convection scheme: upwind, linear, linear_upwind or limited_linear.");
+        s.boolean("fluid.slip_wall", TUBEBED_MEMBER(fluid.slip_wall), false,
+                  "Slip tube wall (zero shear); false: no-slip.");
+        s.integer("fluid.correctors", TUBEBED_MEMBER(fluid.correctors), 2, closed(1, 20), "-",
+                  "PISO pressure correctors per fluid step.");
+        s.integer("fluid.non_orth_correctors", TUBEBED_MEMBER(fluid.non_orth_correctors), 0,
+                  closed(0, 20), "-", "Extra pressure solves per corrector (non-orthogonality).");
+        s.real("fluid.pressure_tolerance", TUBEBED_MEMBER(fluid.pressure_tolerance), 1.0e-6,
+               greaterThan(0), "-", "Absolute tolerance of the pressure solves (normalised residual).");
+        s.real("fluid.pressure_relative_tolerance",
+               TUBEBED_MEMBER(fluid.pressure_relative_tolerance), 0.01, openAbove(0, 1), "-",
+               "Relative tolerance of the pressure solves except the final one.");
+        s.real("fluid.pressure_final_relative_tolerance",
+               TUBEBED_MEMBER(fluid.pressure_final_relative_tolerance), 0.0, openAbove(0, 1), "-",
+               "Relative tolerance of the final pressure solve of a step.");
+        s.integer("fluid.pressure_max_iterations", TUBEBED_MEMBER(fluid.pressure_max_iterations),
+                  1000, closed(1, 100000), "-", "Iteration limit of a pressure solve.");
+        s.integer("fluid.pressure_rebuild_interval",
+                  TUBEBED_MEMBER(fluid.pressure_rebuild_interval), 100, closed(0, 1000000), "steps",
+                  "Fluid steps between rebuilds of the pressure preconditioner; 0: never after the "
+                  "first.");
+        s.text("fluid.pressure_options", TUBEBED_MEMBER(fluid.pressure_options), "",
+               "PETSc options of the pressure solver, e.g. \"-pressure_pc_type hypre\".");
+        s.text("fluid.momentum_solver", TUBEBED_MEMBER(fluid.momentum_solver), "gauss_seidel",
+               "Momentum solver: gauss_seidel or petsc.");
+        s.real("fluid.momentum_tolerance", TUBEBED_MEMBER(fluid.momentum_tolerance), 1.0e-5,
+               greaterThan(0), "-", "Absolute tolerance of the momentum solves (normalised residual).");
+        s.integer("fluid.momentum_max_iterations", TUBEBED_MEMBER(fluid.momentum_max_iterations),
+                  100, closed(1, 100000), "-", "Sweep or iteration limit of a momentum solve.");
         s.vector3("gravity", TUBEBED_MEMBER(gravity), Vec3(0.0, 0.0, -9.81), "m/s²",
                   "Gravitational acceleration; the tube axis is z, the inlet at the bottom.");
         s.add(speciesKey());
@@ -260,6 +302,71 @@ const Schema<Case>& caseSchema() {
                "Fluid time step.");
         s.real("time.dem_dt", TUBEBED_MEMBER(time.dem_dt), 1.0e-6, greaterThan(0), "s",
                "DEM time step; at most time.fluid_dt.");
+        s.boolean("physics.fluid", TUBEBED_MEMBER(physics.fluid), true,
+                  "Solve the fluid; false: a DEM-only scene (the fluid half is not built).");
+        s.boolean("physics.particles", TUBEBED_MEMBER(physics.particles), true,
+                  "Move particles; false: a fluid-only scene (the DEM half is not built).");
+        s.text("dem.contact_model", TUBEBED_MEMBER(dem.contact_model), "hertz_mindlin",
+               "Contact law (registry of src/dem): hertz_mindlin.");
+        s.text("dem.rolling_model", TUBEBED_MEMBER(dem.rolling_model), "none",
+               "Rolling resistance: none or constant_torque.");
+        s.real("dem.skin", TUBEBED_MEMBER(dem.skin), 5.0e-4, greaterThan(0), "m",
+               "Verlet skin: neighbour lists are rebuilt when a particle has moved half of it.");
+        s.real("dem.max_impact_speed", TUBEBED_MEMBER(dem.max_impact_speed), 1.0, greaterThan(0),
+               "m/s", "Largest impact speed expected; sets the Hertz contact time of the step check.");
+        s.real("dem.time_step_fraction", TUBEBED_MEMBER(dem.time_step_fraction), 0.1,
+               openBelow(0, 1), "-",
+               "Largest DEM step as a fraction of the shortest Hertz contact time.");
+        s.boolean("dem.accept_long_time_step", TUBEBED_MEMBER(dem.accept_long_time_step), false,
+                  "Run even when time.dem_dt exceeds the step check's limit (stability studies).");
+        s.boolean("dem.buoyancy_reduced_gravity", TUBEBED_MEMBER(dem.buoyancy_reduced_gravity),
+                  false, "DEM-only scenes: gravity reduced by buoyancy, g (1 - fluid.density/rho_p).");
+        s.boolean("dem.stand_in_drag", TUBEBED_MEMBER(dem.stand_in_drag), false,
+                  "DEM-only scenes: a linear drag -species.drag_coefficient v stands in for the "
+                  "liquid.");
+        s.real("dem.overlap_guard_fraction", TUBEBED_MEMBER(dem.overlap_guard_fraction), 0.1,
+               openBelow(0, 1), "-",
+               "An overlap beyond this fraction of the smaller radius stops the run.");
+        s.integer("dem.insertion_seed", TUBEBED_MEMBER(dem.insertion_seed), 1, atLeast(0), "-",
+                  "Seed of the random insertion (the same seed gives the same bed).");
+        s.real("dem.insertion_solid_fraction", TUBEBED_MEMBER(dem.insertion_solid_fraction), 0.3,
+               openBelow(0, 0.5), "-",
+               "Solid fraction of the loose columns that automatic insertion zones are sized for.");
+        s.boolean("coupling.two_way", TUBEBED_MEMBER(coupling.two_way), true,
+                  "Two-way coupling; false: one-way (the fluid sees neither the particles' volume "
+                  "nor their forces).");
+        s.text("coupling.drag", TUBEBED_MEMBER(coupling.drag), "gidaspow",
+               "Drag law: gidaspow (Ergun / Wen-Yu, as the paper) or di_felice.");
+        s.boolean("coupling.newton_cap", TUBEBED_MEMBER(coupling.newton_cap), false,
+                  "Gidaspow: cap C_d at 0.44 for Re >= 1000 (textbook Wen-Yu); false: uncapped "
+                  "(as CFDEM and the paper).");
+        s.text("coupling.void_fraction", TUBEBED_MEMBER(coupling.void_fraction), "diffusion",
+               "Void fraction model: diffusion, big_particle or centroid.");
+        s.real("coupling.bandwidth", TUBEBED_MEMBER(coupling.bandwidth), 2.0, greaterThan(0),
+               "diameters",
+               "Bandwidth of the diffusion void fraction, in diameters of the largest species.");
+        s.real("coupling.void_fraction_floor", TUBEBED_MEMBER(coupling.void_fraction_floor), 0.1,
+               openBelow(0, 1), "-", "Void fraction below which a cell is reported.");
+        s.real("coupling.big_particle_porosity", TUBEBED_MEMBER(coupling.big_particle_porosity),
+               5.0, atLeast(1), "-",
+               "big_particle: the particle volume is spread within R (porosity)^(1/3).");
+        s.real("coupling.big_particle_alpha_min", TUBEBED_MEMBER(coupling.big_particle_alpha_min),
+               0.1, openBelow(0, 1), "-", "big_particle: lower clip of the void fraction.");
+        s.boolean("coupling.pressure_gradient_force", TUBEBED_MEMBER(coupling.pressure_gradient_force),
+                  true, "Pressure-gradient force -V_p grad p on the particles (with buoyancy).");
+        s.boolean("coupling.viscous_force", TUBEBED_MEMBER(coupling.viscous_force), true,
+                  "Viscous-stress force V_p div(tau) on the particles.");
+        s.boolean("coupling.virtual_mass", TUBEBED_MEMBER(coupling.virtual_mass), true,
+                  "Virtual mass force C_vm rho_f V_p (Du_f/Dt - dv_p/dt).");
+        s.real("coupling.virtual_mass_coefficient",
+               TUBEBED_MEMBER(coupling.virtual_mass_coefficient), 0.5, atLeast(0), "-",
+               "C_vm of the virtual mass force.");
+        s.text("coupling.virtual_mass_form", TUBEBED_MEMBER(coupling.virtual_mass_form), "code",
+               "code: C_vm without an eps factor, added mass implicit in the DEM (as CFDEM); "
+               "paper: C_vm (1 - eps), added mass from the previous step's acceleration.");
+        s.real("coupling.inlet_ramp_time", TUBEBED_MEMBER(coupling.inlet_ramp_time), 0.0,
+               atLeast(0), "s",
+               "Ramp of the inflow from 0 to fluid.inlet_velocity over this time; 0: none.");
         s.choice("parallel.partitioner", TUBEBED_MEMBER(parallel.partitioner), Partitioner::slab,
                  partitioners(), "How the cells are divided among ranks.");
         s.integer("parallel.halo_depth", TUBEBED_MEMBER(parallel.halo_depth), 1, closed(1, 4),
@@ -276,6 +383,11 @@ const Schema<Case>& caseSchema() {
                greaterThan(0), "s", "Simulated time between fluid field snapshots.");
         s.real("output.monitor_interval", TUBEBED_MEMBER(output.monitor_interval), 0.001,
                greaterThan(0), "s", "Simulated time between rows of monitor.csv.");
+        s.real("output.contacts_interval", TUBEBED_MEMBER(output.contacts_interval), 0.1,
+               atLeast(0), "s",
+               "Simulated time between contact-network snapshots (the `contacts` dataset of "
+               "particles.h5, written with the first particle snapshot due at or after each "
+               "interval); 0: never. At least output.particles_interval unless 0.");
         return s;
     }();
     return schema;
@@ -313,6 +425,26 @@ void checkAcrossKeys(const Case& c, const Document& document,
                  label + ".diameter = " + formatReal(species.diameter) +
                      " must be smaller than the tube diameter mesh.spec.diameter = " +
                      formatReal(c.mesh.spec->diameter) + " (m)");
+    }
+
+    if (c.output.contacts_interval > 0 &&
+        c.output.contacts_interval < c.output.particles_interval)
+        fail(document, lineFor(key_lines, "output.contacts_interval"),
+             "output.contacts_interval = " + formatReal(c.output.contacts_interval) +
+                 " must be 0 (never) or at least output.particles_interval = " +
+                 formatReal(c.output.particles_interval) +
+                 " (s): contacts are stored with the particle snapshots");
+
+    for (std::size_t i = 0; i < c.species.size(); ++i) {
+        const Species& species = c.species[i];
+        const bool automatic = species.insert_z_min == 0 && species.insert_z_max == 0;
+        if (!automatic && species.insert_z_max - species.insert_z_min < species.diameter) {
+            const std::string label = "species[" + std::to_string(i + 1) + "]";
+            fail(document, lineFor(key_lines, label + ".insert_z_max"),
+                 label + ".insert_z_max = " + formatReal(species.insert_z_max) +
+                     " must exceed insert_z_min = " + formatReal(species.insert_z_min) +
+                     " by at least the diameter " + formatReal(species.diameter) + " (m)");
+        }
     }
 
     if (c.time.dem_dt > c.time.fluid_dt)
@@ -410,7 +542,9 @@ Real Case::largestParticleDiameter() const {
 bool Case::operator==(const Case& other) const {
     return name == other.name && source_path == other.source_path && mesh == other.mesh &&
            fluid == other.fluid && gravity == other.gravity && species == other.species &&
-           time == other.time && parallel == other.parallel && output == other.output;
+           time == other.time && physics == other.physics && dem == other.dem &&
+           coupling == other.coupling &&
+           parallel == other.parallel && output == other.output;
 }
 
 Case parseCase(const std::string& yaml_text, const std::string& source_name,

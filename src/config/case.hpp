@@ -46,6 +46,21 @@ struct FluidConfig {
     Real density = 0;
     Real viscosity = 0;      // dynamic, Pa·s
     Real inlet_velocity = 0; // superficial, m/s
+    // Numerics of the fluid solver (names checked against the fluid module's tables).
+    std::string inlet_profile;
+    std::string convection;
+    bool slip_wall = false;
+    int correctors = 0;
+    int non_orth_correctors = 0;
+    Real pressure_tolerance = 0;
+    Real pressure_relative_tolerance = 0;
+    Real pressure_final_relative_tolerance = 0;
+    int pressure_max_iterations = 0;
+    int pressure_rebuild_interval = 0;
+    std::string pressure_options;
+    std::string momentum_solver;
+    Real momentum_tolerance = 0;
+    int momentum_max_iterations = 0;
     bool operator==(const FluidConfig&) const = default;
 };
 
@@ -57,7 +72,11 @@ struct Species {
     Real poisson_ratio = 0;
     Real restitution = 0;
     Real friction = 0;
+    Real rolling_friction = 0;
+    Real drag_coefficient = 0; // N·s/m, the stand-in drag of DEM-only scenes
     int count = 0;
+    Real insert_z_min = 0; // m; insert_z_min = insert_z_max = 0: stacked automatically
+    Real insert_z_max = 0;
     bool operator==(const Species&) const = default;
 };
 
@@ -66,6 +85,47 @@ struct TimeConfig {
     Real fluid_dt = 0;
     Real dem_dt = 0;
     bool operator==(const TimeConfig&) const = default;
+};
+
+// Which halves of the CFD-DEM a scene needs; a half that is off is not built.
+struct PhysicsConfig {
+    bool fluid = true;
+    bool particles = true;
+    bool operator==(const PhysicsConfig&) const = default;
+};
+
+struct DemConfig {
+    std::string contact_model;
+    std::string rolling_model;
+    Real skin = 0;
+    Real max_impact_speed = 0;
+    Real time_step_fraction = 0;
+    bool accept_long_time_step = false;
+    bool buoyancy_reduced_gravity = false;
+    bool stand_in_drag = false;
+    Real overlap_guard_fraction = 0;
+    int insertion_seed = 0;
+    Real insertion_solid_fraction = 0;
+    bool operator==(const DemConfig&) const = default;
+};
+
+// The CFD-DEM coupling (model names checked against the coupling module's registries).
+struct CouplingConfig {
+    bool two_way = true;
+    std::string drag;
+    bool newton_cap = false;
+    std::string void_fraction;
+    Real bandwidth = 0; // particle diameters
+    Real void_fraction_floor = 0;
+    Real big_particle_porosity = 0;
+    Real big_particle_alpha_min = 0;
+    bool pressure_gradient_force = true;
+    bool viscous_force = true;
+    bool virtual_mass = true;
+    Real virtual_mass_coefficient = 0;
+    std::string virtual_mass_form;
+    Real inlet_ramp_time = 0; // s
+    bool operator==(const CouplingConfig&) const = default;
 };
 
 struct ParallelConfig {
@@ -80,6 +140,7 @@ struct OutputConfig {
     Real particles_interval = 0;
     Real fields_interval = 0;
     Real monitor_interval = 0;
+    Real contacts_interval = 0; // 0: never; written with the particle snapshot that falls due
     bool operator==(const OutputConfig&) const = default;
 };
 
@@ -91,6 +152,9 @@ struct Case {
     Vec3 gravity = Vec3::Zero();
     std::vector<Species> species; // species 1 is species.front(), as numbered in the output
     TimeConfig time;
+    PhysicsConfig physics;
+    DemConfig dem;
+    CouplingConfig coupling;
     ParallelConfig parallel;
     OutputConfig output;
 

@@ -240,6 +240,14 @@ std::string readString(const Value& value) {
     return value.node.Scalar();
 }
 
+bool readBoolean(const Value& value) {
+    // Only the two YAML 1.2 words: yes/no/on/off are YAML 1.1 and too easy to misread.
+    if (value.node.IsScalar() && (value.node.Scalar() == "true" || value.node.Scalar() == "false"))
+        return value.node.Scalar() == "true";
+    fail(value.document, value.line,
+         value.key + " must be true or false, not " + describeNode(value.node));
+}
+
 Vec3 readVector3(const Value& value, std::string_view unit) {
     if (!value.node.IsSequence() || value.node.size() != 3)
         fail(value.document, value.line,

@@ -89,6 +89,7 @@ struct Value {
 Real readReal(const Value& value, const Range& range, std::string_view unit);
 int readInteger(const Value& value, const Range& range, std::string_view unit);
 std::string readString(const Value& value);
+bool readBoolean(const Value& value); // exactly true or false
 Vec3 readVector3(const Value& value, std::string_view unit);
 // Returns the scalar when it is one of `names`; otherwise fails, listing them.
 std::string readName(const Value& value, const std::vector<std::string>& names,
@@ -187,6 +188,24 @@ public:
         };
         key.write = [access](const Target& t, int) -> std::optional<std::string> {
             return formatString(access(t));
+        };
+        return add(std::move(key));
+    }
+
+    template <typename Access>
+    Schema& boolean(std::string path, Access access, Fallback<bool> fallback,
+                    std::string description) {
+        Key<Target> key = basics(path, "boolean", fallback, "true, false", "", description);
+        if (fallback.value)
+            key.apply_default = [access, v = *fallback.value](Target& t, const ParseContext&) {
+                access(t) = v;
+            };
+        key.read = [access, path](Target& t, const YAML::Node& node, int line,
+                                  const ParseContext& context) {
+            access(t) = readBoolean({node, context.prefix + path, line, *context.document});
+        };
+        key.write = [access](const Target& t, int) -> std::optional<std::string> {
+            return std::string(access(t) ? "true" : "false");
         };
         return add(std::move(key));
     }
@@ -323,7 +342,9 @@ private:
         key.type = std::move(type);
         key.required = !fallback.value;
         if (fallback.value) {
-            if constexpr (std::is_same_v<T, Real>)
+            if constexpr (std::is_same_v<T, bool>)
+                key.default_text = *fallback.value ? "true" : "false";
+            else if constexpr (std::is_same_v<T, Real>)
                 key.default_text = formatReal(*fallback.value);
             else if constexpr (std::is_same_v<T, int>)
                 key.default_text = std::to_string(*fallback.value);

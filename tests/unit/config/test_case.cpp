@@ -140,6 +140,7 @@ TEST(CaseFile, DefaultsAreFilledIn) {
     EXPECT_EQ(c.output.particles_interval, 0.01);
     EXPECT_EQ(c.output.fields_interval, 0.1);
     EXPECT_EQ(c.output.monitor_interval, 0.001);
+    EXPECT_EQ(c.output.contacts_interval, 0.1);
     EXPECT_EQ(defaultMeshSpec(), *c.mesh.spec);
 }
 

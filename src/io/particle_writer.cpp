@@ -1,0 +1,192 @@
+// Collective parallel-HDF5 writer of the particle snapshots (see particle_writer.hpp).
+
+#include "io/particle_writer.hpp"
+
+#include "core/error.hpp"
+#include "io/hdf5_support.hpp"
+#include "io/xdmf.hpp"
+
+#include <cstddef>
+#include <filesystem>
+#include <numeric>
+#include <optional>
+#include <set>
+#include <utility>
+#include <vector>
+
+namespace tubebed::io {
+
+ParticleColumns ownedColumns(const particles::ParticleStore& store) {
+    const std::size_t n = store.numOwned();
+    return {
+        .id = std::span(store.id).first(n),
+        .species = std::span(store.species).first(n),
+        .radius = std::span(store.radius).first(n),
+        .position = std::span(store.position).first(n),
+        .velocity = std::span(store.velocity).first(n),
+        .omega = std::span(store.omega).first(n),
+        .force_fluid = std::span(store.external_force).first(n),
+        .force_contact = std::span(store.force).first(n),
+    };
+}
+
+namespace {
+
+// The contact list as it is stored: one compound row per contact.
+struct ContactRow {
+    std::int64_t id_a;
+    std::int64_t id_b;
+    double force;
+};
+
+hdf5::Handle contactRowType(bool native) {
+    hdf5::Handle type(H5Tcreate(H5T_COMPOUND, sizeof(ContactRow)), H5Tclose);
+    H5Tinsert(type.get(), "id_a", HOFFSET(ContactRow, id_a),
+              native ? H5T_NATIVE_INT64 : H5T_STD_I64LE);
+    H5Tinsert(type.get(), "id_b", HOFFSET(ContactRow, id_b),
+              native ? H5T_NATIVE_INT64 : H5T_STD_I64LE);
+    H5Tinsert(type.get(), "force", HOFFSET(ContactRow, force),
+              native ? H5T_NATIVE_DOUBLE : H5T_IEEE_F64LE);
+    if (!native)
+        H5Tpack(type.get());
+    return type;
+}
+
+} // namespace
+
+struct ParticleWriter::State {
+    State(const parallel::Communicator& communicator, std::string file_path)
+        : comm(communicator), path(std::move(file_path)) {}
+    parallel::Communicator comm;
+    std::string path;
+    hdf5::Handle file;
+    hdf5::Handle transfer;
+    std::vector<XdmfParticleStep> steps;
+    std::optional<XdmfSidecar> sidecar;       // on rank 0
+    std::set<std::int64_t> polyvertex_counts; // the /polyvertex/n_<count> datasets written
+};
+
+ParticleWriter::ParticleWriter(const parallel::Communicator& comm, std::string path,
+                               const std::string& case_yaml)
+    : state_(std::make_unique<State>(comm, std::move(path))) {
+    const hdf5::SilenceErrors quiet;
+    state_->file = hdf5::createParallelFile(comm, state_->path);
+    state_->transfer = hdf5::collectiveTransfer(state_->path);
+    hdf5::writeStringAttribute(state_->file.get(), "format", "tubebed-particles", state_->path);
+    hdf5::writeInt64Attribute(state_->file.get(), "format_version", 1, state_->path);
+    hdf5::writeStringAttribute(state_->file.get(), "case_yaml", case_yaml, state_->path);
+    hdf5::flush(state_->file.get(), state_->path);
+    if (comm.isRoot())
+        state_->sidecar.emplace(xdmfPath(), "particles");
+}
+
+ParticleWriter::~ParticleWriter() = default;
+
+const std::string& ParticleWriter::path() const {
+    return state_->path;
+}
+
+std::string ParticleWriter::xdmfPath() const {
+    return std::filesystem::path(state_->path).replace_extension(".xdmf").string();
+}
+
+void ParticleWriter::updateSidecar() {
+    if (state_->sidecar)
+        state_->sidecar->update();
+}
+
+std::int64_t ParticleWriter::snapshots() const {
+    return static_cast<std::int64_t>(state_->steps.size());
+}
+
+void ParticleWriter::write(std::int64_t step, double time, const ParticleColumns& columns,
+                           const ContactList* contacts) {
+    const std::size_t n = columns.id.size();
+    TUBEBED_ASSERT(state_->steps.empty() || step > state_->steps.back().step);
+    const parallel::Communicator& comm = state_->comm;
+    // Checked on every rank together, so that a bad rank cannot leave the others waiting in a
+    // collective call.
+    const bool consistent =
+        columns.species.size() == n && columns.radius.size() == n && columns.position.size() == n &&
+        columns.velocity.size() == n && columns.omega.size() == n &&
+        columns.force_fluid.size() == n && columns.force_contact.size() == n &&
+        (contacts == nullptr || contacts->pairs.size() == contacts->force.size());
+    if (comm.max(consistent ? 0 : 1) != 0)
+        throw InternalError("ParticleWriter::write: the columns of a rank differ in length");
+
+    const hdf5::SilenceErrors quiet;
+    const std::string& path = state_->path;
+    const hid_t transfer = state_->transfer.get();
+
+    const auto count = static_cast<std::int64_t>(n);
+    const std::int64_t total = comm.sum(count);
+    const auto first = static_cast<hsize_t>(comm.exclusiveScan(count));
+    const auto rows = static_cast<hsize_t>(count);
+    const auto all_rows = static_cast<hsize_t>(total);
+
+    const std::string name = hdf5::stepGroupName(step);
+    hdf5::Handle group = hdf5::createGroup(state_->file.get(), name, path);
+
+    auto writeColumn = [&](const char* dataset_name, hid_t file_type, hid_t memory_type,
+                           hsize_t columns_per_row, const void* data) {
+        hdf5::Handle dataset = hdf5::createDataset(group.get(), dataset_name, file_type, all_rows,
+                                                   columns_per_row, path);
+        hdf5::writeRows(dataset.get(), memory_type, first, rows, columns_per_row, data, transfer,
+                        path);
+    };
+    writeColumn("id", H5T_STD_I64LE, H5T_NATIVE_INT64, 0, columns.id.data());
+    writeColumn("species", H5T_STD_I32LE, H5T_NATIVE_INT32, 0, columns.species.data());
+    writeColumn("radius", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 0, columns.radius.data());
+    writeColumn("position", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 3, columns.position.data());
+    writeColumn("velocity", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 3, columns.velocity.data());
+    writeColumn("omega", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 3, columns.omega.data());
+    writeColumn("force_fluid", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 3, columns.force_fluid.data());
+    writeColumn("force_contact", H5T_IEEE_F64LE, H5T_NATIVE_DOUBLE, 3,
+                columns.force_contact.data());
+
+    // Every rank must agree on whether the dataset exists (creation is collective).
+    const int any_contacts = comm.max(contacts != nullptr ? 1 : 0);
+    if (any_contacts != 0) {
+        std::vector<ContactRow> contact_rows;
+        if (contacts != nullptr)
+            for (std::size_t k = 0; k < contacts->pairs.size(); ++k)
+                contact_rows.push_back(
+                    {contacts->pairs[k][0], contacts->pairs[k][1], contacts->force[k]});
+        const auto contact_count = static_cast<std::int64_t>(contact_rows.size());
+        const auto contact_total = static_cast<hsize_t>(comm.sum(contact_count));
+        const auto contact_first = static_cast<hsize_t>(comm.exclusiveScan(contact_count));
+        const hdf5::Handle file_type = contactRowType(false);
+        const hdf5::Handle memory_type = contactRowType(true);
+        hdf5::Handle dataset =
+            hdf5::createDataset(group.get(), "contacts", file_type.get(), contact_total, 0, path);
+        hdf5::writeRows(dataset.get(), memory_type.get(), contact_first,
+                        static_cast<hsize_t>(contact_count), 0, contact_rows.data(), transfer,
+                        path);
+    }
+
+    // The vertex cells for the sidecar, once per particle count (usually once per run).
+    if (state_->polyvertex_counts.insert(total).second) {
+        if (state_->polyvertex_counts.size() == 1)
+            hdf5::createGroup(state_->file.get(), "polyvertex", path);
+        std::vector<std::int64_t> vertices(n);
+        std::iota(vertices.begin(), vertices.end(), static_cast<std::int64_t>(first));
+        hdf5::Handle dataset = hdf5::createDataset(state_->file.get(), polyvertexDataset(total),
+                                                   H5T_STD_I64LE, all_rows, 0, path);
+        hdf5::writeRows(dataset.get(), H5T_NATIVE_INT64, first, rows, 0, vertices.data(), transfer,
+                        path);
+    }
+
+    // Written last: a group with a `time` attribute is a complete snapshot.
+    hdf5::writeInt64Attribute(group.get(), "step", step, path);
+    hdf5::writeDoubleAttribute(group.get(), "time", time, path);
+    group.reset();
+    hdf5::flush(state_->file.get(), path);
+
+    state_->steps.push_back({step, time, total});
+    if (comm.isRoot()) {
+        state_->sidecar->add(particleGridXdmf(std::filesystem::path(path).filename().string(),
+                                              state_->steps.back()));
+    }
+}
+
+} // namespace tubebed::io

@@ -1,0 +1,80 @@
+#pragma once
+// particles.h5: one group /step_NNNNNNNN per snapshot (attribute `time`, s) holding the owned
+// particles of every rank as rows of the datasets id, species, radius, position, velocity,
+// omega, force_fluid, force_contact, and optionally the contact list `contacts`. Rows are
+// written collectively with parallel HDF5, each rank's block placed by an exclusive scan of the
+// per-rank counts, so their order follows the ranks (readers sort by id). Each snapshot is
+// flushed as soon as it is written, so a killed run leaves a file readable up to the last
+// complete snapshot; the XDMF sidecar (particles.xdmf next to it) is rewritten atomically after
+// it (once large, at most 2 s of wall time behind: xdmf.hpp), so it is always valid.
+// The resolved case file is stored as the file attribute `case_yaml`. Layout: docs/output.md.
+
+#include "core/types.hpp"
+#include "parallel/communicator.hpp"
+#include "particles/store.hpp"
+
+#include <array>
+#include <cstdint>
+#include <memory>
+#include <span>
+#include <string>
+
+namespace tubebed::io {
+
+// The columns of one snapshot of this rank's particles (all spans of the same length).
+struct ParticleColumns {
+    std::span<const GlobalId> id;
+    std::span<const std::int32_t> species;
+    std::span<const Real> radius;
+    std::span<const Vec3> position;
+    std::span<const Vec3> velocity;
+    std::span<const Vec3> omega;
+    std::span<const Vec3> force_fluid;
+    std::span<const Vec3> force_contact;
+};
+
+// The owned particles of a store. Provisional mapping until the coupling has its own columns:
+// force_fluid is store.external_force (what the fluid adds to a particle) and force_contact is
+// store.force (the contact accumulator), each as last computed.
+ParticleColumns ownedColumns(const particles::ParticleStore& store);
+
+// The contacts this rank reports (each contact once over all ranks): the two particle ids (a
+// wall is a negative id) and the magnitude of the contact force, N.
+struct ContactList {
+    std::span<const std::array<GlobalId, 2>> pairs;
+    std::span<const Real> force;
+};
+
+class ParticleWriter {
+public:
+    // Collective. Creates (truncates) `path`, stores `case_yaml` as an attribute, and writes
+    // the sidecar next to it (same name, extension .xdmf). Throws InputError if the file cannot
+    // be created.
+    ParticleWriter(const parallel::Communicator& comm, std::string path,
+                   const std::string& case_yaml);
+    ~ParticleWriter();
+    ParticleWriter(const ParticleWriter&) = delete;
+    ParticleWriter& operator=(const ParticleWriter&) = delete;
+
+    // Collective: one snapshot, group step_<step>. Steps must increase from call to call.
+    // Throws InternalError if the spans of a rank disagree in length, Fault if writing fails.
+    void write(std::int64_t step, double time, const ParticleColumns& columns,
+               const ContactList* contacts = nullptr);
+    void write(std::int64_t step, double time, const particles::ParticleStore& store,
+               const ContactList* contacts = nullptr) {
+        write(step, time, ownedColumns(store), contacts);
+    }
+
+    const std::string& path() const;
+    std::string xdmfPath() const;
+    // Not collective: brings the sidecar up to date now (it may lag by up to 2 s of wall time
+    // once it is large; see xdmf.hpp). Also done by the destructor. Call before a checkpoint.
+    void updateSidecar();
+    std::int64_t snapshots() const;
+
+private:
+    struct State;
+    std::unique_ptr<State> state_;
+};
+
+} // namespace tubebed::io

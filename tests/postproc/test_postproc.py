@@ -1,0 +1,276 @@
+"""postproc on synthetic runs with known answers: a prescribed inversion gives its t_inv,
+straight-line paths their length, a regular packing its profiles and heights; every
+subcommand runs from the command line and writes its figures and tables; z_top and z_int
+agree with the simulator's C++ to the last bit."""
+
+import csv
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+import synthetic
+from postproc import bedheights, caseyaml, geometry, runio
+from conftest import ROOT
+
+
+def run_cli(*args):
+    result = subprocess.run([sys.executable, "-m", "postproc", *args], cwd=ROOT,
+                            capture_output=True, text=True, timeout=600)
+    assert result.returncode == 0, result.stdout + result.stderr
+    return result.stdout
+
+
+def read_csv(path):
+    with open(path, encoding="utf-8") as handle:
+        return list(csv.DictReader(handle))
+
+
+# ----------------------------------------------------------------------------- case files
+
+def test_case_yaml_reads_the_resolved_case_and_the_committed_demo():
+    case = caseyaml.loads(synthetic.case_yaml(counts=(150, 250), velocity=0.164))
+    assert case["fluid"]["inlet_velocity"] == 0.164
+    assert case["gravity"] == [0, 0, -9.81]
+    assert [s["count"] for s in case["species"]] == [150, 250]
+    assert case["mesh"]["spec"]["diameter"] == synthetic.D
+    demo = caseyaml.load(os.path.join(ROOT, "cases", "demo.yaml"))
+    assert demo["species"][0]["youngs_modulus"] == 300.0e9
+    assert demo["output"]["directory"] == ""
+    assert demo["mesh"]["spec"] == "../mesh/tube-32k.yaml"
+    with pytest.raises(caseyaml.CaseYamlError):
+        caseyaml.loads("a:\n  b: 1\n   c: 2\n")
+
+
+# ------------------------------------------------------------------------- bed heights
+
+def layered(count, kind, z0, step, radius):
+    return (z0 + step * np.arange(count), np.full(count, radius), np.full(count, kind))
+
+
+def test_bed_heights_of_a_known_packing():
+    z2, r2, s2 = layered(10, 2, 0.0025, 0.001, 0.0024)
+    z1, r1, s1 = layered(10, 1, 0.0155, 0.002, 0.003)
+    z, r, s = np.concatenate([z2, z1]), np.concatenate([r2, r1]), np.concatenate([s2, s1])
+    # 20 particles: one stray allowed, so the second highest top.
+    assert bedheights.bed_top(z, r) == 0.0155 + 0.002 * 8 + 0.003
+    # Sharp layers: midway between the facing centres (one rounding of the halving).
+    assert bedheights.layer_interface(z, s) == pytest.approx((0.0115 + 0.0155) / 2, abs=1e-17)
+    assert math.isnan(bedheights.layer_interface(z1, s1))
+    assert math.isnan(bedheights.bed_top([], []))
+
+
+def test_bed_heights_equal_the_simulators():
+    tool = os.environ.get("TUBEBED_BED_HEIGHTS_TOOL")
+    if not tool:
+        pytest.skip("TUBEBED_BED_HEIGHTS_TOOL not set (ctest sets it to io_bed_heights_tool)")
+    rng = np.random.default_rng(42)
+    cases = []
+    for n in (1, 2, 7, 150, 301, 1000):
+        z = rng.uniform(0, 0.2, n)
+        species = rng.integers(1, 4, n)  # species 3 is ignored by z_int
+        radius = np.where(species == 1, 0.003, 0.0024)
+        cases.append((z, radius, species))
+    z = np.round(rng.uniform(0, 0.05, 200), 3)  # many equal heights: ties in the sort
+    cases.append((z, np.full(200, 0.002), rng.integers(1, 3, 200)))
+    for z, radius, species in cases:
+        text = "".join(f"{a!r} {b!r} {int(c)}\n" for a, b, c in zip(z, radius, species))
+        out = subprocess.run([tool], input=text, capture_output=True, text=True, check=True)
+        top, interface = (float(v) for v in out.stdout.split())
+        # The same IEEE operations in the same order: the same doubles, exactly.
+        expected_top, expected_int = bedheights.bed_heights(z, radius, species)
+        assert (top == expected_top) or (math.isnan(top) and math.isnan(expected_top))
+        assert (interface == expected_int) or (math.isnan(interface) and math.isnan(expected_int))
+
+
+# ---------------------------------------------------------------------------- geometry
+
+def test_sphere_slices_are_exact():
+    # A sphere of radius 1 at z = 0 cut at z = 0.5: the cap above has π h²(3r − h)/3, h = 0.5.
+    cap = math.pi * 0.25 * (3 - 0.5) / 3
+    volumes = geometry.slice_volumes(np.array([-2.0, 0.5, 2.0]), np.array([0.0]), np.array([1.0]))
+    assert volumes[1, 0] == pytest.approx(cap, rel=1e-14)  # closed form vs closed form
+    assert volumes.sum() == pytest.approx(4 * math.pi / 3, rel=1e-14)
+
+
+def test_profiles_of_a_known_packing():
+    # Layers of 4 spheres of radius r stacked every 2r: a slice [2rk, 2r(k+1)] holds exactly
+    # the 4 spheres of layer k, so φ = 4 (4/3 π r³) / (A 2r) there; species 2 in layers 0-2.
+    r, area = 0.0024, math.pi * synthetic.D ** 2 / 4
+    layers = 6
+    z = np.repeat(r + 2 * r * np.arange(layers), 4)
+    species = np.where(z < 6 * r, 2, 1)
+    edges = 2 * r * np.arange(layers + 1)
+    phi = geometry.species_profiles(edges, z, np.full(z.size, r), species, area)
+    full = 4 * (4 / 3) * math.pi * r ** 3 / (area * 2 * r)
+    # The slice edges touch the spheres' poles: only round-off of the cap volumes.
+    np.testing.assert_allclose(phi[2], [full] * 3 + [0] * 3, rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(phi[1], [0] * 3 + [full] * 3, rtol=1e-12, atol=1e-15)
+
+
+def test_hexahedron_volumes():
+    cube = np.array([[0, 0, 0], [2, 0, 0], [2, 3, 0], [0, 3, 0], [0, 0, 5], [2, 0, 5], [2, 3, 5],
+                     [0, 3, 5]], dtype=float)
+    # 6 tetrahedra of exact small numbers: the volume to round-off.
+    assert geometry.hexahedron_volumes(cube, np.arange(8)[None, :])[0] == pytest.approx(30.0,
+                                                                                       rel=1e-14)
+
+
+# -------------------------------------------------------------------------- run reading
+
+def test_reader_sorts_rows_and_skips_the_snapshot_in_flight(inversion_run):
+    particles = runio.read_particles(os.path.join(inversion_run["dir"], "particles.h5"))
+    assert len(particles) == len(inversion_run["times"])  # the group without `time` skipped
+    order = np.argsort(inversion_run["ids"])
+    np.testing.assert_array_equal(particles.ids, inversion_run["ids"][order])
+    # Copied data: exact.
+    np.testing.assert_array_equal(particles.position, inversion_run["positions"][:, order])
+    monitor_dir = os.path.join(inversion_run["dir"], "..", "monitor-only")
+    os.makedirs(monitor_dir, exist_ok=True)
+    synthetic.monitor_csv(monitor_dir, [0.0, 0.1], [1.0, 2.0])
+    monitor = runio.read_monitor(os.path.join(monitor_dir, "monitor.csv"))
+    assert monitor["pressure_drop"].tolist() == [1.0, 2.0]  # the cut-short row is left out
+
+
+# ------------------------------------------------------------------ the subcommands
+
+def test_inversion_time_of_a_prescribed_inversion(inversion_run):
+    out = run_cli("inversion", inversion_run["dir"])
+    assert "t_inv = 9 s" in out
+    rows = {float(r["threshold"]): r for r in read_csv(
+        os.path.join(inversion_run["dir"], "post", "inversion.csv"))}
+    # The mean heights move linearly over the 10 s ramp: Ψ = t/10, so t_inv = 10 θ; the linear
+    # interpolation between snapshots is exact up to round-off of the times.
+    for theta in (0.8, 0.85, 0.9, 0.95):
+        assert float(rows[theta]["t_inv_s"]) == pytest.approx(10 * theta, abs=1e-9)
+    assert float(rows[0.9]["A"]) == pytest.approx(9.0 * 0.137 / 0.090, rel=1e-12)
+
+
+def test_distances_of_straight_line_paths(inversion_run):
+    start, final = inversion_run["start"], inversion_run["final"]
+    straight = np.linalg.norm(final - start, axis=1)
+    order = np.argsort(inversion_run["ids"])
+    for until, fraction in ((None, 0.9), ("10", 1.0)):
+        args = ["distances", inversion_run["dir"]] + (["--until", until] if until else [])
+        run_cli(*args)
+        rows = read_csv(os.path.join(inversion_run["dir"], "post", "distances.csv"))
+        got = np.array([float(r["distance_m"]) for r in rows])
+        # Collinear steps add up to the straight length: only round-off of 200 additions.
+        np.testing.assert_allclose(got, fraction * straight[order], rtol=1e-10)
+        summary = {int(r["species"]): r for r in read_csv(
+            os.path.join(inversion_run["dir"], "post", "distances_summary.csv"))}
+        for kind in (1, 2):
+            expected = fraction * straight[inversion_run["species"] == kind]
+            assert float(summary[kind]["mean_hmf"]) == pytest.approx(expected.mean() / 0.090,
+                                                                     rel=1e-10)
+            assert float(summary[kind]["std_m"]) == pytest.approx(expected.std(), rel=1e-8)
+
+
+def test_heights_at_rest_and_after_the_inversion(inversion_run):
+    run_cli("heights", inversion_run["dir"], "--after", "10")
+    row = read_csv(os.path.join(inversion_run["dir"], "post", "heights_summary.csv"))[0]
+    d = synthetic.D
+    species, radius = inversion_run["species"], inversion_run["radius"]
+    start, final, shift = inversion_run["start"], inversion_run["final"], inversion_run["shift"]
+    # Order statistics of copied positions: exact.
+    assert float(row["z_top_ini"]) == bedheights.bed_top(start[:, 2], radius) / d
+    assert float(row["z_int_ini"]) == bedheights.layer_interface(start[:, 2], species) / d
+    # After t = 10 s the bed only moves up and down as a whole by `shift`, which shifts every
+    # order statistic: z(t) = z_final + shift(t) (round-off of one addition per sample).
+    after = inversion_run["times"] >= 10 - 1e-12
+    top = bedheights.bed_top(final[:, 2], radius) + shift[after]
+    interface = bedheights.layer_interface(final[:, 2], species) + shift[after]
+    assert float(row["z_top"]) == pytest.approx(top.mean() / d, rel=1e-12)
+    assert float(row["sigma_ztop"]) == pytest.approx(top.std() / d, rel=1e-6)
+    assert float(row["z_int"]) == pytest.approx(interface.mean() / d, rel=1e-12)
+    assert float(row["sigma_zint"]) == pytest.approx(interface.std() / d, rel=1e-6)
+    assert float(row["sigma_ztop"]) > 0.05  # the sway is seen (0.002 m amplitude / D)
+
+
+def test_profiles_conserve_the_solid_volume(inversion_run):
+    run_cli("profiles", inversion_run["dir"], "--times", "0,5", "--bin", "0.002")
+    rows = read_csv(os.path.join(inversion_run["dir"], "post", "profiles.csv"))
+    area = math.pi * synthetic.D ** 2 / 4
+    for kind in (1, 2):
+        expected = (4 / 3 * math.pi * inversion_run["radius"][inversion_run["species"] == kind] ** 3
+                    ).sum()
+        for t in ("0.000", "5.000"):
+            column = f"phi{kind}_t{t}"
+            total = sum(float(r[column]) for r in rows) * area * 0.002
+            # Slices cover the whole bed: exact up to round-off of ~100 slice sums.
+            assert total == pytest.approx(expected, rel=1e-10), column
+
+
+def test_fields_cross_section_averages_and_pressure_drop(inversion_run, tmp_path):
+    run_dir = str(tmp_path / "fields-run")
+    synthetic.inversion_run(run_dir, ramp=4.0, end=6.0, dt=0.1)
+    layer_z = synthetic.box_fields(run_dir, [0.0, 3.0, 6.0])
+    synthetic.monitor_csv(run_dir, np.arange(0, 6, 0.1), np.full(60, 1100.0))
+    out = run_cli("fields", run_dir)
+    rows = read_csv(os.path.join(run_dir, "post", "fields_profiles.csv"))
+    first = [r for r in rows if float(r["time_s"]) == 3.0]
+    assert len(first) == len(layer_z)
+    for r, z in zip(first, layer_z):
+        # Uniform layers: the averages are the layer values (round-off of the volume weights).
+        assert float(r["z_m"]) == pytest.approx(z, rel=1e-12)
+        assert float(r["eps"]) == pytest.approx(0.4 + z, rel=1e-12)
+        assert float(r["Uz_m_s"]) == pytest.approx(0.137 / (0.4 + z), rel=1e-12)
+        assert float(r["p_Pa"]) == pytest.approx(1000 * (0.12 - z) + 300, rel=1e-12)
+    assert "mean 1100 Pa" in out
+    weight = (150 * math.pi * 0.006 ** 3 / 6 * 2690 + 150 * math.pi * 0.0048 ** 3 / 6 * 1760) \
+        * 9.81 / (math.pi * synthetic.D ** 2 / 4)
+    assert f"{weight:.4g} Pa" in out
+
+
+def test_compare_against_the_experiment(inversion_run):
+    out = run_cli("compare", inversion_run["dir"])
+    rows = {r["quantity"]: r for r in read_csv(os.path.join(inversion_run["dir"], "post",
+                                                            "compare.csv"))}
+    assert rows["z_top_ini"]["case"] == "I" and float(rows["z_top_ini"]["reference"]) == 3.7
+    for q, r in rows.items():
+        sim, ref = float(r["simulated"]), float(r["reference"])
+        assert float(r["relative_difference"]) == pytest.approx((sim - ref) / ref, rel=1e-12), q
+    assert "compare.md" in out
+
+
+def test_contact_network(tmp_path):
+    run_dir = str(tmp_path / "contacts-run")
+    info = synthetic.inversion_run(run_dir, ramp=4.0, end=6.0, dt=0.1, counts=(30, 40),
+                                   contacts_every=10)
+    out = run_cli("contacts", run_dir, "--times", "0.5,1.54")
+    rows = read_csv(os.path.join(run_dir, "post", "contacts.csv"))
+    # Lists every 10 snapshots from t = -0.5 s: 1.54 s is nearest the list of t = 1.5 s.
+    for row, t in zip(rows, (0.5, 1.5)):
+        step = int(np.argmin(np.abs(info["times"] - t)))
+        expected = synthetic.contact_list(info["ids"], info["radius"], info["positions"][step])
+        walls = expected["id_b"] < 0
+        assert float(row["time_s"]) == pytest.approx(t, abs=1e-9)
+        assert int(row["particle_contacts"]) == int((~walls).sum())
+        assert int(row["wall_contacts"]) == int(walls.sum())
+        # Copied forces: the statistics to round-off of one mean.
+        assert float(row["max_force_N"]) == expected["force"].max()
+        assert float(row["mean_force_N"]) == pytest.approx(expected["force"].mean(), rel=1e-12)
+    assert "contacts.png" in out
+
+
+def test_every_subcommand_and_the_report(inversion_run, tmp_path):
+    run_dir = str(tmp_path / "report-run")
+    synthetic.inversion_run(run_dir, ramp=4.0, end=7.0, dt=0.1, counts=(40, 60), contacts_every=10)
+    synthetic.box_fields(run_dir, [0.0, 3.0, 6.0])
+    out = run_cli("report", run_dir, "--hmf", "0.05")
+    post = os.path.join(run_dir, "post")
+    for name in ("heights", "inversion", "profiles", "snapshots", "contacts", "distances",
+                 "trajectories", "fields", "compare"):
+        assert os.path.getsize(os.path.join(post, name + ".png")) > 10000, name
+    with open(os.path.join(post, "report.md"), encoding="utf-8") as handle:
+        report = handle.read()
+    for name in ("heights", "inversion", "profiles", "snapshots", "contacts", "distances",
+                 "trajectories", "fields"):
+        assert f"]({name}.png)" in report, name
+    # 40 + 60 beads are none of the paper's beds: compare has no reference row, and says so.
+    assert "report:" in out
+    run_cli("trajectories", run_dir, "--ids", "5,8")
+    run_cli("snapshots", run_dir, "--times", "0,2")
