@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # The first command of the README: installs what is missing, builds tubebed, meshes the
-# paper's 32 000-cell tube and runs cases/demo.yaml on 2 ranks with both partitioners.
+# paper's 32 000-cell tube, checks every communication path of cases/demo.yaml on 2 ranks with
+# both partitioners, pours the paper's case-I bed (DEM only) on 2 ranks and post-processes it.
 # The summary goes to runs/quickstart/summary.txt. Environment: BUILD_DIR, JOBS, RANKS.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -25,10 +26,19 @@ summary=$out/summary.txt
     "$build/bin/tubebed-mesh" mesh/tube-32k.yaml -o "$out/tube-32k.h5" 2>&1
   for partitioner in slab metis; do
     echo
-    echo "== run: cases/demo.yaml on $ranks ranks, partitioner $partitioner =="
-    mpiexec -n "$ranks" "$build/bin/tubebed" run cases/demo.yaml -o "$out/demo-$partitioner" \
+    echo "== self-test: cases/demo.yaml on $ranks ranks, partitioner $partitioner =="
+    mpiexec -n "$ranks" "$build/bin/tubebed" selftest cases/demo.yaml \
       --set "parallel.partitioner=$partitioner" 2>&1
   done
+  echo
+  echo "== run: cases/pour-case-I.yaml on $ranks ranks (the paper's case-I bed poured, DEM only) =="
+  mpiexec -n "$ranks" "$build/bin/tubebed" run cases/pour-case-I.yaml -o "$out/pour-case-I" 2>&1
+  echo
+  echo "== post-processing: $out/pour-case-I =="
+  # The figures are a by-product: a missing Python package must not hide the run's result.
+  jobs/postproc.sh "$out/pour-case-I" report 2>&1 || echo "postproc report failed (exit $?)"
+  echo "report: $out/pour-case-I/post/report.md"
 } | tee "$summary"
 echo
 echo "quick start done: $summary"
+echo "pour report: $out/pour-case-I/post/report.md"

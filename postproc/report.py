@@ -1,6 +1,7 @@
 """report: runs every analysis on one run and writes RUN_DIR/post/report.md with the printed
-summaries, the tables and the figures embedded. A subcommand that cannot run (no fields.h5,
-no reference row for this bed) is reported as such, the others still run."""
+summaries, the tables and the figures embedded. A subcommand that cannot run (no reference row
+for this bed) is reported as such, the others still run; the fluid fields are skipped with a
+note when the run wrote no fields.h5 (a DEM-only run)."""
 
 import argparse
 import contextlib
@@ -49,6 +50,12 @@ def main(args):
              "Definitions: postproc/README.md.", ""]
     failed = []
     for title, name, module in SECTIONS + (("Comparison with the experiment", "compare", compare),):
+        if module is fields and not os.path.exists(ctx.run.path("fields.h5")):
+            # A DEM-only run (physics.fluid: false) writes no fields: nothing is missing.
+            message = "no fields.h5 (the run solved no fluid)"
+            print(f"== {name}: skipped ({message})")
+            parts += [f"## {title}", "", f"Skipped: {message}.", ""]
+            continue
         buffer = io.StringIO()
         try:
             if module is compare:

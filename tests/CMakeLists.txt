@@ -55,6 +55,7 @@ endif()
 find_program(SHELLCHECK shellcheck)
 if(SHELLCHECK)
   file(GLOB job_scripts ${PROJECT_SOURCE_DIR}/jobs/*.sh ${PROJECT_SOURCE_DIR}/jobs/*/*.sh
+       ${PROJECT_SOURCE_DIR}/jobs/*/*/*.sh
        ${PROJECT_SOURCE_DIR}/jobs/slurm/*.sbatch ${PROJECT_SOURCE_DIR}/tests/*.sh
        ${PROJECT_SOURCE_DIR}/tests/*/*.sh ${PROJECT_SOURCE_DIR}/.ci/run)
   add_test(NAME shellcheck COMMAND ${SHELLCHECK} -x ${job_scripts}

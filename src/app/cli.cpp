@@ -1,5 +1,7 @@
 #include "app/cli.hpp"
 
+#include "app/domain.hpp"
+#include "app/selftest.hpp"
 #include "app/simulation.hpp"
 #include "config/case.hpp"
 #include "core/error.hpp"
@@ -24,6 +26,9 @@ usage:
   tubebed run CASE.yaml [-o RUN_DIR] [--restart RUN_DIR] [--set KEY=VALUE ...]
   tubebed check CASE.yaml [--set KEY=VALUE ...]   validate, print the resolved case
   tubebed check --schema                          print every case key (Markdown)
+  tubebed selftest CASE.yaml [--set KEY=VALUE ...]
+                                  check every communication path on the case's mesh and
+                                  partition (run it under mpirun on a new machine)
   tubebed --help | --version
 
 Run under MPI for several ranks: mpirun -n 4 tubebed run CASE.yaml
@@ -79,8 +84,8 @@ CommandLine parseCommandLine(int argc, char** argv) {
         line.command = "version";
         return line;
     }
-    if (first != "run" && first != "check")
-        throw UsageError{"unknown command '" + first + "' (allowed: run, check)"};
+    if (first != "run" && first != "check" && first != "selftest")
+        throw UsageError{"unknown command '" + first + "' (allowed: run, check, selftest)"};
     line.command = first;
     auto value_of = [&](const std::string& flag) {
         if (i >= args.size())
@@ -135,6 +140,11 @@ int runCommand(const CommandLine& line, const parallel::Communicator& comm) {
     if (line.command == "check") {
         if (comm.rank() == 0)
             std::cout << config::resolvedYaml(simulation_case);
+        return 0;
+    }
+    if (line.command == "selftest") {
+        const Domain domain = buildDomain(simulation_case, comm);
+        runSelfTest(simulation_case, domain, comm);
         return 0;
     }
     if (!line.restart_dir.empty())

@@ -1,62 +1,101 @@
 #include "app/simulation.hpp"
 
+#include "app/coupled_run.hpp"
+#include "config/case.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/timer.hpp"
-#include "io/mesh_file.hpp"
-#include "mesh/ogrid.hpp"
+#include "dem/dem_system.hpp"
+#include "dem/timestep.hpp"
+#include "io/bed_heights.hpp"
+#include "io/monitor.hpp"
+#include "io/particle_writer.hpp"
 #include "parallel/ghosts.hpp"
 #include "parallel/migration.hpp"
+#include "particles/insertion.hpp"
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
-#include <random>
-#include <sstream>
+#include <memory>
 #include <vector>
 
 namespace tubebed::app {
-namespace {
 
-mesh::OGridSpec toOGridSpec(const config::MeshSpec& spec) {
-    mesh::OGridSpec grid;
-    grid.diameter = spec.diameter;
-    grid.length = spec.length;
-    grid.core_cells = spec.core_cells;
-    grid.radial_cells = spec.radial_cells;
-    grid.axial_layers = spec.axial_layers;
-    grid.radial_grading = spec.radial_grading;
-    grid.core_fraction = spec.core_fraction;
-    return grid;
+dem::DemSettings demSettingsFor(const config::Case& c, Real tube_radius, Real tube_length) {
+    dem::DemSettings settings;
+    for (const config::Species& species : c.species) {
+        dem::SpeciesSettings s;
+        s.name = species.name;
+        s.diameter = species.diameter;
+        s.density = species.density;
+        s.material.youngs_modulus = species.youngs_modulus;
+        s.material.poisson_ratio = species.poisson_ratio;
+        s.material.restitution = species.restitution;
+        s.material.friction = species.friction;
+        s.material.rolling_friction = species.rolling_friction;
+        s.drag_coefficient = species.drag_coefficient;
+        settings.species.push_back(s);
+    }
+    settings.contact_model = c.dem.contact_model;
+    settings.rolling_model = c.dem.rolling_model;
+    settings.time_step = c.time.dem_dt;
+    settings.skin = c.dem.skin;
+    settings.max_impact_speed = c.dem.max_impact_speed;
+    settings.time_step_fraction = c.dem.time_step_fraction;
+    settings.accept_long_time_step = c.dem.accept_long_time_step;
+    settings.gravity = c.gravity;
+    settings.fluid_density = c.fluid.density;
+    settings.buoyancy_reduced_gravity = c.dem.buoyancy_reduced_gravity;
+    settings.stand_in_drag = c.dem.stand_in_drag;
+    settings.overlap_guard_fraction = c.dem.overlap_guard_fraction;
+    settings.insertion.seed = static_cast<std::uint64_t>(c.dem.insertion_seed);
+
+    // Automatic zones stack the species bottom-up in reverse order (the last species lowest), as
+    // the paper's protocol starts with the lighter species under the heavier one.
+    Real z_stack = 0.0;
+    for (std::size_t s = c.species.size(); s-- > 0;) {
+        const config::Species& species = c.species[s];
+        if (species.count == 0)
+            continue;
+        dem::InsertionBatchSettings batch;
+        batch.species = static_cast<int>(s) + 1;
+        batch.count = species.count;
+        if (species.insert_z_min == 0 && species.insert_z_max == 0) {
+            batch.z_min = z_stack;
+            batch.z_max =
+                z_stack + particles::insertionHeight(species.count, 0.5 * species.diameter,
+                                                     tube_radius, c.dem.insertion_solid_fraction);
+        } else {
+            batch.z_min = species.insert_z_min;
+            batch.z_max = species.insert_z_max;
+        }
+        z_stack = std::max(z_stack, batch.z_max);
+        settings.insertion.batches.push_back(batch);
+    }
+    // Batches were built top species last; insert in species order as the case lists them.
+    std::reverse(settings.insertion.batches.begin(), settings.insertion.batches.end());
+    if (z_stack > tube_length)
+        throw InputError(c.source_path +
+                         ": the insertion zones reach z = " + std::to_string(z_stack) +
+                         " m, above the tube's top at " + std::to_string(tube_length) +
+                         " m (fewer particles, set species[].insert_z_min/insert_z_max, or raise "
+                         "dem.insertion_solid_fraction)");
+    return settings;
 }
 
-// Seed of the particle placement: fixed, so that every rank draws the same sequence and a run
-// is reproducible; the DEM insertion will take its seed from the case.
-constexpr std::uint64_t placement_seed = 20200994;
-
-} // namespace
+OutputCadence outputCadence(Real interval, Real time_step, std::int64_t total_steps) {
+    OutputCadence cadence;
+    cadence.every = std::max<std::int64_t>(1, std::llround(interval / time_step));
+    cadence.total_steps = total_steps;
+    return cadence;
+}
 
 Simulation::Simulation(config::Case simulation_case, const parallel::Communicator& comm,
                        std::string run_dir)
     : case_(std::move(simulation_case)), comm_(comm), run_dir_(std::move(run_dir)) {}
-
-void Simulation::run() {
-    const double wall_start = wallSeconds();
-    prepareRunDir();
-    logInfo() << "tubebed " << TUBEBED_VERSION << ": case '" << case_.name << "' on "
-              << comm_.size() << (comm_.size() == 1 ? " rank" : " ranks") << ", run folder "
-              << run_dir_;
-    buildMesh();
-    decompose();
-    checkHaloExchange();
-    placeParticles();
-    checkParticleExchange();
-    logInfo() << "note: this version has no fluid solver or DEM yet; the run checked the mesh, "
-                 "the decomposition and every communication path, and stops here";
-    printSummary(wallSeconds() - wall_start);
-    log().closeFile();
-}
 
 void Simulation::prepareRunDir() {
     std::error_code error;
@@ -69,194 +108,192 @@ void Simulation::prepareRunDir() {
                 error = std::make_error_code(std::errc::io_error);
         }
     }
-    // Every rank must learn of a failure, or the others would wait forever in the next collective.
-    const int failed = comm_.max(error ? 1 : 0);
-    if (failed)
+    // Every rank must learn of a failure, or the others would wait forever in a collective.
+    if (comm_.max(error ? 1 : 0) != 0)
         throw InputError("cannot write the run folder '" + run_dir_ + "'" +
                          (error ? ": " + error.message() : std::string()));
     log().openFile((std::filesystem::path(run_dir_) / "log.txt").string());
 }
 
-void Simulation::buildMesh() {
-    ScopedTimer timer("setup.mesh");
-    const double start = wallSeconds();
-    if (!case_.mesh.file.empty()) {
-        mesh_.emplace(io::readMeshFile(case_.mesh.file));
-        logInfo() << "mesh: read " << case_.mesh.file;
-    } else {
-        // Every rank builds the same mesh: cheaper than reading or broadcasting it.
-        mesh_.emplace(mesh::buildOGrid(toOGridSpec(*case_.mesh.spec)));
-        logInfo() << "mesh: O-grid built from the case's spec";
-    }
-    const mesh::MeshQuality quality = mesh_->quality();
-    logInfo() << "mesh: " << quality.cells << " cells (" << mesh_->cellsPerLayer()
-              << " per layer x " << mesh_->numLayers() << " layers), min volume "
-              << quality.min_volume << " m^3, max aspect ratio " << quality.max_aspect_ratio
-              << ", max non-orthogonality " << quality.max_non_orthogonality_deg
-              << " deg, max skewness " << quality.max_skewness << " (" << wallSeconds() - start
-              << " s)";
-    graph_.offsets = mesh_->adjacencyOffsets();
-    graph_.adjacency = mesh_->adjacency();
+void Simulation::run() {
+    const double wall_start = wallSeconds();
+    if (!case_.physics.particles && !case_.physics.fluid)
+        throw InputError(case_.source_path +
+                         ": physics.fluid and physics.particles are both false: nothing to run");
+    prepareRunDir();
+    logInfo() << "tubebed " << TUBEBED_VERSION << ": case '" << case_.name << "' on "
+              << comm_.size() << (comm_.size() == 1 ? " rank" : " ranks") << ", run folder "
+              << run_dir_;
+    const Domain domain = buildDomain(case_, comm_);
+    // A half that the scene switches off is not built.
+    if (case_.physics.fluid && case_.physics.particles)
+        runCoupled(case_, domain, comm_, particles_, run_dir_);
+    else if (case_.physics.fluid)
+        runFluid(case_, domain, comm_, run_dir_);
+    else
+        runDem(domain, wall_start);
+    const double wall = wallSeconds() - wall_start;
+    logInfo() << "timers (rank 0):\n" << timers().summary(wall) << "wall time " << wall << " s";
+    log().closeFile();
 }
 
-void Simulation::decompose() {
+namespace {
+
+// Hands every owned particle to the rank owning its cell; a particle outside the tube is a fault.
+void migrateToOwners(const Domain& domain, const parallel::Communicator& comm,
+                     particles::ParticleStore& store) {
+    ScopedTimer timer("dem.migrate");
+    store.clearGhosts();
+    std::vector<int> destination(store.numOwned());
+    for (std::size_t i = 0; i < store.numOwned(); ++i) {
+        destination[i] = domain.ownerOf(store.position[i]);
+        if (destination[i] < 0) {
+            const Vec3& x = store.position[i];
+            throw Fault("particle " + std::to_string(store.id[i]) + " left the tube at (" +
+                        std::to_string(x.x()) + ", " + std::to_string(x.y()) + ", " +
+                        std::to_string(x.z()) + ") m");
+        }
+    }
+    parallel::migrate(comm, store, destination);
+}
+
+// Logs where an output interval had to be rounded to whole time steps.
+void reportRounding(const char* key, Real interval, Real time_step, const OutputCadence& cadence) {
+    const Real actual = static_cast<Real>(cadence.every) * time_step;
+    if (std::abs(actual - interval) > 1e-9 * interval)
+        logWarning() << key << " = " << interval << " s is not a whole number of DEM steps; "
+                     << "writing every " << cadence.every << " steps (" << actual << " s)";
+}
+
+// The run's output: particle snapshots and monitor rows, each at its own integer cadence.
+class DemOutput {
+public:
+    DemOutput(const config::Case& c, const parallel::Communicator& comm, const std::string& run_dir,
+              Real time_step, std::int64_t total_steps, double wall_start)
+        : comm_(comm), wall_start_(wall_start),
+          particles_due_(outputCadence(c.output.particles_interval, time_step, total_steps)),
+          monitor_due_(outputCadence(c.output.monitor_interval, time_step, total_steps)) {
+        ScopedTimer timer("output.open");
+        reportRounding("output.particles_interval", c.output.particles_interval, time_step,
+                       particles_due_);
+        reportRounding("output.monitor_interval", c.output.monitor_interval, time_step,
+                       monitor_due_);
+        const std::filesystem::path folder(run_dir);
+        particles_ = std::make_unique<io::ParticleWriter>(comm, (folder / "particles.h5").string(),
+                                                          config::resolvedYaml(c));
+        monitor_ = std::make_unique<io::MonitorWriter>(comm, (folder / "monitor.csv").string());
+        if (c.output.contacts_interval > 0)
+            logInfo() << "output.contacts_interval = " << c.output.contacts_interval
+                      << " s: particles.h5 gets no contact lists in DEM-only runs yet";
+    }
+
+    bool particlesDue(std::int64_t step) const { return particles_due_.due(step); }
+    bool monitorDue(std::int64_t step) const { return monitor_due_.due(step); }
+
+    // Collective.
+    void writeParticles(std::int64_t step, const dem::DemSystem& dem,
+                        const particles::ParticleStore& store) {
+        ScopedTimer timer("output.particles");
+        particles_->write(step, dem.time(), store);
+        logDebug() << "particles.h5: snapshot " << particles_->snapshots() << " (step " << step
+                   << ", t = " << dem.time() << " s)";
+    }
+
+    // Collective (the bed heights gather every rank's particles); kinetic energy and overlap
+    // are already global.
+    void writeMonitor(const dem::DemSystem& dem, const particles::ParticleStore& store,
+                      Real kinetic_energy, Real max_overlap_ratio) {
+        ScopedTimer timer("output.monitor");
+        const io::BedHeights heights = [&] {
+            ScopedTimer heights_timer("output.monitor.heights");
+            return io::bedHeights(comm_, store);
+        }();
+        io::MonitorRow row; // the fluid columns keep their defaults: no fluid in this run
+        row.time = dem.time();
+        row.wall_time = wallSeconds() - wall_start_;
+        row.kinetic_energy = kinetic_energy;
+        row.max_overlap = max_overlap_ratio; // δ/min(r): the DEM tracks the ratio, not metres
+        row.z_top = heights.z_top;
+        row.z_int = heights.z_int;
+        monitor_->write(row);
+    }
+
+private:
+    const parallel::Communicator& comm_;
+    double wall_start_;
+    OutputCadence particles_due_;
+    OutputCadence monitor_due_;
+    std::unique_ptr<io::ParticleWriter> particles_;
+    std::unique_ptr<io::MonitorWriter> monitor_;
+};
+
+} // namespace
+
+void Simulation::runDem(const Domain& domain, double wall_start) {
+    const Real tube_radius = domain.mesh.wallRadius();
+    const Real tube_length = domain.mesh.layerZ().back();
+    const dem::DemSettings settings = demSettingsFor(case_, tube_radius, tube_length);
+    const dem::TubeWalls walls{tube_radius, domain.mesh.layerZ().front(), tube_length};
+    dem::DemSystem dem(settings, walls, particles_);
+    logInfo() << dem.timeStepReport().format();
     {
-        ScopedTimer timer("setup.partition");
-        const double start = wallSeconds();
-        if (case_.parallel.partitioner == config::Partitioner::slab) {
-            partition_ = parallel::partitionSlabs(
-                mesh_->numLayers(), static_cast<int>(mesh_->cellsPerLayer()), comm_.size());
-        } else {
-            partition_ = parallel::partitionMetis(graph_, comm_.size());
-        }
-        logInfo() << "partition: " << config::partitionerName(case_.parallel.partitioner) << " on "
-                  << comm_.size() << " ranks (" << wallSeconds() - start << " s)";
-    }
-    logInfo() << parallel::report(partition_, graph_).format();
-    ScopedTimer timer("setup.halo");
-    halo_ = parallel::HaloPlan::build(comm_, graph_, partition_, case_.parallel.halo_depth);
-}
-
-void Simulation::checkHaloExchange() const {
-    ScopedTimer timer("check.halo");
-    // Each owned cell holds its global index; after the exchange every halo cell must too.
-    std::vector<double> values(static_cast<std::size_t>(halo_.numLocal()), -1.0);
-    for (LocalIndex i = 0; i < halo_.numOwned(); ++i)
-        values[static_cast<std::size_t>(i)] = static_cast<double>(halo_.globalOf(i));
-    halo_.exchange(std::span<double>(values));
-    std::int64_t wrong = 0;
-    for (LocalIndex i = halo_.numOwned(); i < halo_.numLocal(); ++i)
-        wrong += values[static_cast<std::size_t>(i)] != static_cast<double>(halo_.globalOf(i));
-    const std::int64_t total_wrong = comm_.sum(wrong);
-    const std::int64_t total_halo = comm_.sum(static_cast<std::int64_t>(halo_.numHalo()));
-    if (total_wrong != 0)
-        throw Fault("halo exchange check: " + std::to_string(total_wrong) + " of " +
-                    std::to_string(total_halo) + " halo values differ from their owner's");
-    logInfo() << "halo: depth " << case_.parallel.halo_depth << ", " << total_halo
-              << " halo cells in all, exchange verified";
-}
-
-void Simulation::placeParticles() {
-    ScopedTimer timer("setup.particles");
-    // A loose suspension filling the whole tube, so that every partition boundary has particles
-    // near it; overlaps are allowed here (the DEM insertion places particles without overlap).
-    // Every rank draws the same sequence and keeps the particles whose cell it owns.
-    const Real radius_tube = mesh_->wallRadius();
-    const Real length = mesh_->layerZ().back();
-    std::mt19937_64 random(placement_seed);
-    std::uniform_real_distribution<Real> unit(0.0, 1.0);
-    GlobalId next_id = 0;
-    for (std::size_t s = 0; s < case_.species.size(); ++s) {
-        const config::Species& species = case_.species[s];
-        const Real r = 0.5 * species.diameter;
-        const Real volume = 4.0 / 3.0 * constants::pi * r * r * r;
-        for (int n = 0; n < species.count; ++n) {
-            // Uniform in the disc of radius R - r and in z between the end planes.
-            const Real rho = (radius_tube - r) * std::sqrt(unit(random));
-            const Real phi = 2.0 * constants::pi * unit(random);
-            const Vec3 position(rho * std::cos(phi), rho * std::sin(phi),
-                                r + (length - 2.0 * r) * unit(random));
-            const GlobalId id = next_id++;
-            const GlobalId cell = mesh_->locateNearest(position);
-            if (cell < 0 || partition_.owner[static_cast<std::size_t>(cell)] != comm_.rank())
-                continue;
-            particles::NewParticle init;
-            init.id = id;
-            init.species = static_cast<std::int32_t>(s) + 1;
-            init.radius = r;
-            init.mass = species.density * volume;
-            init.inertia = 0.4 * init.mass * r * r;
-            init.position = position;
-            particles_.addOwned(init);
-        }
+        ScopedTimer timer("dem.insert");
+        // One rank draws the whole bed, so that the bed does not depend on the rank count.
+        if (comm_.rank() == 0)
+            dem::DemSystem::insertParticles(particles_, settings, walls, 0);
+        migrateToOwners(domain, comm_, particles_);
     }
     const std::int64_t total = comm_.sum(static_cast<std::int64_t>(particles_.numOwned()));
-    logInfo() << "particles: " << total << " placed at random in the tube";
-}
+    logInfo() << "dem: " << total << " particles inserted";
 
-void Simulation::checkParticleExchange() {
-    ScopedTimer timer("check.particles");
-    const std::int64_t before = comm_.sum(static_cast<std::int64_t>(particles_.numOwned()));
-    // Move every particle by up to one diameter, as a burst of DEM steps would, and hand it to
-    // the rank owning its new cell.
-    std::mt19937_64 random(placement_seed + static_cast<std::uint64_t>(comm_.rank()) + 1);
-    std::uniform_real_distribution<Real> step(-1.0, 1.0);
-    std::vector<int> destination(particles_.numOwned());
-    const Real radius_tube = mesh_->wallRadius();
-    const Real length = mesh_->layerZ().back();
-    for (std::size_t i = 0; i < particles_.numOwned(); ++i) {
-        Vec3& x = particles_.position[i];
-        const Real r = particles_.radius[i];
-        Vec3 moved = x + 2.0 * r * Vec3(step(random), step(random), step(random));
-        const Real rho = std::hypot(moved.x(), moved.y());
-        if (rho > radius_tube - r)
-            moved.head<2>() *= (radius_tube - r) / rho;
-        moved.z() = std::clamp(moved.z(), r, length - r);
-        x = moved;
-        const auto cell = mesh_->locateNearest(x);
-        TUBEBED_ASSERT(cell >= 0);
-        destination[i] = partition_.owner[static_cast<std::size_t>(cell)];
+    const Real range = dem.interactionRange();
+    const parallel::GhostRegions regions(comm_, domain.partition, domain.cell_boxes, range);
+    parallel::GhostPlan ghosts = parallel::GhostPlan::build(comm_, particles_, regions, range);
+    dem.rebuildNeighbours();
+    dem.initialize();
+
+    const Real t_end = case_.time.end;
+    const Real dt = dem.timeStep();
+    const auto total_steps = static_cast<std::int64_t>(std::ceil(t_end / dt - 1e-9));
+    DemOutput output(case_, comm_, run_dir_, dt, total_steps, wall_start);
+    // The inserted bed at t = 0, with its forces, before the first step.
+    output.writeParticles(0, dem, particles_);
+    output.writeMonitor(dem, particles_, comm_.sum(dem.kineticEnergy()),
+                        comm_.max(dem.statistics().largest_overlap_ratio));
+    ProgressReporter progress(0.0, t_end);
+    std::int64_t rebuilds = 0;
+    for (std::int64_t step = 1; step <= total_steps; ++step) {
+        {
+            ScopedTimer timer("dem.step");
+            dem.beginStep();
+        }
+        if (comm_.max(dem.needsRebuild() ? 1 : 0) != 0) {
+            migrateToOwners(domain, comm_, particles_);
+            ScopedTimer timer("dem.ghosts");
+            ghosts = parallel::GhostPlan::build(comm_, particles_, regions, range);
+            dem.rebuildNeighbours();
+            ++rebuilds;
+        } else {
+            ScopedTimer timer("dem.ghosts");
+            ghosts.gather(particles_);
+        }
+        {
+            ScopedTimer timer("dem.step");
+            dem.finishStep();
+        }
+        if (output.particlesDue(step))
+            output.writeParticles(step, dem, particles_);
+        if (output.monitorDue(step)) {
+            const Real kinetic = comm_.sum(dem.kineticEnergy());
+            const Real overlap = comm_.max(dem.statistics().largest_overlap_ratio);
+            output.writeMonitor(dem, particles_, kinetic, overlap);
+            const std::string line =
+                progress.update(dem.time(), static_cast<long>(step), step == total_steps);
+            if (!line.empty())
+                logInfo() << line << ", kinetic energy " << kinetic << " J, max overlap/r "
+                          << overlap << ", rebuilds " << rebuilds;
+        }
     }
-    parallel::migrate(comm_, particles_, destination);
-    const std::int64_t after = comm_.sum(static_cast<std::int64_t>(particles_.numOwned()));
-    std::int64_t misplaced = 0;
-    for (std::size_t i = 0; i < particles_.numOwned(); ++i)
-        misplaced +=
-            partition_
-                .owner[static_cast<std::size_t>(mesh_->locateNearest(particles_.position[i]))] !=
-            comm_.rank();
-    misplaced = comm_.sum(misplaced);
-    if (after != before || misplaced != 0)
-        throw Fault("migration check: " + std::to_string(before) + " particles before, " +
-                    std::to_string(after) + " after, " + std::to_string(misplaced) +
-                    " on a rank that does not own their cell");
-
-    // Ghosts within the interaction range; by default the largest particle diameter.
-    Real distance = case_.parallel.ghost_distance;
-    if (distance <= 0)
-        for (const auto& species : case_.species)
-            distance = std::max(distance, species.diameter);
-    std::vector<parallel::CellBox> boxes(static_cast<std::size_t>(mesh_->numCells()));
-    for (std::size_t c = 0; c < boxes.size(); ++c)
-        boxes[c] = {mesh_->cellLo()[c], mesh_->cellHi()[c]};
-    const parallel::GhostRegions regions(comm_, partition_, boxes, distance);
-    parallel::GhostPlan ghosts = parallel::GhostPlan::build(comm_, particles_, regions, distance);
-    ghosts_built_ = comm_.sum(static_cast<std::int64_t>(particles_.numGhosts()));
-
-    // Newton's third law across ranks: a unit force on every ghost comes back to its owner.
-    for (std::size_t i = particles_.numOwned(); i < particles_.size(); ++i)
-        particles_.force[i] = Vec3(1.0, 0.0, 0.0);
-    ghosts.scatterAdd(particles_);
-    Real returned = 0.0;
-    for (std::size_t i = 0; i < particles_.numOwned(); ++i)
-        returned += particles_.force[i].x();
-    const Real total_returned = comm_.sum(returned);
-    if (total_returned != static_cast<Real>(ghosts_built_))
-        throw Fault("ghost scatter-add check: " + std::to_string(ghosts_built_) +
-                    " ghosts returned a force sum of " + std::to_string(total_returned));
-    logInfo() << "particles: migration of " << after << " verified; " << ghosts_built_
-              << " ghosts within " << distance << " m of another rank, scatter-add verified";
-}
-
-void Simulation::printSummary(double wall_seconds) const {
-    using Count = std::int64_t;
-    const std::vector<Count> owned = comm_.allgather(static_cast<Count>(particles_.numOwned()));
-    const std::vector<Count> ghost = comm_.allgather(static_cast<Count>(particles_.numGhosts()));
-    const std::vector<Count> halo = comm_.allgather(static_cast<Count>(halo_.numHalo()));
-    std::ostringstream table;
-    table << "summary:\n  rank    cells     halo  particles   ghosts\n";
-    const auto report = parallel::report(partition_, graph_);
-    for (int r = 0; r < comm_.size(); ++r) {
-        char row[128];
-        std::snprintf(row, sizeof row, "  %4d %8ld %8ld %10ld %8ld\n", r,
-                      static_cast<long>(report.cells_per_part[static_cast<std::size_t>(r)]),
-                      static_cast<long>(halo[static_cast<std::size_t>(r)]),
-                      static_cast<long>(owned[static_cast<std::size_t>(r)]),
-                      static_cast<long>(ghost[static_cast<std::size_t>(r)]));
-        table << row;
-    }
-    logInfo() << table.str() << "timers (rank 0):\n"
-              << timers().summary(wall_seconds) << "wall time " << wall_seconds << " s";
 }
 
 } // namespace tubebed::app

@@ -1,23 +1,35 @@
 #pragma once
-// The Simulation object: builds the modules from the case and owns the run. It is the one place
-// that decides when to communicate (STYLE.md b1); the modules it drives never call MPI.
+// The Simulation object: builds the modules from the case and owns the time loop. It is the one
+// place that decides when to communicate (STYLE.md b1); the modules it drives never call MPI.
 //
-// The fluid solver, the DEM and the coupling are not part of this version. A run therefore
-// meshes and decomposes the tube, places the case's particles, and drives every communication
-// path once (halo exchange, migration, ghost build, gather, scatter-add), checking each result
-// against what it must be, and prints the summary. It stops with a Fault if any check fails.
+// This version runs DEM-only scenes (physics.fluid: false): insertion, the DEM with migration
+// and ghosts across ranks, particles.h5 snapshots, monitor.csv and progress. The fluid and the
+// coupling join the same loop.
 
+#include "app/domain.hpp"
 #include "config/case.hpp"
-#include "mesh/mesh.hpp"
+#include "dem/settings.hpp"
 #include "parallel/communicator.hpp"
-#include "parallel/halo.hpp"
-#include "parallel/partition.hpp"
 #include "particles/store.hpp"
 
-#include <optional>
+#include <cstdint>
 #include <string>
 
 namespace tubebed::app {
+
+// The DEM settings a case asks for (the walls are the mesh's tube).
+dem::DemSettings demSettingsFor(const config::Case& simulation_case, Real tube_radius,
+                                Real tube_length);
+
+// How often output falls due, in whole time steps (decided once, so the loop only compares
+// integers): a snapshot at step 0, every `every` steps and at the last step. An interval that
+// is not a whole multiple of the step is rounded to the nearest one (at least one step).
+struct OutputCadence {
+    std::int64_t every = 1;
+    std::int64_t total_steps = 0;
+    bool due(std::int64_t step) const { return step % every == 0 || step == total_steps; }
+};
+OutputCadence outputCadence(Real interval, Real time_step, std::int64_t total_steps);
 
 class Simulation {
 public:
@@ -27,22 +39,12 @@ public:
 
 private:
     void prepareRunDir();
-    void buildMesh();
-    void decompose();
-    void placeParticles();
-    void checkHaloExchange() const;
-    void checkParticleExchange();
-    void printSummary(double wall_seconds) const;
+    void runDem(const Domain& domain, double wall_start);
 
     config::Case case_;
     const parallel::Communicator& comm_;
     std::string run_dir_;
-    std::optional<mesh::Mesh> mesh_; // built in run(): a Mesh has no empty state
-    parallel::CsrGraph graph_;
-    parallel::Partition partition_;
-    parallel::HaloPlan halo_;
     particles::ParticleStore particles_;
-    std::int64_t ghosts_built_ = 0;
 };
 
 } // namespace tubebed::app

@@ -272,7 +272,8 @@ const Schema<Case>& caseSchema() {
         s.integer("fluid.non_orth_correctors", TUBEBED_MEMBER(fluid.non_orth_correctors), 0,
                   closed(0, 20), "-", "Extra pressure solves per corrector (non-orthogonality).");
         s.real("fluid.pressure_tolerance", TUBEBED_MEMBER(fluid.pressure_tolerance), 1.0e-6,
-               greaterThan(0), "-", "Absolute tolerance of the pressure solves (normalised residual).");
+               greaterThan(0), "-",
+               "Absolute tolerance of the pressure solves (normalised residual).");
         s.real("fluid.pressure_relative_tolerance",
                TUBEBED_MEMBER(fluid.pressure_relative_tolerance), 0.01, openAbove(0, 1), "-",
                "Relative tolerance of the pressure solves except the final one.");
@@ -290,7 +291,8 @@ const Schema<Case>& caseSchema() {
         s.text("fluid.momentum_solver", TUBEBED_MEMBER(fluid.momentum_solver), "gauss_seidel",
                "Momentum solver: gauss_seidel or petsc.");
         s.real("fluid.momentum_tolerance", TUBEBED_MEMBER(fluid.momentum_tolerance), 1.0e-5,
-               greaterThan(0), "-", "Absolute tolerance of the momentum solves (normalised residual).");
+               greaterThan(0), "-",
+               "Absolute tolerance of the momentum solves (normalised residual).");
         s.integer("fluid.momentum_max_iterations", TUBEBED_MEMBER(fluid.momentum_max_iterations),
                   100, closed(1, 100000), "-", "Sweep or iteration limit of a momentum solve.");
         s.vector3("gravity", TUBEBED_MEMBER(gravity), Vec3(0.0, 0.0, -9.81), "m/s²",
@@ -313,14 +315,18 @@ const Schema<Case>& caseSchema() {
         s.real("dem.skin", TUBEBED_MEMBER(dem.skin), 5.0e-4, greaterThan(0), "m",
                "Verlet skin: neighbour lists are rebuilt when a particle has moved half of it.");
         s.real("dem.max_impact_speed", TUBEBED_MEMBER(dem.max_impact_speed), 1.0, greaterThan(0),
-               "m/s", "Largest impact speed expected; sets the Hertz contact time of the step check.");
+               "m/s",
+               "Largest impact speed expected; sets the Hertz contact time of the step check.");
         s.real("dem.time_step_fraction", TUBEBED_MEMBER(dem.time_step_fraction), 0.1,
                openBelow(0, 1), "-",
-               "Largest DEM step as a fraction of the shortest Hertz contact time.");
+               "Largest DEM step as a fraction of the shortest Hertz contact time. Measured: 0.02 "
+               "keeps the restitution within 1 %, 0.1 within 2.5 % (contact time and peak "
+               "force within 1 % at both).");
         s.boolean("dem.accept_long_time_step", TUBEBED_MEMBER(dem.accept_long_time_step), false,
                   "Run even when time.dem_dt exceeds the step check's limit (stability studies).");
         s.boolean("dem.buoyancy_reduced_gravity", TUBEBED_MEMBER(dem.buoyancy_reduced_gravity),
-                  false, "DEM-only scenes: gravity reduced by buoyancy, g (1 - fluid.density/rho_p).");
+                  false,
+                  "DEM-only scenes: gravity reduced by buoyancy, g (1 - fluid.density/rho_p).");
         s.boolean("dem.stand_in_drag", TUBEBED_MEMBER(dem.stand_in_drag), false,
                   "DEM-only scenes: a linear drag -species.drag_coefficient v stands in for the "
                   "liquid.");
@@ -352,8 +358,9 @@ const Schema<Case>& caseSchema() {
                "big_particle: the particle volume is spread within R (porosity)^(1/3).");
         s.real("coupling.big_particle_alpha_min", TUBEBED_MEMBER(coupling.big_particle_alpha_min),
                0.1, openBelow(0, 1), "-", "big_particle: lower clip of the void fraction.");
-        s.boolean("coupling.pressure_gradient_force", TUBEBED_MEMBER(coupling.pressure_gradient_force),
-                  true, "Pressure-gradient force -V_p grad p on the particles (with buoyancy).");
+        s.boolean("coupling.pressure_gradient_force",
+                  TUBEBED_MEMBER(coupling.pressure_gradient_force), true,
+                  "Pressure-gradient force -V_p grad p on the particles (with buoyancy).");
         s.boolean("coupling.viscous_force", TUBEBED_MEMBER(coupling.viscous_force), true,
                   "Viscous-stress force V_p div(tau) on the particles.");
         s.boolean("coupling.virtual_mass", TUBEBED_MEMBER(coupling.virtual_mass), true,
@@ -366,7 +373,8 @@ const Schema<Case>& caseSchema() {
                "paper: C_vm (1 - eps), added mass from the previous step's acceleration.");
         s.real("coupling.inlet_ramp_time", TUBEBED_MEMBER(coupling.inlet_ramp_time), 0.0,
                atLeast(0), "s",
-               "Ramp of the inflow from 0 to fluid.inlet_velocity over this time; 0: none.");
+               "Ramp of the inflow from 0 to fluid.inlet_velocity over this time; 0: none. Coupled "
+               "runs refuse values > 0 until the fluid solver can change its inflow in a run.");
         s.choice("parallel.partitioner", TUBEBED_MEMBER(parallel.partitioner), Partitioner::slab,
                  partitioners(), "How the cells are divided among ranks.");
         s.integer("parallel.halo_depth", TUBEBED_MEMBER(parallel.halo_depth), 1, closed(1, 4),
@@ -427,8 +435,7 @@ void checkAcrossKeys(const Case& c, const Document& document,
                      formatReal(c.mesh.spec->diameter) + " (m)");
     }
 
-    if (c.output.contacts_interval > 0 &&
-        c.output.contacts_interval < c.output.particles_interval)
+    if (c.output.contacts_interval > 0 && c.output.contacts_interval < c.output.particles_interval)
         fail(document, lineFor(key_lines, "output.contacts_interval"),
              "output.contacts_interval = " + formatReal(c.output.contacts_interval) +
                  " must be 0 (never) or at least output.particles_interval = " +
@@ -543,8 +550,7 @@ bool Case::operator==(const Case& other) const {
     return name == other.name && source_path == other.source_path && mesh == other.mesh &&
            fluid == other.fluid && gravity == other.gravity && species == other.species &&
            time == other.time && physics == other.physics && dem == other.dem &&
-           coupling == other.coupling &&
-           parallel == other.parallel && output == other.output;
+           coupling == other.coupling && parallel == other.parallel && output == other.output;
 }
 
 Case parseCase(const std::string& yaml_text, const std::string& source_name,

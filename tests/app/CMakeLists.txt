@@ -4,14 +4,56 @@ add_test(NAME app_cli COMMAND bash ${cli_script} $<TARGET_FILE:tubebed> $<TARGET
                               ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli)
 set_tests_properties(app_cli PROPERTIES LABELS "app" ENVIRONMENT "${TUBEBED_MPI_TEST_ENV}")
 
-# The smoke run on 2 ranks, once per partitioner: every communication path checked in the run.
+# The self-test on 2 ranks, once per partitioner: every communication path checked.
 foreach(partitioner slab metis)
   add_test(NAME app_smoke_2ranks_${partitioner}
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe
-                   $<TARGET_FILE:tubebed> run ${PROJECT_SOURCE_DIR}/tests/cases/smoke-4k.yaml
-                   -o ${CMAKE_CURRENT_BINARY_DIR}/smoke-${partitioner}
+                   $<TARGET_FILE:tubebed> selftest ${PROJECT_SOURCE_DIR}/tests/cases/smoke-4k.yaml
                    --set parallel.partitioner=${partitioner})
   set_tests_properties(app_smoke_2ranks_${partitioner} PROPERTIES
     LABELS "app;mpi" PROCESSORS 2 ENVIRONMENT "${TUBEBED_MPI_TEST_ENV}"
     PASS_REGULAR_EXPRESSION "scatter-add verified" FAIL_REGULAR_EXPRESSION "error")
 endforeach()
+
+# A DEM-only pour on 2 ranks, both partitioners: insertion, migration and ghosts in the time loop.
+foreach(partitioner slab metis)
+  add_test(NAME app_dem_pour_2ranks_${partitioner}
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe
+                   $<TARGET_FILE:tubebed> run ${PROJECT_SOURCE_DIR}/tests/cases/pour-small.yaml
+                   -o ${CMAKE_CURRENT_BINARY_DIR}/pour-${partitioner}
+                   --set parallel.partitioner=${partitioner})
+  set_tests_properties(app_dem_pour_2ranks_${partitioner} PROPERTIES
+    LABELS "app;mpi" PROCESSORS 2 ENVIRONMENT "${TUBEBED_MPI_TEST_ENV}"
+    PASS_REGULAR_EXPRESSION "100.0 %" FAIL_REGULAR_EXPRESSION "error")
+endforeach()
+
+# The output of a DEM-only run read back by postproc: pour-small on 2 ranks, then
+# `postproc heights` and `postproc report` (no fields.h5: that section is skipped), then the
+# snapshot count and sizes checked with h5py.
+if(NOT TUBEBED_PYTHON)
+  set(TUBEBED_PYTHON /usr/bin/python3 CACHE FILEPATH
+      "Python with numpy, h5py, matplotlib and pytest for the postproc tests")
+endif()
+set(pour_output_dir ${CMAKE_CURRENT_BINARY_DIR}/pour-output)
+set(postproc_env "PYTHONDONTWRITEBYTECODE=1;MPLBACKEND=Agg")
+add_test(NAME app_postproc_pour_run
+         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe
+                 $<TARGET_FILE:tubebed> run ${PROJECT_SOURCE_DIR}/tests/cases/pour-small.yaml
+                 -o ${pour_output_dir})
+set_tests_properties(app_postproc_pour_run PROPERTIES
+  LABELS "postproc;app" PROCESSORS 2 ENVIRONMENT "${TUBEBED_MPI_TEST_ENV}"
+  FIXTURES_SETUP pour_output FAIL_REGULAR_EXPRESSION "error")
+foreach(subcommand heights report)
+  add_test(NAME app_postproc_pour_${subcommand}
+           COMMAND ${TUBEBED_PYTHON} -m postproc ${subcommand} ${pour_output_dir})
+  set_tests_properties(app_postproc_pour_${subcommand} PROPERTIES
+    LABELS "postproc;app" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} FIXTURES_REQUIRED pour_output
+    ENVIRONMENT "${postproc_env}" FAIL_REGULAR_EXPRESSION "Traceback;fields: not done"
+    RESOURCE_LOCK pour_output_post)
+endforeach()
+# 0.05 s at particles every 0.01 s: t = 0, 0.01, ..., 0.05 (6); monitor every 0.005 s: 11 rows.
+add_test(NAME app_postproc_pour_snapshots
+         COMMAND ${TUBEBED_PYTHON} ${PROJECT_SOURCE_DIR}/tests/postproc/check_dem_run.py
+                 ${pour_output_dir} 6 80 11)
+set_tests_properties(app_postproc_pour_snapshots PROPERTIES
+  LABELS "postproc;app" FIXTURES_REQUIRED pour_output ENVIRONMENT "${postproc_env}")

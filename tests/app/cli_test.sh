@@ -40,9 +40,14 @@ expect_status 2 "mesher bad spec" "$mesher" "$work/typo.yaml" -o "$work/x.h5"
 
 # A case that names the mesh file just written runs like one that names the spec.
 sed "s|^mesh:.*|mesh:|; /^  spec:/c\\  file: $work/tube-4k.h5" "$source/tests/cases/smoke-4k.yaml" >"$work/from-file.yaml"
-expect_status 0 "run from a mesh file" "$tubebed" run "$work/from-file.yaml" -o "$work/run-file"
-grep -q "scatter-add verified" "$work/out" || fail "run from a mesh file: $(tail -3 "$work/err")"
-[[ -s "$work/run-file/case.yaml" && -s "$work/run-file/log.txt" ]] || fail "run folder lacks case.yaml or log.txt"
+expect_status 0 "selftest from a mesh file" "$tubebed" selftest "$work/from-file.yaml"
+grep -q "scatter-add verified" "$work/out" || fail "selftest from a mesh file: $(tail -3 "$work/err")"
+
+# A DEM-only run writes its run folder; a DEM step too long for the contact time is refused.
+expect_status 0 "DEM-only run" "$tubebed" run "$source/tests/cases/pour-small.yaml" -o "$work/run-dem" --set time.end=0.002
+[[ -s "$work/run-dem/case.yaml" && -s "$work/run-dem/log.txt" ]] || fail "run folder lacks case.yaml or log.txt"
+expect_status 2 "too long a DEM step" "$tubebed" run "$source/tests/cases/pour-small.yaml" -o "$work/run-dt" --set time.dem_dt=5e-5
+grep -q "largest allowed step" "$work/err" || fail "too long a DEM step: no limit given: $(cat "$work/err")"
 
 if [[ $failures -gt 0 ]]; then
   echo "$failures check(s) failed"

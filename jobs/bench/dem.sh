@@ -1,0 +1,154 @@
+#!/usr/bin/env bash
+# DEM benchmark and packing validation, tubebed against LIGGGHTS 3.8 (Debian package
+# `liggghts`) on the same particles, materials and step, in one call.
+#   dem.sh speed   (default) settled case I and IV beds (300 and 500 particles, the paper's E,
+#                  Δt = 1e-6 s, buoyancy-reduced gravity and stand-in drag) and 100 stacked copies
+#                  of the case IV bed (50 000 particles, a 17 m tube), on 1 and 2 ranks; time per
+#                  step and per particle-step, best of REPEATS; last line:
+#                  "dem speed-up vs LIGGGHTS: X× (1 rank), Y× (2 ranks)" (the 300- and 500-particle
+#                  beds, geometric mean of the two).
+#   dem.sh pack    pours the four beds of SCENE.md with both codes (tubebed seeds 1-3, LIGGGHTS
+#                  seeds 0-2; II and III one seed each) and prints z_top/D, z_int/D and the solid
+#                  fraction by the definitions of src/dem/bed_metrics.hpp, means and scatter.
+# Environment: BUILD_DIR (default build-bench), REPEATS (3), STEPS_SMALL (20000),
+# STEPS_LARGE (500), SKIP_PEER=1 (tubebed only), WORK (scratch folder, default a temp dir).
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
+cd "$root"
+# shellcheck source=jobs/env.sh
+source jobs/env.sh
+mode=${1:-speed}
+build=${BUILD_DIR:-build-bench}
+repeats=${REPEATS:-3}
+steps_small=${STEPS_SMALL:-20000}
+steps_large=${STEPS_LARGE:-500}
+peers=$root/jobs/bench/peers
+work=${WORK:-$(mktemp -d)}
+mkdir -p "$work"
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DTUBEBED_BUILD_TESTS=ON >/dev/null
+cmake --build "$build" -j "${JOBS:-2}" --target tubebed-dem-tool >/dev/null
+tool=$root/$build/bin/tubebed-dem-tool
+have_peer=1
+if [ "${SKIP_PEER:-0}" = 1 ] || ! command -v liggghts >/dev/null; then have_peer=0; fi
+field() { sed -n "s/.* $1=\([^ ]*\).*/\1/p" | head -1; }
+best() { sort -g | head -1; }
+
+echo "== tubebed DEM $mode, $(date -u '+%Y-%m-%d %H:%M UTC'), $(nproc --all) cores, load $(cut -d' ' -f1-3 /proc/loadavg) =="
+
+if [ "$mode" = pack ]; then
+    for c in I:150:150:800000 II:150:250:1000000 III:250:150:1000000 IV:250:250:1100000; do
+        IFS=: read -r name n1 n2 nsettle <<<"$c"
+        seeds="1 2 3"; lseeds="0 1 2"
+        if [ "$name" = II ] || [ "$name" = III ]; then seeds=1; lseeds=0; fi
+        for s in $seeds; do
+            "$tool" pack "$name" "$s" "$work/tubebed_case${name}_s$s.dump" 1 1e-6 | tee -a "$work/pack.txt"
+        done
+        if [ $have_peer = 1 ]; then
+            CASES="$name:$n1:$n2:$nsettle" SEEDS="$lseeds" "$peers/liggghts_pour.sh" "$work/liggghts" \
+                | tee -a "$work/pack.txt"
+        fi
+    done
+    python3 - "$work/pack.txt" <<'PY'
+import re, statistics, sys
+rows = {}
+for line in open(sys.argv[1]):
+    f = line.split()
+    if len(f) < 2: continue
+    key = (f[0], f[1].replace('case', ''))
+    vals = dict(re.findall(r'(\S+)=(\S+)', line))
+    rows.setdefault(key, []).append(vals)
+exp = {'I': (3.7, 1.2), 'II': (4.5, 2.0), 'III': (5.3, 1.2), 'IV': (6.1, 2.0)}
+print('\n| case | code | seeds | z_top,A/D | z_int,A/D | z_top,B/D | z_int,B/D | phi_bed | experiment z_top/z_int |')
+print('|---|---|---|---|---|---|---|---|---|')
+means = {}
+for (code, case), runs in sorted(rows.items(), key=lambda kv: (kv[0][1], kv[0][0])):
+    cells = []
+    for k in ('zA_top/D', 'zA_int/D', 'zB_top/D', 'zB_int/D', 'phi_bed'):
+        v = [float(r[k]) for r in runs]
+        m = statistics.mean(v); means[(code, case, k)] = m
+        cells.append('%.3f' % m + (' ± %.3f' % statistics.stdev(v) if len(v) > 1 else ''))
+    print('| %s | %s | %d | %s | %s / %s |' % (case, code, len(runs), ' | '.join(cells), *exp[case]))
+print()
+for case in ('I', 'II', 'III', 'IV'):
+    if ('tubebed', case, 'zA_top/D') in means and ('liggghts', case, 'zA_top/D') in means:
+        d = ['%s %+.2f%%' % (k, 100 * (means[('tubebed', case, k)] / means[('liggghts', case, k)] - 1))
+             for k in ('zA_top/D', 'zA_int/D', 'phi_bed')]
+        print('case %s tubebed vs LIGGGHTS (means): %s' % (case, ', '.join(d)))
+PY
+    exit 0
+fi
+
+# ---- speed ----
+for name in I IV; do
+    dump=$work/settled_case$name.dump
+    [ -f "$dump" ] || "$tool" pack "$name" 1 "$dump" 1 1e-6 >/dev/null
+done
+declare -A ours theirs ours_cpu theirs_cpu
+run_case() { # label dump copies steps
+    local label=$1 dump=$2 copies=$3 steps=$4 np
+    for np in 1 2; do
+        local t=() l=() tc=() lc=()
+        for _ in $(seq "$repeats"); do
+            line=$(mpiexec -n "$np" "$tool" bench "$dump" "$copies" "$steps" 1e-6)
+            echo "tubebed $label np=$np $line"
+            t+=("$(echo "$line" | field us_per_step)")
+            tc+=("$(echo "$line" | field cpu_us_per_step)")
+        done
+        ours[$label,$np]=$(printf '%s\n' "${t[@]}" | best)
+        ours_cpu[$label,$np]=$(printf '%s\n' "${tc[@]}" | best)
+        if [ $have_peer = 1 ]; then
+            top=$(python3 "$peers/liggghts_data.py" "$dump" "$copies" "$work/bed_$label.data")
+            local warm=$((steps / 10 < 2000 ? steps / 10 : 2000))
+            lig() { # nsteps -> CPU seconds of the whole run (all ranks), log in lig_$label.log
+                (cd "$work" && /usr/bin/time -f "%U %S" -o "$work/lig.time" mpiexec -n "$np" liggghts \
+                    -in "$peers/liggghts_bench.in" -var data "bed_$label.data" -var top "$top" \
+                    -var pz "$np" -var dt 1e-6 -var warm "$warm" -var nsteps "$1" \
+                    -log "lig_$label.log" -echo none >/dev/null 2>&1)
+                awk '{print $1 + $2}' "$work/lig.time"
+            }
+            # CPU time of set-up and warm-up alone, subtracted from the timed runs below.
+            local base
+            base=$(lig 0)
+            for _ in $(seq "$repeats"); do
+                cpu=$(lig "$steps")
+                us=$(grep '^Loop time' "$work/lig_$label.log" | tail -1 | awk '{printf "%.3f", 1e6*$4/$9}')
+                atoms=$(grep '^Loop time' "$work/lig_$label.log" | tail -1 | awk '{print $12}')
+                cpu_us=$(python3 -c "print('%.3f' % (1e6 * ($cpu - $base) / $steps / $np))")
+                echo "liggghts $label np=$np atoms=$atoms us_per_step=$us cpu_us_per_step=$cpu_us"
+                l+=("$us")
+                lc+=("$cpu_us")
+            done
+            theirs_cpu[$label,$np]=$(printf '%s\n' "${lc[@]}" | best)
+            theirs[$label,$np]=$(printf '%s\n' "${l[@]}" | best)
+        fi
+    done
+}
+run_case caseI "$work/settled_caseI.dump" 1 "$steps_small"
+run_case caseIV "$work/settled_caseIV.dump" 1 "$steps_small"
+run_case caseIVx100 "$work/settled_caseIV.dump" 100 "$steps_large"
+
+echo
+echo "Best of $repeats. Wall: the time per step; CPU: the process CPU time per step and rank"
+echo "(set-up and warm-up subtracted for LIGGGHTS), which other load on the machine disturbs less."
+echo "| bed | particles | ranks | tubebed wall us/step | tubebed CPU us/step | tubebed ns/particle-step (wall) | LIGGGHTS wall us/step | LIGGGHTS CPU us/step | ratio wall | ratio CPU |"
+echo "|---|---|---|---|---|---|---|---|---|---|"
+ratio() { [ -n "$2" ] && python3 -c "print('%.2f' % ($2 / $1))" || echo "-"; }
+for label in caseI caseIV caseIVx100; do
+    n=300; [ $label = caseIV ] && n=500; [ $label = caseIVx100 ] && n=50000
+    for np in 1 2; do
+        ow=${ours[$label,$np]}; ocpu=${ours_cpu[$label,$np]}; tw=${theirs[$label,$np]:-}; tcpu=${theirs_cpu[$label,$np]:-}
+        echo "| $label | $n | $np | $ow | $ocpu | $(python3 -c "print('%.1f' % (1000 * $ow / $n))") | ${tw:--} | ${tcpu:--} | $(ratio "$ow" "$tw") | $(ratio "$ocpu" "$tcpu") |"
+    done
+done
+flat=$(python3 -c "print('%.2f' % ((${ours[caseIVx100,1]} / 50000) / (${ours[caseIV,1]} / 500)))")
+flat_cpu=$(python3 -c "print('%.2f' % ((${ours_cpu[caseIVx100,1]} / 50000) / (${ours_cpu[caseIV,1]} / 500)))")
+echo "cost per particle-step, 50 000 over 500 particles (1 rank): $flat (wall), $flat_cpu (CPU)"
+if [ $have_peer = 1 ]; then
+    gm() { python3 -c "import math; print('%.1f' % math.sqrt($1 / $2 * $3 / $4))"; }
+    echo "CPU-time speed-up (1 rank): $(gm "${theirs_cpu[caseI,1]}" "${ours_cpu[caseI,1]}" "${theirs_cpu[caseIV,1]}" "${ours_cpu[caseIV,1]}")×"
+    s1=$(gm "${theirs[caseI,1]}" "${ours[caseI,1]}" "${theirs[caseIV,1]}" "${ours[caseIV,1]}")
+    s2=$(gm "${theirs[caseI,2]}" "${ours[caseI,2]}" "${theirs[caseIV,2]}" "${ours[caseIV,2]}")
+    echo "dem speed-up vs LIGGGHTS: ${s1}× (1 rank), ${s2}× (2 ranks)"
+else
+    echo "dem speed-up vs LIGGGHTS: not measured (liggghts not installed or SKIP_PEER=1)"
+fi

@@ -1,0 +1,504 @@
+// The coupled CFD-DEM loop and the fluid-only loop (see coupled_run.hpp).
+
+#include "app/coupled_run.hpp"
+
+#include "app/simulation.hpp"
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/timer.hpp"
+#include "coupling/cells.hpp"
+#include "coupling/drag.hpp"
+#include "fields/cell_field.hpp"
+#include "parallel/migration.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+namespace tubebed::app {
+
+namespace {
+
+std::size_t idx(LocalIndex i) {
+    return static_cast<std::size_t>(i);
+}
+
+// Gauss gradient of a cell field on the owned cells; zero gradient on the inlet and the wall,
+// `outlet_value` on the outlet (p_rgh = 0 there) or zero gradient when it is not given.
+void gaussGradient(const fields::LocalMesh& mesh, std::span<const Real> phi, bool outlet_zero,
+                   std::vector<Vec3>& gradient) {
+    const auto owned = idx(mesh.numOwned());
+    gradient.assign(idx(mesh.numLocal()), Vec3::Zero());
+    for (std::size_t f = 0; f < mesh.numFaces(); ++f) {
+        const auto o = idx(mesh.face_owner[f]), n = idx(mesh.face_neighbour[f]);
+        const Real w = mesh.face_weight[f];
+        const Vec3 flux = (w * phi[o] + (1 - w) * phi[n]) * mesh.face_area[f];
+        if (o < owned)
+            gradient[o] += flux;
+        if (n < owned)
+            gradient[n] -= flux;
+    }
+    for (int p = 0; p < mesh::num_patches; ++p) {
+        const fields::BoundaryFaces& faces = mesh.patch[static_cast<std::size_t>(p)];
+        const bool zero = outlet_zero && p == static_cast<int>(mesh::Patch::outlet);
+        for (std::size_t b = 0; b < faces.size(); ++b) {
+            const auto c = idx(faces.owner[b]);
+            gradient[c] += (zero ? 0.0 : phi[c]) * faces.area[b];
+        }
+    }
+    for (std::size_t c = 0; c < owned; ++c)
+        gradient[c] /= mesh.volume[c];
+}
+
+// Per owned cell: ∂u/∂t + (u·∇)u (m/s², the fluid's material acceleration) and μ∇²u (N/m³, the
+// divergence of the viscous stress of an incompressible fluid; orthogonal part, walls as
+// no-slip unless slip, inlet and outlet zero gradient).
+void fluidDerivatives(const fields::LocalMesh& mesh, const fields::VectorField& u,
+                      const fields::VectorField& u_old, Real dt, Real viscosity, bool slip_wall,
+                      fields::VectorField& material, fields::VectorField& stress_divergence) {
+    const auto owned = idx(mesh.numOwned()), local = idx(mesh.numLocal());
+    std::vector<Real> component(local);
+    std::array<std::vector<Vec3>, 3> gradient; // gradient[j] = ∇u_j
+    for (int j = 0; j < 3; ++j) {
+        for (std::size_t c = 0; c < local; ++c)
+            component[c] = u[c][j];
+        gaussGradient(mesh, component, false, gradient[static_cast<std::size_t>(j)]);
+    }
+    material.assign(local, Vec3::Zero());
+    stress_divergence.assign(local, Vec3::Zero());
+    for (std::size_t c = 0; c < owned; ++c) {
+        Vec3 convection;
+        for (int j = 0; j < 3; ++j)
+            convection[j] = u[c].dot(gradient[static_cast<std::size_t>(j)][c]);
+        material[c] = (u[c] - u_old[c]) / dt + convection;
+    }
+    for (std::size_t f = 0; f < mesh.numFaces(); ++f) {
+        const auto o = idx(mesh.face_owner[f]), n = idx(mesh.face_neighbour[f]);
+        const Vec3 flux = viscosity * mesh.face_delta[f] * (u[n] - u[o]);
+        if (o < owned)
+            stress_divergence[o] += flux;
+        if (n < owned)
+            stress_divergence[n] -= flux;
+    }
+    if (!slip_wall) {
+        const fields::BoundaryFaces& wall = mesh.boundary(mesh::Patch::wall);
+        for (std::size_t b = 0; b < wall.size(); ++b) {
+            const auto c = idx(wall.owner[b]);
+            stress_divergence[c] -= viscosity * wall.delta[b] * u[c];
+        }
+    }
+    for (std::size_t c = 0; c < owned; ++c)
+        stress_divergence[c] /= mesh.volume[c];
+}
+
+int subStepsFor(const config::Case& c) {
+    const Real ratio = c.time.fluid_dt / c.time.dem_dt;
+    const long n = std::lround(ratio);
+    if (n < 1 || std::abs(ratio - static_cast<Real>(n)) > 1e-6 * ratio)
+        throw InputError(c.source_path + ": time.fluid_dt = " + std::to_string(c.time.fluid_dt) +
+                         " s must be a whole multiple of time.dem_dt = " +
+                         std::to_string(c.time.dem_dt) + " s (the DEM sub-steps of a fluid step)");
+    return static_cast<int>(n);
+}
+
+// Monitor rows, written by rank 0 only.
+class MonitorFile {
+public:
+    MonitorFile(const parallel::Communicator& comm, const std::string& run_dir) {
+        if (comm.rank() != 0 || run_dir.empty())
+            return;
+        out_.open((std::filesystem::path(run_dir) / "coupling.csv").string());
+        out_ << "step,time,inlet_velocity,pressure_iterations,mass_imbalance,max_courant,"
+                "inlet_pressure,momentum_imbalance,min_eps,void_fraction_defect,particles,"
+                "mean_vz,mean_z\n";
+    }
+    void write(const CouplingStepReport& r) {
+        if (!out_.is_open())
+            return;
+        char line[512];
+        std::snprintf(line, sizeof(line),
+                      "%ld,%.9g,%.9g,%d,%.6e,%.6g,%.9g,%.6e,%.9g,%.6e,%lld,%.9g,%.9g\n", r.step,
+                      r.time, r.inlet_velocity, r.fluid.pressureIterations(),
+                      r.fluid.mass_imbalance, r.fluid.max_courant, r.fluid.inlet_pressure,
+                      r.balance.relative_imbalance, r.void_fraction.min_eps,
+                      r.void_fraction.relativeDefect(), static_cast<long long>(r.particles),
+                      r.mean_particle_velocity.z(), r.mean_particle_height);
+        out_ << line;
+    }
+
+private:
+    std::ofstream out_;
+};
+
+} // namespace
+
+fluid::FluidSettings fluidSettingsFor(const config::Case& c) {
+    fluid::FluidSettings s;
+    s.density = c.fluid.density;
+    s.viscosity = c.fluid.viscosity;
+    s.gravity = c.gravity;
+    s.inlet_velocity = c.fluid.inlet_velocity;
+    s.inlet_profile = fluid::inletProfileFromName(c.fluid.inlet_profile);
+    s.dt = c.time.fluid_dt;
+    s.n_correctors = c.fluid.correctors;
+    s.n_non_orth_correctors = c.fluid.non_orth_correctors;
+    s.convection = fluid::convectionSchemeFromName(c.fluid.convection);
+    s.slip_wall = c.fluid.slip_wall;
+    s.pressure_absolute_tolerance = c.fluid.pressure_tolerance;
+    s.pressure_relative_tolerance = c.fluid.pressure_relative_tolerance;
+    s.pressure_final_relative_tolerance = c.fluid.pressure_final_relative_tolerance;
+    s.pressure_max_iterations = c.fluid.pressure_max_iterations;
+    s.pressure_rebuild_interval = c.fluid.pressure_rebuild_interval;
+    s.pressure_options = c.fluid.pressure_options;
+    s.momentum_solver = fluid::momentumSolverFromName(c.fluid.momentum_solver);
+    s.momentum_absolute_tolerance = c.fluid.momentum_tolerance;
+    s.momentum_max_iterations = c.fluid.momentum_max_iterations;
+    s.validate();
+    return s;
+}
+
+coupling::ForceSettings forceSettingsFor(const config::Case& c) {
+    coupling::ForceSettings s;
+    s.drag.law = coupling::dragLaws().find(c.coupling.drag);
+    s.drag.newton_cap = c.coupling.newton_cap;
+    s.pressure_gradient = c.coupling.pressure_gradient_force;
+    s.viscous = c.coupling.viscous_force;
+    s.virtual_mass = c.coupling.virtual_mass;
+    s.virtual_mass_coefficient = c.coupling.virtual_mass_coefficient;
+    if (c.coupling.virtual_mass_form == "code")
+        s.virtual_mass_form = coupling::VirtualMassForm::code;
+    else if (c.coupling.virtual_mass_form == "paper")
+        s.virtual_mass_form = coupling::VirtualMassForm::paper;
+    else
+        throw InputError(c.source_path + ": coupling.virtual_mass_form = '" +
+                         c.coupling.virtual_mass_form + "' (valid: code, paper)");
+    // The fluid solves for p_rgh: its gradient leaves out the hydrostatic part.
+    s.pressure = coupling::PressureKind::modified_pressure;
+    s.gravity = c.gravity;
+    return s;
+}
+
+std::string CouplingStepReport::format() const {
+    std::ostringstream line;
+    line << "step " << step << " t = " << time << " s: " << fluid.format()
+         << "; void fraction: " << void_fraction.format() << "; momentum " << balance.format();
+    return line.str();
+}
+
+CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
+                         const parallel::Communicator& comm, particles::ParticleStore& store)
+    : case_(c), domain_(domain), comm_(comm), store_(store) {
+    if (c.dem.stand_in_drag || c.dem.buoyancy_reduced_gravity)
+        throw InputError(c.source_path +
+                         ": dem.stand_in_drag and dem.buoyancy_reduced_gravity stand in for the "
+                         "liquid in DEM-only scenes; set them false when physics.fluid is true");
+    if (c.coupling.inlet_ramp_time > 0)
+        throw InputError(c.source_path +
+                         ": coupling.inlet_ramp_time > 0: the fluid solver keeps its inlet "
+                         "velocity fixed in this version; set it to 0");
+    fluid_dt_ = c.time.fluid_dt;
+    sub_steps_ = subStepsFor(c);
+    two_way_ = c.coupling.two_way;
+    force_settings_ = forceSettingsFor(c);
+    implicit_added_mass_ = force_settings_.virtual_mass &&
+                           force_settings_.virtual_mass_form == coupling::VirtualMassForm::code;
+
+    // ---- DEM
+    const Real tube_radius = domain.mesh.wallRadius();
+    const Real tube_length = domain.mesh.layerZ().back();
+    dem_settings_ = demSettingsFor(c, tube_radius, tube_length);
+    for (dem::SpeciesSettings& species : dem_settings_.species)
+        species.added_mass_coefficient =
+            implicit_added_mass_ ? force_settings_.virtual_mass_coefficient : 0.0;
+    const dem::TubeWalls walls{tube_radius, domain.mesh.layerZ().front(), tube_length};
+    dem_ = std::make_unique<dem::DemSystem>(dem_settings_, walls, store_);
+    logInfo() << dem_->timeStepReport().format();
+    if (comm_.sum(static_cast<std::int64_t>(store_.numOwned())) == 0) {
+        ScopedTimer timer("dem.insert");
+        if (comm_.rank() == 0)
+            dem::DemSystem::insertParticles(store_, dem_settings_, walls, 0);
+    }
+    migrateToOwners();
+    logInfo() << "dem: " << comm_.sum(static_cast<std::int64_t>(store_.numOwned()))
+              << " particles, " << sub_steps_ << " DEM sub-steps per fluid step";
+    const Real range = dem_->interactionRange();
+    regions_ =
+        std::make_unique<parallel::GhostRegions>(comm_, domain.partition, domain.cell_boxes, range);
+    ghosts_ = std::make_unique<parallel::GhostPlan>(
+        parallel::GhostPlan::build(comm_, store_, *regions_, range));
+    dem_->rebuildNeighbours();
+    dem_->initialize();
+
+    // ---- void fraction, on a halo deep enough for its support
+    coupling::VoidFractionSettings vf;
+    vf.model = coupling::voidFractionModels().find(c.coupling.void_fraction);
+    vf.reference_diameter = c.largestParticleDiameter();
+    vf.max_particle_radius = dem_settings_.largestRadius();
+    vf.drift_margin = c.dem.skin;
+    vf.floor = c.coupling.void_fraction_floor;
+    vf.big_particle.porosity = c.coupling.big_particle_porosity;
+    vf.big_particle.alpha_min = c.coupling.big_particle_alpha_min;
+    vf.diffusion.bandwidth_diameters = c.coupling.bandwidth;
+    const int depth = std::max(domain.halo.depth(), coupling::requiredHaloDepth(domain.mesh, vf));
+    {
+        ScopedTimer timer("setup.halo");
+        plan_ = parallel::HaloPlan::build(comm_, domain.graph, domain.partition, depth);
+    }
+    local_ = std::make_unique<fields::LocalMesh>(domain.mesh, domain.partition, plan_, comm_);
+    cells_ = std::make_unique<coupling::CouplingCells>(domain.mesh, plan_);
+    void_fraction_ = std::make_unique<coupling::VoidFraction>(*cells_, comm_, vf);
+    logInfo() << "coupling: " << (two_way_ ? "two-way" : "one-way") << ", void fraction "
+              << c.coupling.void_fraction << " (halo depth " << depth << "), drag "
+              << c.coupling.drag << ", virtual mass "
+              << (force_settings_.virtual_mass ? c.coupling.virtual_mass_form : "off");
+
+    // ---- fluid, started from the superficial inflow through the bed
+    fluid_ = std::make_unique<fluid::FluidSolver>(*local_, fluidSettingsFor(c));
+    const auto local = idx(local_->numLocal());
+    eps_.assign(local, 1.0);
+    fields::VectorField u0(local, Vec3::Zero());
+    if (two_way_) {
+        last_void_fraction_ = void_fraction_->compute(store_, eps_);
+        logInfo() << "void fraction at t = 0: " << last_void_fraction_.format();
+        fluid_->setInitialVoidFraction(eps_);
+    }
+    const Vec3 axis = -c.gravity.normalized();
+    for (std::size_t i = 0; i < local; ++i)
+        u0[i] = c.fluid.inlet_velocity / (two_way_ ? eps_[i] : 1.0) * axis;
+    fluid_->setVelocity(u0);
+    previous_velocity_ = fluid_->velocity();
+    CouplingStepReport initial;
+    couple(initial);
+}
+
+CoupledLoop::~CoupledLoop() = default;
+
+void CoupledLoop::migrateToOwners() {
+    ScopedTimer timer("dem.migrate");
+    store_.clearGhosts();
+    std::vector<int> destination(store_.numOwned());
+    for (std::size_t i = 0; i < store_.numOwned(); ++i) {
+        destination[i] = domain_.ownerOf(store_.position[i]);
+        if (destination[i] < 0) {
+            const Vec3& x = store_.position[i];
+            throw Fault("particle " + std::to_string(store_.id[i]) + " left the tube at (" +
+                        std::to_string(x.x()) + ", " + std::to_string(x.y()) + ", " +
+                        std::to_string(x.z()) + ") m");
+        }
+    }
+    parallel::migrate(comm_, store_, destination);
+}
+
+void CoupledLoop::demSubSteps() {
+    std::unordered_map<GlobalId, Vec3> start_velocity;
+    start_velocity.reserve(store_.numOwned());
+    for (std::size_t i = 0; i < store_.numOwned(); ++i)
+        start_velocity.emplace(store_.id[i], store_.velocity[i]);
+    const Real range = dem_->interactionRange();
+    for (int sub = 0; sub < sub_steps_; ++sub) {
+        {
+            ScopedTimer timer("dem.step");
+            dem_->beginStep();
+        }
+        if (comm_.max(dem_->needsRebuild() ? 1 : 0) != 0) {
+            migrateToOwners();
+            ScopedTimer timer("dem.ghosts");
+            *ghosts_ = parallel::GhostPlan::build(comm_, store_, *regions_, range);
+            dem_->rebuildNeighbours();
+        } else {
+            ScopedTimer timer("dem.ghosts");
+            ghosts_->gather(store_);
+        }
+        ScopedTimer timer("dem.step");
+        dem_->finishStep();
+    }
+    // A particle that changed rank during the step has no start velocity here: its fluid share
+    // of the added mass uses zero acceleration for one step.
+    acceleration_.clear();
+    for (std::size_t i = 0; i < store_.numOwned(); ++i) {
+        auto found = start_velocity.find(store_.id[i]);
+        if (found != start_velocity.end())
+            acceleration_.emplace(store_.id[i], (store_.velocity[i] - found->second) / fluid_dt_);
+    }
+}
+
+void CoupledLoop::sampleFluid(std::vector<coupling::FluidAtParticle>& at) {
+    const std::size_t n = store_.numOwned();
+    const auto local = idx(local_->numLocal()), owned = idx(local_->numOwned());
+    const fields::VectorField& u = fluid_->velocity();
+    std::vector<Real> eps_p(n, 1.0);
+    if (two_way_)
+        void_fraction_->sampleUnfiltered(eps_, eps_p);
+    std::vector<Vec3> gradient;
+    gaussGradient(*local_, fluid_->modifiedPressure(), true, gradient);
+    fields::VectorField material, stress;
+    fluidDerivatives(*local_, u, previous_velocity_, fluid_dt_, case_.fluid.viscosity,
+                     case_.fluid.slip_wall, material, stress);
+    // u, ∇p_rgh, ∇·τ and Du_f/Dt interleaved: one pass of the filter samples all four.
+    constexpr int components = 12;
+    std::vector<Real> cells(local * components, 0.0), sampled(n * components);
+    for (std::size_t c = 0; c < owned; ++c)
+        for (int k = 0; k < 3; ++k) {
+            Real* row = cells.data() + c * components;
+            row[k] = u[c][k];
+            row[3 + k] = gradient[c][k];
+            row[6 + k] = stress[c][k];
+            row[9 + k] = material[c][k];
+        }
+    void_fraction_->sampleInterleaved(cells, sampled, components, true);
+    at.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const Real* row = sampled.data() + i * components;
+        at[i].eps = eps_p[i];
+        at[i].velocity = Vec3(row[0], row[1], row[2]);
+        at[i].pressure_gradient = Vec3(row[3], row[4], row[5]);
+        at[i].stress_divergence = Vec3(row[6], row[7], row[8]);
+        at[i].material_acceleration = Vec3(row[9], row[10], row[11]);
+        at[i].density = case_.fluid.density;
+        at[i].viscosity = case_.fluid.viscosity;
+    }
+}
+
+void CoupledLoop::couple(CouplingStepReport& report) {
+    const std::size_t n = store_.numOwned();
+    {
+        ScopedTimer timer("coupling.void_fraction");
+        const coupling::VoidFractionReport vf = void_fraction_->compute(store_, eps_);
+        if (two_way_) {
+            last_void_fraction_ = vf;
+            report.void_fraction = vf;
+            if (vf.cells_below_floor > 0 &&
+                void_fraction_->settings().model == coupling::VoidFractionModelKind::centroid)
+                throw Fault("the centroid void fraction fell below its floor " +
+                            std::to_string(void_fraction_->settings().floor) + " in " +
+                            std::to_string(vf.cells_below_floor) + " cells (min " +
+                            std::to_string(vf.min_eps) + "): " + vf.format());
+            std::copy(eps_.begin(), eps_.begin() + local_->numOwned(),
+                      fluid_->voidFraction().begin());
+        }
+    }
+    ScopedTimer timer("coupling.forces");
+    std::vector<coupling::FluidAtParticle> at;
+    sampleFluid(at);
+    states_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        states_[i].diameter = 2 * store_.radius[i];
+        states_[i].velocity = store_.velocity[i];
+        auto found = acceleration_.find(store_.id[i]);
+        states_[i].acceleration = found == acceleration_.end() ? Vec3::Zero() : found->second;
+    }
+    forces_.resize(n);
+    coupling::fluidForces(force_settings_, at, states_, forces_);
+    for (std::size_t i = 0; i < n; ++i) {
+        store_.external_force[i] = forces_[i].held();
+        // The paper form's added mass depends on ε: explicit, with the last step's dv/dt.
+        if (!implicit_added_mass_)
+            store_.external_force[i] -= forces_[i].added_mass * states_[i].acceleration;
+    }
+    if (two_way_) {
+        coupling::depositMomentumExchange(*void_fraction_, *cells_, forces_, states_, sources_);
+        const auto owned = static_cast<std::ptrdiff_t>(local_->numOwned());
+        std::copy(sources_.drag_coefficient.begin(), sources_.drag_coefficient.begin() + owned,
+                  fluid_->dragCoefficient().begin());
+        std::copy(sources_.particle_velocity.begin(), sources_.particle_velocity.begin() + owned,
+                  fluid_->particleVelocity().begin());
+        std::copy(sources_.explicit_force.begin(), sources_.explicit_force.begin() + owned,
+                  fluid_->explicitForce().begin());
+        last_balance_ = coupling::momentumBalance(comm_, *cells_, forces_, states_, sources_,
+                                                  fluid_->velocity());
+        report.balance = last_balance_;
+    }
+}
+
+CouplingStepReport CoupledLoop::step() {
+    CouplingStepReport report;
+    demSubSteps();
+    couple(report);
+    previous_velocity_ = fluid_->velocity();
+    {
+        ScopedTimer timer("fluid.step");
+        report.fluid = fluid_->step();
+    }
+    report.step = fluid_->stepCount();
+    report.time = fluid_->time();
+    report.inlet_velocity = case_.fluid.inlet_velocity;
+    double sums[5] = {static_cast<double>(store_.numOwned()), 0, 0, 0, 0};
+    for (std::size_t i = 0; i < store_.numOwned(); ++i) {
+        sums[1] += store_.velocity[i].x();
+        sums[2] += store_.velocity[i].y();
+        sums[3] += store_.velocity[i].z();
+        sums[4] += store_.position[i].z();
+    }
+    comm_.sumInPlace(std::span<double>(sums, 5));
+    report.particles = std::llround(sums[0]);
+    if (report.particles > 0) {
+        report.mean_particle_velocity = Vec3(sums[1], sums[2], sums[3]) / sums[0];
+        report.mean_particle_height = sums[4] / sums[0];
+    }
+    return report;
+}
+
+void runCoupled(const config::Case& c, const Domain& domain, const parallel::Communicator& comm,
+                particles::ParticleStore& store, const std::string& run_dir) {
+    CoupledLoop loop(c, domain, comm, store);
+    MonitorFile monitor(comm, run_dir);
+    const auto total_steps =
+        static_cast<std::int64_t>(std::ceil(c.time.end / loop.fluidTimeStep() - 1e-9));
+    const auto monitor_every =
+        std::max<std::int64_t>(1, std::llround(c.output.monitor_interval / loop.fluidTimeStep()));
+    ProgressReporter progress(0.0, c.time.end);
+    for (std::int64_t step = 1; step <= total_steps; ++step) {
+        const CouplingStepReport report = loop.step();
+        monitor.write(report);
+        logDebug() << report.format();
+        if (step % monitor_every == 0 || step == total_steps)
+            logInfo() << "t = " << report.time << " s: pressure iterations "
+                      << report.fluid.pressureIterations() << ", mass imbalance "
+                      << report.fluid.mass_imbalance << ", max Courant " << report.fluid.max_courant
+                      << ", momentum imbalance " << report.balance.relative_imbalance
+                      << ", min eps " << report.void_fraction.min_eps << ", inlet p_rgh "
+                      << report.fluid.inlet_pressure << " Pa";
+        const std::string line =
+            progress.update(report.time, static_cast<long>(step), step == total_steps);
+        if (!line.empty())
+            logInfo() << line << ", mean particle height " << report.mean_particle_height
+                      << " m, mean v_z " << report.mean_particle_velocity.z() << " m/s";
+    }
+}
+
+void runFluid(const config::Case& c, const Domain& domain, const parallel::Communicator& comm,
+              const std::string& run_dir) {
+    const fields::LocalMesh local(domain.mesh, domain.partition, domain.halo, comm);
+    fluid::FluidSolver solver(local, fluidSettingsFor(c));
+    const Vec3 axis = -c.gravity.normalized();
+    solver.setVelocity(fields::VectorField(idx(local.numLocal()), c.fluid.inlet_velocity * axis));
+    MonitorFile monitor(comm, run_dir);
+    const auto total_steps =
+        static_cast<std::int64_t>(std::ceil(c.time.end / c.time.fluid_dt - 1e-9));
+    const auto monitor_every =
+        std::max<std::int64_t>(1, std::llround(c.output.monitor_interval / c.time.fluid_dt));
+    ProgressReporter progress(0.0, c.time.end);
+    for (std::int64_t step = 1; step <= total_steps; ++step) {
+        CouplingStepReport report;
+        {
+            ScopedTimer timer("fluid.step");
+            report.fluid = solver.step();
+        }
+        report.step = solver.stepCount();
+        report.time = solver.time();
+        report.inlet_velocity = c.fluid.inlet_velocity;
+        monitor.write(report);
+        logDebug() << report.fluid.format();
+        if (step % monitor_every == 0 || step == total_steps)
+            logInfo() << "t = " << report.time << " s: " << report.fluid.format();
+        const std::string line =
+            progress.update(report.time, static_cast<long>(step), step == total_steps);
+        if (!line.empty())
+            logInfo() << line;
+    }
+}
+
+} // namespace tubebed::app

@@ -1,0 +1,132 @@
+#pragma once
+// The coupled CFD-DEM time loop (DESIGN.md, "data flow of one coupling step") and the
+// fluid-only loop. One coupling step of Δt_f:
+//   1. n = Δt_f/Δt_p DEM sub-steps with the fluid forces of the previous step held
+//      (store.external_force; the added mass C_vm ρ_f V_p implicit in the DEM's integrator),
+//      migration and ghosts as in the DEM-only loop;
+//   2. void fraction ε from the owned particles (halo refreshed), into the fluid (two-way);
+//   3. fluid state averaged over each particle's support (ε, u, ∇p_rgh, ∇·τ, Du_f/Dt) and the
+//      fluid forces (coupling::fluidForces);
+//   4. the drag and virtual-mass reactions deposited as the fluid's K, u_p and f (two-way), the
+//      momentum balance of the exchange checked;
+//   5. the PISO step with ε and ∂ε/∂t; monitors and the progress line.
+// The fluid works with the modified pressure p_rgh, so the particles get the buoyancy
+// −ρ_f V_p g explicitly (coupling::PressureKind::modified_pressure).
+// One-way coupling (coupling.two_way: false): the fluid is told neither the particles' volume
+// nor their forces; the particles see the fluid as it is (ε = 1 there).
+// The loop uses its own halo plan, deep enough for the void fraction's support; the fluid's
+// local mesh and the coupling cells share it, so their local cell numbers agree.
+
+#include "app/domain.hpp"
+#include "config/case.hpp"
+#include "coupling/exchange.hpp"
+#include "coupling/forces.hpp"
+#include "coupling/void_fraction.hpp"
+#include "dem/dem_system.hpp"
+#include "fields/local_mesh.hpp"
+#include "fluid/fluid_solver.hpp"
+#include "parallel/communicator.hpp"
+#include "parallel/ghosts.hpp"
+#include "parallel/halo.hpp"
+#include "particles/store.hpp"
+
+#include <memory>
+#include <string>
+#include <unordered_map>
+#include <vector>
+
+namespace tubebed::app {
+
+// The fluid settings a case asks for.
+fluid::FluidSettings fluidSettingsFor(const config::Case& simulation_case);
+// The particle-force settings a case asks for (model names checked: InputError).
+coupling::ForceSettings forceSettingsFor(const config::Case& simulation_case);
+
+struct CouplingStepReport {
+    long step = 0;
+    Real time = 0;           // s, at the end of the step
+    Real inlet_velocity = 0; // superficial, m/s
+    fluid::StepReport fluid;
+    coupling::VoidFractionReport void_fraction; // two-way only (one-way: default)
+    coupling::MomentumBalance balance;          // two-way only
+    std::int64_t particles = 0;                 // global
+    Vec3 mean_particle_velocity = Vec3::Zero(); // over all particles, m/s
+    Real mean_particle_height = 0;              // m
+
+    std::string format() const; // one log line
+};
+
+class CoupledLoop {
+public:
+    // Builds the DEM, the fluid and the coupling on the domain. The store may already hold
+    // particles (placed by the caller); if no rank holds any, the case's insertion fills it on
+    // rank 0 and migrates them. Collective. The case, domain and store must outlive the loop.
+    CoupledLoop(const config::Case& simulation_case, const Domain& domain,
+                const parallel::Communicator& comm, particles::ParticleStore& store);
+    ~CoupledLoop();
+    CoupledLoop(const CoupledLoop&) = delete;
+    CoupledLoop& operator=(const CoupledLoop&) = delete;
+
+    // One coupling step (fluid step Δt_f with its DEM sub-steps). Collective.
+    CouplingStepReport step();
+
+    Real time() const { return fluid_->time(); }
+    Real fluidTimeStep() const { return fluid_dt_; }
+    int subSteps() const { return sub_steps_; }
+    const fluid::FluidSolver& fluid() const { return *fluid_; }
+    const dem::DemSystem& dem() const { return *dem_; }
+    const fields::LocalMesh& localMesh() const { return *local_; }
+    // The last fluid forces per owned particle, in the store's order at the time they were
+    // computed (valid until the next migration).
+    const std::vector<coupling::ParticleFluidForce>& forces() const { return forces_; }
+
+private:
+    void demSubSteps();
+    // Steps 2–4: ε, the particle forces (held from now on) and the fluid's sources.
+    void couple(CouplingStepReport& report);
+    void migrateToOwners();
+    void sampleFluid(std::vector<coupling::FluidAtParticle>& fluid_at_particles);
+
+    const config::Case& case_;
+    const Domain& domain_;
+    parallel::Communicator comm_;
+    particles::ParticleStore& store_;
+
+    dem::DemSettings dem_settings_;
+    std::unique_ptr<dem::DemSystem> dem_;
+    std::unique_ptr<parallel::GhostRegions> regions_;
+    std::unique_ptr<parallel::GhostPlan> ghosts_;
+
+    parallel::HaloPlan plan_;
+    std::unique_ptr<fields::LocalMesh> local_;
+    std::unique_ptr<coupling::CouplingCells> cells_;
+    std::unique_ptr<coupling::VoidFraction> void_fraction_;
+    std::unique_ptr<fluid::FluidSolver> fluid_;
+
+    coupling::ForceSettings force_settings_;
+    bool two_way_ = true;
+    bool implicit_added_mass_ = true; // false: the paper form, added mass explicit (lagged)
+    Real fluid_dt_ = 0;
+    int sub_steps_ = 1;
+
+    std::vector<Real> eps_;
+    std::vector<coupling::ParticleFluidForce> forces_;
+    std::vector<coupling::ParticleState> states_;
+    coupling::MomentumSources sources_;
+    coupling::VoidFractionReport last_void_fraction_;
+    coupling::MomentumBalance last_balance_;
+    std::unordered_map<GlobalId, Vec3> acceleration_; // mean dv/dt over the last fluid step
+    fields::VectorField previous_velocity_;           // fluid u at the start of the last step
+};
+
+// The coupled run of a case (physics.fluid and physics.particles): the loop above until
+// time.end, a log line per monitor interval, every step's monitors in run_dir/coupling.csv.
+void runCoupled(const config::Case& simulation_case, const Domain& domain,
+                const parallel::Communicator& comm, particles::ParticleStore& store,
+                const std::string& run_dir);
+
+// A fluid-only run (physics.particles: false): the PISO loop with ε = 1, monitors as above.
+void runFluid(const config::Case& simulation_case, const Domain& domain,
+              const parallel::Communicator& comm, const std::string& run_dir);
+
+} // namespace tubebed::app

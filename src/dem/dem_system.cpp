@@ -1,0 +1,535 @@
+// The DEM driver: pair list upkeep, the pair and wall loops, integration and run-time guards.
+#include "dem/dem_system.hpp"
+
+#include "core/error.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <sstream>
+#include <type_traits>
+
+namespace tubebed::dem {
+
+namespace {
+
+MaterialSettings mixed(const MaterialSettings& a, const MaterialSettings& b) {
+    MaterialSettings m = a;
+    m.restitution = 0.5 * (a.restitution + b.restitution);
+    m.friction = 0.5 * (a.friction + b.friction);
+    m.rolling_friction = 0.5 * (a.rolling_friction + b.rolling_friction);
+    return m;
+}
+
+PairMaterial pairOf(const MaterialSettings& a, const MaterialSettings& b) {
+    const MaterialSettings m = mixed(a, b);
+    return combineMaterials(a.youngs_modulus, a.poisson_ratio, b.youngs_modulus, b.poisson_ratio,
+                            m.restitution, m.friction, m.rolling_friction);
+}
+
+std::string describe(const particles::ParticleStore& s, std::size_t i) {
+    std::ostringstream out;
+    out.precision(9);
+    out << "particle " << s.id[i] << " (species " << s.species[i] << ") at (" << s.position[i].x()
+        << ", " << s.position[i].y() << ", " << s.position[i].z() << ") m, velocity ("
+        << s.velocity[i].x() << ", " << s.velocity[i].y() << ", " << s.velocity[i].z() << ") m/s";
+    return out.str();
+}
+
+} // namespace
+
+DemSystem::DemSystem(const DemSettings& settings, const TubeWalls& walls,
+                     particles::ParticleStore& store)
+    : settings_(settings), walls_(walls), store_(store) {
+    settings_.validate();
+    if (!(walls_.radius > 0) || !(walls_.top > walls_.bottom))
+        throw InputError("DEM walls: the tube needs a radius > 0 and top > bottom");
+    time_step_report_ = checkTimeStep(settings_);
+    contact_law_ = makeContactLaw(settings_.contact_model);
+    rolling_law_ = makeRollingLaw(settings_.rolling_model);
+    num_species_ = settings_.species.size();
+    largest_radius_ = settings_.largestRadius();
+    pair_table_.resize(num_species_ * num_species_);
+    for (std::size_t a = 0; a < num_species_; ++a)
+        for (std::size_t b = 0; b < num_species_; ++b)
+            pair_table_[a * num_species_ + b] =
+                pairOf(settings_.species[a].material, settings_.species[b].material);
+    const std::optional<MaterialSettings>* wall_materials[] = {
+        &settings_.walls.tube, &settings_.walls.bottom, &settings_.walls.top};
+    for (const auto* wall : wall_materials)
+        for (std::size_t a = 0; a < num_species_; ++a) {
+            const auto& own = settings_.species[a].material;
+            wall_table_.push_back(pairOf(own, wall->has_value() ? **wall : own));
+        }
+    for (const auto& s : settings_.species) {
+        const Real buoyancy =
+            settings_.buoyancy_reduced_gravity ? settings_.fluid_density / s.density : 0;
+        species_gravity_.push_back(settings_.gravity * (1 - buoyancy));
+        species_drag_.push_back(settings_.stand_in_drag ? s.drag_coefficient : 0);
+        species_mass_factor_.push_back(1 + s.added_mass_coefficient * settings_.fluid_density /
+                                               s.density);
+    }
+}
+
+void DemSystem::addParticles(particles::ParticleStore& store, const DemSettings& settings,
+                             const std::vector<particles::PlacedSphere>& spheres,
+                             GlobalId first_id) {
+    GlobalId id = first_id;
+    for (const auto& s : spheres) {
+        TUBEBED_ASSERT(s.species >= 1 && s.species <= static_cast<int>(settings.species.size()));
+        const auto& sp = settings.species[static_cast<std::size_t>(s.species - 1)];
+        particles::NewParticle p;
+        p.id = id++;
+        p.species = s.species;
+        p.radius = sp.radius();
+        p.mass = sp.mass();
+        p.inertia = sp.inertia();
+        p.position = s.centre;
+        store.addOwned(p);
+    }
+}
+
+void DemSystem::insertParticles(particles::ParticleStore& store, const DemSettings& settings,
+                                const TubeWalls& walls, GlobalId first_id) {
+    std::vector<particles::InsertionBatch> batches;
+    for (const auto& b : settings.insertion.batches) {
+        TUBEBED_ASSERT(b.species >= 1 && b.species <= static_cast<int>(settings.species.size()));
+        batches.push_back({b.species, b.count,
+                           settings.species[static_cast<std::size_t>(b.species - 1)].radius(),
+                           std::max(b.z_min, walls.bottom), std::min(b.z_max, walls.top)});
+    }
+    addParticles(store, settings,
+                 particles::insertRandom(batches, walls.radius, settings.insertion.seed), first_id);
+}
+
+void DemSystem::initialize() {
+    rebuildNeighbours();
+    computeForces();
+    checkGuards();
+}
+
+void DemSystem::beginStep() {
+    // v(t+½Δt) = v + ½Δt a(t); x(t+Δt) = x + Δt v(t+½Δt). The forces then see v(t+½Δt),
+    // as in LIGGGHTS: the shear displacement grows by v_t Δt with the mid-step velocity, which
+    // keeps it second order like the positions.
+    kick<false>();
+    const Real dt = settings_.time_step;
+    Real* __restrict x = store_.position.data()->data();
+    const Real* __restrict v = store_.velocity.data()->data();
+    for (std::size_t k = 0; k < 3 * store_.numOwned(); ++k)
+        x[k] += dt * v[k];
+    time_ += dt;
+}
+
+bool DemSystem::needsRebuild() const {
+    return store_.numOwned() != 0 && verlet_.needsRebuild(store_);
+}
+
+void DemSystem::finishStep() {
+    computeForces();
+    const Real checksum = kick<true>();
+    ++statistics_.steps;
+    if (!std::isfinite(checksum) ||
+        statistics_.largest_overlap_ratio > settings_.overlap_guard_fraction)
+        checkGuards();
+}
+
+void DemSystem::step() {
+    TUBEBED_ASSERT(store_.numGhosts() == 0);
+    beginStep();
+    if (needsRebuild()) {
+        sortOwned();
+        rebuildNeighbours();
+    }
+    finishStep();
+}
+
+void DemSystem::sortOwned() {
+    particles::sortOwnedByBin(store_, interactionRange());
+}
+
+template <bool with_checksum>
+Real DemSystem::kick() {
+    // Raw arrays: the columns cannot alias, and the compiler cannot know that of the vectors.
+    const Real half_dt = 0.5 * settings_.time_step;
+    const std::size_t n = store_.numOwned();
+    TUBEBED_ASSERT(inverse_mass_.size() == n);
+    Real* __restrict v = store_.velocity.data()->data();
+    Real* __restrict w = store_.omega.data()->data();
+    const Real* __restrict f = store_.force.data()->data();
+    const Real* __restrict fe = store_.external_force.data()->data();
+    const Real* __restrict t = store_.torque.data()->data();
+    const Real* __restrict im = inverse_mass_.data();
+    const Real* __restrict ii = inverse_inertia_.data();
+    // Any NaN or infinity in the forces or velocities makes the checksum non-finite; three
+    // partial sums keep the additions from forming one long dependency chain.
+    Real checksum[3] = {0, 0, 0};
+    for (std::size_t i = 0; i < n; ++i) {
+        const Real a = half_dt * im[i];
+        const Real b = half_dt * ii[i];
+        for (std::size_t d = 0; d < 3; ++d) {
+            const std::size_t k = 3 * i + d;
+            v[k] += a * (f[k] + fe[k]);
+            w[k] += b * t[k];
+            if constexpr (with_checksum)
+                checksum[d] += v[k] + w[k];
+        }
+    }
+    return checksum[0] + checksum[1] + checksum[2];
+}
+
+void DemSystem::updateParticleConstants() {
+    const std::size_t n = store_.numOwned();
+    inverse_mass_.resize(n);
+    inverse_inertia_.resize(n);
+    wall_slot_.resize(3 * n);
+    for (std::size_t i = 0; i < n; ++i) {
+        for (std::size_t w = 0; w < 3; ++w)
+            wall_slot_[3 * i + w] =
+                static_cast<std::int8_t>(store_.findHistory(i, -1 - static_cast<GlobalId>(w)));
+        const auto sp = static_cast<std::size_t>(store_.species[i] - 1);
+        inverse_mass_[i] = 1 / (store_.mass[i] * species_mass_factor_[sp]);
+        inverse_inertia_[i] = 1 / store_.inertia[i];
+    }
+}
+
+template <typename Contact>
+void DemSystem::updatePairConstants() {
+    const auto& s = store_;
+    for (Pair& pair : pairs_) {
+        const auto a = static_cast<std::size_t>(pair.i);
+        const auto b = static_cast<std::size_t>(pair.j);
+        pair.constants = Contact::constants(pairMaterial(s.species[a], s.species[b]),
+                                            s.radius[a] * s.radius[b] / (s.radius[a] + s.radius[b]),
+                                            s.mass[a] * s.mass[b] / (s.mass[a] + s.mass[b]));
+    }
+    wall_constants_.resize(3 * s.numOwned());
+    for (std::size_t i = 0; i < s.numOwned(); ++i)
+        for (std::size_t w = 0; w < 3; ++w)
+            wall_constants_[3 * i + w] = Contact::constants(
+                wall_table_[w * num_species_ + static_cast<std::size_t>(s.species[i] - 1)],
+                s.radius[i], s.mass[i]);
+}
+
+void DemSystem::rebuildNeighbours() {
+    auto& s = store_;
+    verlet_.build(s, settings_.skin);
+    updateParticleConstants();
+    ++statistics_.rebuilds;
+    const std::size_t num_owned = s.numOwned();
+    const auto candidates = verlet_.pairs();
+    statistics_.candidate_pairs = candidates.size();
+    pairs_.resize(candidates.size());
+    std::vector<std::uint8_t> keep(num_owned * particles::history_capacity, 0);
+    std::vector<std::size_t> count(num_owned + 1, 0);
+    for (std::size_t p = 0; p < candidates.size(); ++p) {
+        auto [a, b] = candidates[p];
+        if (s.id[static_cast<std::size_t>(b)] < s.id[static_cast<std::size_t>(a)])
+            std::swap(a, b);
+        Pair pair{a, b, -1, -1, {}};
+        const auto ia = static_cast<std::size_t>(a);
+        const auto ib = static_cast<std::size_t>(b);
+        if (ia < num_owned) {
+            pair.slot_i = static_cast<std::int8_t>(s.findHistory(ia, s.id[ib]));
+            if (pair.slot_i >= 0)
+                keep[ia * particles::history_capacity + static_cast<std::size_t>(pair.slot_i)] = 1;
+            ++count[ia + 1];
+        }
+        if (ib < num_owned) {
+            pair.slot_j = static_cast<std::int8_t>(s.findHistory(ib, s.id[ia]));
+            if (pair.slot_j >= 0)
+                keep[ib * particles::history_capacity + static_cast<std::size_t>(pair.slot_j)] = 1;
+            ++count[ib + 1];
+        }
+        pairs_[p] = pair;
+    }
+    // History with particles that are no longer candidates cannot be a live contact.
+    for (std::size_t i = 0; i < num_owned; ++i)
+        for (int slot = 0; slot < particles::history_capacity; ++slot) {
+            const std::size_t k = i * particles::history_capacity + static_cast<std::size_t>(slot);
+            if (s.history_partner[k] >= 0 && !keep[k]) {
+                s.history_partner[k] = particles::no_partner;
+                s.history_displacement[k] = Vec3::Zero();
+            }
+        }
+    // Each owned particle sums its pairs in ascending partner id: the partition-free order.
+    for (std::size_t i = 0; i < num_owned; ++i)
+        count[i + 1] += count[i];
+    accumulation_start_ = count;
+    accumulation_.resize(count[num_owned]);
+    std::vector<std::size_t> fill(count.begin(), count.end() - 1);
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+        const auto ia = static_cast<std::size_t>(pairs_[p].i);
+        const auto ib = static_cast<std::size_t>(pairs_[p].j);
+        if (ia < num_owned)
+            accumulation_[fill[ia]++] = {static_cast<std::int32_t>(p), 0};
+        if (ib < num_owned)
+            accumulation_[fill[ib]++] = {static_cast<std::int32_t>(p), 1};
+    }
+    auto partner = [&](const Accumulation& e) {
+        const Pair& pr = pairs_[static_cast<std::size_t>(e.pair)];
+        return s.id[static_cast<std::size_t>(e.is_j ? pr.i : pr.j)];
+    };
+    for (std::size_t i = 0; i < num_owned; ++i)
+        std::sort(
+            accumulation_.begin() + static_cast<std::ptrdiff_t>(accumulation_start_[i]),
+            accumulation_.begin() + static_cast<std::ptrdiff_t>(accumulation_start_[i + 1]),
+            [&](const Accumulation& x, const Accumulation& y) { return partner(x) < partner(y); });
+    std::visit([this](const auto& law) { updatePairConstants<std::decay_t<decltype(law)>>(); },
+               contact_law_);
+    results_.resize(pairs_.size());
+    active_.assign(pairs_.size(), 0);
+}
+
+void DemSystem::computeForces() {
+    std::visit(
+        [this](const auto& contact, const auto& rolling) {
+            computeForcesWith<std::decay_t<decltype(contact)>, std::decay_t<decltype(rolling)>>();
+        },
+        contact_law_, rolling_law_);
+}
+
+template <typename Contact, typename Rolling>
+void DemSystem::computeForcesWith() {
+    auto& s = store_;
+    const Real dt = settings_.time_step;
+    const Real skin = settings_.skin;
+    const std::size_t num_owned = s.numOwned();
+    Real largest_ratio = 0;
+
+    // Body forces and the three walls, per owned particle.
+    for (std::size_t i = 0; i < num_owned; ++i) {
+        const auto sp = static_cast<std::size_t>(s.species[i] - 1);
+        const Vec3& x = s.position[i];
+        const Real r = s.radius[i];
+        Vec3 force = s.mass[i] * species_gravity_[sp] - species_drag_[sp] * s.velocity[i];
+        Vec3 torque = Vec3::Zero();
+        const Real rho = std::sqrt(x.x() * x.x() + x.y() * x.y());
+        const Real wall_overlaps[3] = {r - (walls_.radius - rho), r - (x.z() - walls_.bottom),
+                                       r - (walls_.top - x.z())};
+        for (int w = 0; w < 3; ++w) {
+            const Real overlap = wall_overlaps[w];
+            if (overlap <= -skin)
+                continue; // too far to have touched last step: no history to clear
+            const GlobalId wall_id = -1 - w;
+            std::int8_t& slot = wall_slot_[3 * i + static_cast<std::size_t>(w)];
+            if (overlap <= 0) {
+                if (slot >= 0) {
+                    s.eraseHistory(i, wall_id);
+                    slot = -1;
+                }
+                continue;
+            }
+            Vec3 normal;
+            if (w == 0)
+                normal = rho > 0 ? Vec3(-x.x() / rho, -x.y() / rho, 0) : Vec3(1, 0, 0);
+            else
+                normal = w == 1 ? Vec3(0, 0, 1) : Vec3(0, 0, -1);
+            const Real arm = r - 0.5 * overlap;
+            PairKinematics k;
+            k.overlap = overlap;
+            k.normal = normal;
+            k.relative_velocity = s.velocity[i] - arm * s.omega[i].cross(normal);
+            k.effective_radius = r;
+            k.effective_mass = s.mass[i];
+            k.relative_spin = s.omega[i];
+            if (slot < 0) {
+                slot = static_cast<std::int8_t>(s.insertHistory(i, wall_id));
+                ++statistics_.wall_contacts_started;
+                const Real v_n = k.relative_velocity.dot(normal);
+                statistics_.impact_energy += 0.5 * k.effective_mass * v_n * v_n;
+            }
+            Vec3& shear = s.historyDisplacement(i, slot);
+            const PairConstants& c = wall_constants_[3 * i + static_cast<std::size_t>(w)];
+            const ContactForce f = Contact::force(k, c, dt, shear);
+            force += f.normal + f.tangential;
+            torque +=
+                -arm * normal.cross(f.tangential) + Rolling::torque(k, c, f.normal.dot(normal));
+            largest_ratio = std::max(largest_ratio, overlap / r);
+        }
+        s.force[i] = force;
+        s.torque[i] = torque;
+    }
+
+    // Pairs, each once, in the orientation of the lower id.
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+        Pair& pair = pairs_[p];
+        const auto a = static_cast<std::size_t>(pair.i);
+        const auto b = static_cast<std::size_t>(pair.j);
+        const Vec3 d = s.position[a] - s.position[b];
+        const Real touch = s.radius[a] + s.radius[b];
+        const Real distance_squared = d.squaredNorm();
+        if (distance_squared >= touch * touch) {
+            if (pair.slot_i >= 0 || pair.slot_j >= 0) {
+                if (a < num_owned && pair.slot_i >= 0)
+                    s.eraseHistory(a, s.id[b]);
+                if (b < num_owned && pair.slot_j >= 0)
+                    s.eraseHistory(b, s.id[a]);
+                pair.slot_i = pair.slot_j = -1;
+            }
+            active_[p] = 0;
+            continue;
+        }
+        const Real distance = std::sqrt(distance_squared);
+        const Vec3 normal = d * (1 / distance);
+        const Real overlap = touch - distance;
+        const Real arm_a = s.radius[a] - 0.5 * overlap;
+        const Real arm_b = s.radius[b] - 0.5 * overlap;
+        PairKinematics k;
+        k.overlap = overlap;
+        k.normal = normal;
+        k.relative_velocity =
+            s.velocity[a] - s.velocity[b] - (arm_a * s.omega[a] + arm_b * s.omega[b]).cross(normal);
+        if constexpr (!std::is_same_v<Rolling, NoRolling>) {
+            k.effective_radius = s.radius[a] * s.radius[b] / touch;
+            k.relative_spin = s.omega[a] - s.omega[b];
+        }
+        const bool owned_a = a < num_owned;
+        const bool owned_b = b < num_owned;
+        if (pair.slot_i < 0 && pair.slot_j < 0) {
+            if (owned_a)
+                pair.slot_i = static_cast<std::int8_t>(s.insertHistory(a, s.id[b]));
+            if (owned_b)
+                pair.slot_j = static_cast<std::int8_t>(s.insertHistory(b, s.id[a]));
+            if (owned_a) {
+                const Real v_n = k.relative_velocity.dot(normal);
+                ++statistics_.contacts_started;
+                statistics_.impact_energy +=
+                    0.5 * s.mass[a] * s.mass[b] / (s.mass[a] + s.mass[b]) * v_n * v_n;
+            }
+        }
+        Vec3 shear =
+            owned_a ? s.historyDisplacement(a, pair.slot_i) : s.historyDisplacement(b, pair.slot_j);
+        const ContactForce f = Contact::force(k, pair.constants, dt, shear);
+        if (owned_a)
+            s.historyDisplacement(a, pair.slot_i) = shear;
+        if (owned_b)
+            s.historyDisplacement(b, pair.slot_j) = shear;
+        const Vec3 lever = normal.cross(f.tangential);
+        const Vec3 rolling = Rolling::torque(k, pair.constants, f.normal.dot(normal));
+        PairResult& out = results_[p];
+        out.force = f.normal + f.tangential;
+        out.torque_i = -arm_a * lever + rolling;
+        out.torque_j = -arm_b * lever - rolling;
+        active_[p] = 1;
+        largest_ratio = std::max(largest_ratio, overlap / std::min(s.radius[a], s.radius[b]));
+    }
+
+    for (std::size_t i = 0; i < num_owned; ++i) {
+        Vec3 force = s.force[i];
+        Vec3 torque = s.torque[i];
+        for (std::size_t e = accumulation_start_[i]; e < accumulation_start_[i + 1]; ++e) {
+            const auto p = static_cast<std::size_t>(accumulation_[e].pair);
+            if (!active_[p])
+                continue;
+            const PairResult& r = results_[p];
+            if (accumulation_[e].is_j) {
+                force -= r.force;
+                torque += r.torque_j;
+            } else {
+                force += r.force;
+                torque += r.torque_i;
+            }
+        }
+        s.force[i] = force;
+        s.torque[i] = torque;
+    }
+    statistics_.largest_overlap_ratio = largest_ratio;
+}
+
+void DemSystem::checkGuards() const {
+    const auto& s = store_;
+    if (statistics_.largest_overlap_ratio > settings_.overlap_guard_fraction)
+        reportOverlap();
+    for (std::size_t i = 0; i < s.numOwned(); ++i) {
+        const Real sum = s.position[i].sum() + s.velocity[i].sum() + s.omega[i].sum() +
+                         s.force[i].sum() + s.torque[i].sum();
+        if (!std::isfinite(sum))
+            throw Fault("DEM stopped at t = " + std::to_string(time_) +
+                        " s: non-finite position, velocity, spin, force or torque of " +
+                        describe(s, i));
+    }
+}
+
+void DemSystem::reportOverlap() const {
+    const auto& s = store_;
+    const Real limit = settings_.overlap_guard_fraction;
+    std::ostringstream out;
+    out.precision(4);
+    out << "DEM stopped at t = " << time_ << " s: overlap beyond overlap_guard_fraction = " << limit
+        << " of the radius (criterion δ/min(r_i, r_j) > " << limit
+        << "; the step may be too long for the impact speeds, or particles were placed "
+           "overlapping):";
+    int reported = 0;
+    for (std::size_t p = 0; p < pairs_.size() && reported < 10; ++p) {
+        const auto a = static_cast<std::size_t>(pairs_[p].i);
+        const auto b = static_cast<std::size_t>(pairs_[p].j);
+        const Real overlap = s.radius[a] + s.radius[b] - (s.position[a] - s.position[b]).norm();
+        const Real ratio = overlap / std::min(s.radius[a], s.radius[b]);
+        if (ratio > limit) {
+            out << "\n  δ/r = " << ratio << " between " << describe(s, a) << " and "
+                << describe(s, b);
+            ++reported;
+        }
+    }
+    for (std::size_t i = 0; i < s.numOwned() && reported < 10; ++i) {
+        const Vec3& x = s.position[i];
+        const Real r = s.radius[i];
+        const Real wall_overlaps[3] = {
+            r - (walls_.radius - std::sqrt(x.x() * x.x() + x.y() * x.y())),
+            r - (x.z() - walls_.bottom), r - (walls_.top - x.z())};
+        const char* names[3] = {"tube wall", "bottom wall", "top wall"};
+        for (int w = 0; w < 3; ++w)
+            if (wall_overlaps[w] / r > limit) {
+                out << "\n  δ/r = " << wall_overlaps[w] / r << " between " << describe(s, i)
+                    << " and the " << names[w];
+                ++reported;
+            }
+    }
+    throw Fault(out.str());
+}
+
+Real DemSystem::kineticEnergy() const {
+    Real e = 0;
+    for (std::size_t i = 0; i < store_.numOwned(); ++i)
+        e += 0.5 * store_.mass[i] * store_.velocity[i].squaredNorm() +
+             0.5 * store_.inertia[i] * store_.omega[i].squaredNorm();
+    return e;
+}
+
+Real DemSystem::contactEnergy() const {
+    const auto& s = store_;
+    Real e = 0;
+    const std::size_t num_owned = s.numOwned();
+    for (const Pair& pair : pairs_) {
+        const auto a = static_cast<std::size_t>(pair.i);
+        const auto b = static_cast<std::size_t>(pair.j);
+        const Real touch = s.radius[a] + s.radius[b];
+        const Real overlap = touch - (s.position[a] - s.position[b]).norm();
+        if (overlap <= 0)
+            continue;
+        const Real share = (a < num_owned ? 0.5 : 0.0) + (b < num_owned ? 0.5 : 0.0);
+        e += share * HertzMindlin::normalEnergy(overlap, pair.constants);
+    }
+    for (std::size_t i = 0; i < num_owned; ++i) {
+        const Vec3& x = s.position[i];
+        const Real r = s.radius[i];
+        const Real wall_overlaps[3] = {
+            r - (walls_.radius - std::sqrt(x.x() * x.x() + x.y() * x.y())),
+            r - (x.z() - walls_.bottom), r - (walls_.top - x.z())};
+        for (int w = 0; w < 3; ++w)
+            if (wall_overlaps[w] > 0)
+                e += HertzMindlin::normalEnergy(
+                    wall_overlaps[w], wall_constants_[3 * i + static_cast<std::size_t>(w)]);
+    }
+    return e;
+}
+
+Real DemSystem::gravitationalEnergy() const {
+    Real e = 0;
+    for (std::size_t i = 0; i < store_.numOwned(); ++i)
+        e -= store_.mass[i] * species_gravity_[static_cast<std::size_t>(store_.species[i] - 1)].dot(
+                                  store_.position[i]);
+    return e;
+}
+
+} // namespace tubebed::dem

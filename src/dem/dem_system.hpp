@@ -1,0 +1,164 @@
+#pragma once
+// The DEM driver for one rank: contact forces, walls, body forces and velocity-Verlet
+// integration of the owned particles of a ParticleStore, given current ghosts. It never
+// communicates; the caller moves particles between steps:
+//
+//   dem.initialize();                       // ghosts current: neighbours + forces at t = 0
+//   loop:
+//     dem.beginStep();                      // half kick + drift of the owned particles
+//     if (any rank's dem.needsRebuild()) {  // someone moved more than skin/2
+//         migrate; [dem.sortOwned();] build ghosts (distance interactionRange());
+//         dem.rebuildNeighbours();
+//     } else {
+//         gather ghost positions, velocities, spins;
+//     }
+//     dem.finishStep();                     // forces at the new positions + half kick + guards
+//
+// Cross-rank pairs are computed on both ranks, with no reverse (scatter-add) exchange: each pair
+// is evaluated with the lower global id as "i", from identical inputs, and each particle sums
+// its contacts in ascending partner id, so every owned particle gets bit-for-bit the force it
+// would get on one rank, whatever the partition. The shear history of a pair is kept by both
+// particles, in that same orientation. Gravity, stand-in drag, walls and the external force
+// (store.external_force, set by the coupling) are applied per particle.
+//
+// Velocity Verlet: v ← v + ½Δt a; x ← x + Δt v; forces(x, v); v ← v + ½Δt a, with
+// a = (F + F_ext)/(m + m_added) and the same for spins with the torques (I = 2/5 m r²).
+// Damping, friction and drag see the mid-step velocity, as in LIGGGHTS; that keeps the shear
+// displacement (δ_t += v_t Δt) second order like the positions. (A velocity predicted to the
+// end of the step makes the tangential rebound first order in Δt: measured, then dropped.)
+// Between beginStep() and finishStep() store.velocity is the mid-step velocity (what the
+// ghosts carry); after finishStep() positions and velocities belong to the same instant.
+
+#include "dem/contact_registry.hpp"
+#include "dem/settings.hpp"
+#include "dem/timestep.hpp"
+#include "particles/insertion.hpp"
+#include "particles/neighbours.hpp"
+#include "particles/store.hpp"
+
+#include <cstdint>
+#include <vector>
+
+namespace tubebed::dem {
+
+// Wall ids in the contact history (particle ids are ≥ 0).
+inline constexpr GlobalId tube_wall_id = -1;
+inline constexpr GlobalId bottom_wall_id = -2;
+inline constexpr GlobalId top_wall_id = -3;
+
+struct DemStatistics {
+    std::int64_t steps = 0;
+    std::int64_t rebuilds = 0;
+    std::int64_t contacts_started = 0; // particle-particle (counted where the lower id is owned)
+    std::int64_t wall_contacts_started = 0;
+    Real impact_energy = 0;          // Σ ½ m* v_n² at the start of those (and wall) contacts, J
+    Real largest_overlap_ratio = 0;  // max δ/min(r) seen in the last step
+    std::size_t candidate_pairs = 0; // in the current Verlet list
+};
+
+class DemSystem {
+public:
+    // Validates the settings, checks the time step (InputError unless accepted) and selects
+    // the contact laws. The store is used, not owned; it may already hold particles.
+    DemSystem(const DemSettings& settings, const TubeWalls& walls, particles::ParticleStore& store);
+
+    // Owned particles for placed spheres (mass, inertia from their species), ids from first_id.
+    static void addParticles(particles::ParticleStore& store, const DemSettings& settings,
+                             const std::vector<particles::PlacedSphere>& spheres,
+                             GlobalId first_id);
+    // Random insertion of settings.insertion (the batches in order) into the tube, as owned
+    // particles with ids first_id, first_id + 1, ... (call on one rank, then migrate).
+    static void insertParticles(particles::ParticleStore& store, const DemSettings& settings,
+                                const TubeWalls& walls, GlobalId first_id = 0);
+
+    void initialize();
+    void beginStep();
+    // Local: has an owned particle moved more than half the skin since the last rebuild?
+    bool needsRebuild() const;
+    void rebuildNeighbours();
+    void finishStep();
+    // One whole step for a single rank without ghosts (sorts the particles at each rebuild).
+    void step();
+    // Optional, for memory locality: reorders the owned particles bin by bin. Only while there
+    // are no ghosts, i.e. after migration and before the ghost plan is built (the plan holds
+    // owned indices).
+    void sortOwned();
+
+    // Ghost distance the caller must use: every particle within it may touch an owned one
+    // before the next rebuild (2 r_max + skin).
+    Real interactionRange() const { return 2 * largest_radius_ + settings_.skin; }
+    Real timeStep() const { return settings_.time_step; }
+    Real time() const { return time_; }
+    const TimeStepReport& timeStepReport() const { return time_step_report_; }
+    const DemStatistics& statistics() const { return statistics_; }
+    const DemSettings& settings() const { return settings_; }
+
+    // Diagnostics over the owned particles (sum over ranks for the total):
+    Real kineticEnergy() const; // translational + rotational, J
+    // Normal elastic energy of the contacts (pairs with a ghost count half), J. The tangential
+    // spring energy is left out (it is zero without friction).
+    Real contactEnergy() const;
+    Real gravitationalEnergy() const; // Σ m g_eff·(−x) with the effective gravity, J
+
+private:
+    struct Pair {
+        LocalIndex i = 0; // lower global id
+        LocalIndex j = 0;
+        std::int8_t slot_i = -1; // history slot in i (if owned) / j (if owned), −1 none
+        std::int8_t slot_j = -1;
+        PairConstants constants;
+    };
+    struct PairResult {
+        Vec3 force = Vec3::Zero(); // on i
+        Vec3 torque_i = Vec3::Zero();
+        Vec3 torque_j = Vec3::Zero();
+    };
+    struct Accumulation {
+        std::int32_t pair = 0;
+        std::int8_t is_j = 0;
+    };
+
+    template <typename Contact, typename Rolling>
+    void computeForcesWith();
+    void computeForces();
+    template <bool with_checksum>
+    Real kick(); // returns a checksum of the new velocities and spins (finite or not)
+    void updateParticleConstants(); // per owned particle, after every reordering
+    template <typename Contact>
+    void updatePairConstants();
+    void checkGuards() const; // throws Fault naming what went wrong
+    [[noreturn]] void reportOverlap() const;
+    const PairMaterial& pairMaterial(std::int32_t species_i, std::int32_t species_j) const {
+        return pair_table_[static_cast<std::size_t>(species_i - 1) * num_species_ +
+                           static_cast<std::size_t>(species_j - 1)];
+    }
+
+    DemSettings settings_;
+    TubeWalls walls_;
+    particles::ParticleStore& store_;
+    TimeStepReport time_step_report_;
+    ContactLaw contact_law_;
+    RollingLaw rolling_law_;
+    std::size_t num_species_ = 0;
+    std::vector<PairMaterial> pair_table_;  // species × species
+    std::vector<PairMaterial> wall_table_;  // 3 walls × species
+    std::vector<Vec3> species_gravity_;     // effective gravity per species
+    std::vector<Real> species_drag_;        // N s/m, 0 when the stand-in is off
+    std::vector<Real> species_mass_factor_; // (m + m_added)/m
+    Real largest_radius_ = 0;
+    Real time_ = 0;
+    DemStatistics statistics_;
+
+    particles::VerletList verlet_;
+    std::vector<Pair> pairs_;
+    std::vector<PairResult> results_;
+    std::vector<std::uint8_t> active_;
+    std::vector<std::size_t> accumulation_start_; // per owned particle, CSR
+    std::vector<Accumulation> accumulation_;
+    std::vector<Real> inverse_mass_; // 1/(m + m_added) of the owned particles
+    std::vector<Real> inverse_inertia_;
+    std::vector<PairConstants> wall_constants_; // 3 per owned particle: tube, bottom, top
+    std::vector<std::int8_t> wall_slot_;        // their history slots, −1 none
+};
+
+} // namespace tubebed::dem

@@ -1,0 +1,1 @@
+tubebed_module(fields SOURCES local_mesh.cpp cell_field.cpp DEPENDS mesh parallel)

@@ -1,0 +1,592 @@
+// Fluid solver set-up, the PISO pressure correctors, gradients and diagnostics. The momentum
+// matrix and its solvers are in momentum.cpp.
+#include "fluid/fluid_solver.hpp"
+
+#include "core/error.hpp"
+#include "core/log.hpp"
+#include "core/timer.hpp"
+#include "linsolve/petsc_session.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <iomanip>
+#include <limits>
+#include <sstream>
+
+namespace tubebed::fluid {
+
+namespace {
+inline std::size_t idx(std::int64_t i) {
+    return static_cast<std::size_t>(i);
+}
+constexpr int wall = static_cast<int>(mesh::Patch::wall);
+constexpr int inlet = static_cast<int>(mesh::Patch::inlet);
+constexpr int outlet = static_cast<int>(mesh::Patch::outlet);
+} // namespace
+
+int StepReport::pressureIterations() const {
+    int total = 0;
+    for (const auto& solve : pressure)
+        total += solve.iterations;
+    return total;
+}
+
+std::string StepReport::format() const {
+    std::ostringstream line;
+    line << "fluid step " << step << " t=" << std::setprecision(6) << time << " p-its";
+    for (const auto& solve : pressure)
+        line << ' ' << solve.iterations;
+    line << std::setprecision(3) << " p-res "
+         << (pressure.empty() ? 0.0 : pressure.back().final_residual) << " U-its "
+         << momentum_iterations[0] << '/' << momentum_iterations[1] << '/' << momentum_iterations[2]
+         << " U-res "
+         << std::max({momentum_final_residual[0], momentum_final_residual[1],
+                      momentum_final_residual[2]})
+         << " Co " << max_courant << " mass " << mass_imbalance << " (cell "
+         << max_cell_mass_imbalance << ") " << std::setprecision(4) << seconds_total * 1e3 << " ms";
+    return line.str();
+}
+
+FluidSolver::FluidSolver(const fields::LocalMesh& mesh, const FluidSettings& settings)
+    : mesh_(mesh), settings_(settings),
+      piso_(settings.n_correctors, settings.n_non_orth_correctors) {
+    settings_.validate();
+    linsolve::initialize();
+    linsolve::insertOptions(settings_.pressure_options);
+    nu_ = settings_.viscosity / settings_.density;
+    n_owned_ = idx(mesh.numOwned());
+    n_local_ = idx(mesh.numLocal());
+
+    u_.assign(n_local_, Vec3::Zero());
+    u_old_ = u_;
+    p_.assign(n_local_, 0.0);
+    eps_.assign(n_local_, 1.0);
+    eps_old_ = eps_;
+    drag_.assign(n_local_, 0.0);
+    particle_velocity_.assign(n_local_, Vec3::Zero());
+    explicit_force_.assign(n_local_, Vec3::Zero());
+    grad_p_.assign(n_local_, Vec3::Zero());
+    grad_u_.assign(9 * n_local_, 0.0);
+    rD_.assign(n_local_, 0.0);
+    hbya_.assign(n_local_, Vec3::Zero());
+    cell_imbalance_.assign(n_owned_, 0.0);
+
+    const std::size_t faces = mesh.numFaces();
+    flux_.assign(faces, 0.0);
+    flux_star_.assign(faces, 0.0);
+    nonorth_flux_.assign(faces, 0.0);
+    pressure_coefficient_.assign(faces, 0.0);
+    for (int p = 0; p < mesh::num_patches; ++p)
+        boundary_flux_[idx(p)].assign(mesh.patch[idx(p)].size(), 0.0);
+    outlet_coefficient_.assign(mesh.patch[outlet].size(), 0.0);
+    outlet_flux_star_.assign(mesh.patch[outlet].size(), 0.0);
+
+    // Outlet centroid from the replicated mesh (the same on every rank).
+    const mesh::Mesh& global = mesh.mesh();
+    const mesh::PatchRange outlet_range = global.patchRange(mesh::Patch::outlet);
+    Real outlet_area = 0.0;
+    for (GlobalId f = outlet_range.start; f < outlet_range.start + outlet_range.count; ++f) {
+        const Real area = global.faceAreaVectors()[idx(f)].norm();
+        outlet_area += area;
+        outlet_centre_ += area * global.faceCentres()[idx(f)];
+    }
+    if (outlet_area > 0)
+        outlet_centre_ /= outlet_area;
+    computeInletProfile();
+
+    for (auto& d : diag_)
+        d.assign(n_owned_, 0.0);
+    diag_mean_.assign(n_owned_, 0.0);
+    off_.assign(mesh.column.size(), 0.0);
+    source_.assign(n_owned_, Vec3::Zero());
+
+    // Pressure pattern: each owned row's CSR columns with the diagonal merged in, by global row.
+    pattern_start_.assign(n_owned_ + 1, 0);
+    slot_value_.assign(mesh.column.size(), -1);
+    diag_value_.assign(n_owned_, -1);
+    for (std::size_t r = 0; r < n_owned_; ++r) {
+        const std::int64_t own_row = mesh.row_of[r];
+        bool diagonal_placed = false;
+        for (auto k = mesh.row_start[r]; k < mesh.row_start[r + 1]; ++k) {
+            const std::int64_t column = mesh.row_of[idx(mesh.column[idx(k)])];
+            if (!diagonal_placed && column > own_row) {
+                diag_value_[r] = static_cast<std::int32_t>(pattern_columns_.size());
+                pattern_columns_.push_back(own_row);
+                diagonal_placed = true;
+            }
+            slot_value_[idx(k)] = static_cast<std::int32_t>(pattern_columns_.size());
+            pattern_columns_.push_back(column);
+        }
+        if (!diagonal_placed) {
+            diag_value_[r] = static_cast<std::int32_t>(pattern_columns_.size());
+            pattern_columns_.push_back(own_row);
+        }
+        pattern_start_[r + 1] = static_cast<std::int32_t>(pattern_columns_.size());
+    }
+    matrix_values_.assign(pattern_columns_.size(), 0.0);
+    rhs_.assign(n_owned_, 0.0);
+    solution_.assign(n_owned_, 0.0);
+    pressure_solver_ = std::make_unique<linsolve::SparseSolver>(
+        mesh.comm(), mesh.first_row, mesh.num_global_rows, pattern_start_, pattern_columns_,
+        "pressure_", linsolve::SolverDefaults{"cg", "gamg"});
+    pressure_solver_->setRebuildInterval(settings_.pressure_rebuild_interval);
+    if (settings_.momentum_solver == MomentumSolver::petsc) {
+        momentum_solver_ = std::make_unique<linsolve::SparseSolver>(
+            mesh.comm(), mesh.first_row, mesh.num_global_rows, pattern_start_, pattern_columns_,
+            "momentum_", linsolve::SolverDefaults{"bcgs", "bjacobi", 0.0, {}});
+        momentum_solver_->setRebuildInterval(1);
+    }
+}
+
+FluidSolver::~FluidSolver() = default;
+
+std::string FluidSolver::pressureSolverName() const {
+    return pressure_solver_->describe();
+}
+
+void FluidSolver::computeInletProfile() {
+    // The profile from the replicated mesh, so that its normalisation needs no communication.
+    const mesh::Mesh& global = mesh_.mesh();
+    const mesh::PatchRange range = global.patchRange(mesh::Patch::inlet);
+    const Real radius = global.wallRadius();
+    const auto shape = [&](const Vec3& x) {
+        if (settings_.inlet_profile == InletProfile::uniform)
+            return 1.0;
+        const Real r2 = (x.x() * x.x() + x.y() * x.y()) / (radius * radius);
+        return std::max(0.0, 2.0 * (1.0 - r2));
+    };
+    Real area_total = 0.0, shape_total = 0.0;
+    for (GlobalId f = range.start; f < range.start + range.count; ++f) {
+        const Real area = global.faceAreaVectors()[idx(f)].norm();
+        area_total += area;
+        shape_total += area * shape(global.faceCentres()[idx(f)]);
+    }
+    inlet_area_ = area_total;
+    const Real scale = shape_total > 0 ? area_total / shape_total : 0.0;
+    const fields::BoundaryFaces& faces = mesh_.patch[inlet];
+    inlet_superficial_.resize(faces.size());
+    for (std::size_t i = 0; i < faces.size(); ++i) {
+        const Vec3 inward = -faces.area[i].normalized();
+        inlet_superficial_[i] = settings_.inlet_velocity * scale * shape(faces.centre[i]) * inward;
+        boundary_flux_[inlet][i] = inlet_superficial_[i].dot(faces.area[i]);
+    }
+}
+
+void FluidSolver::setInitialVoidFraction(const fields::ScalarField& eps) {
+    TUBEBED_ASSERT(eps.size() >= n_owned_);
+    std::copy(eps.begin(), eps.begin() + static_cast<std::ptrdiff_t>(n_owned_), eps_.begin());
+    fields::exchange(mesh_, eps_);
+    eps_old_ = eps_;
+    computeInletProfile();
+    if (fluxes_initialised_)
+        initialiseFluxes();
+}
+
+void FluidSolver::setVelocity(const fields::VectorField& velocity) {
+    TUBEBED_ASSERT(velocity.size() >= n_owned_);
+    std::copy(velocity.begin(), velocity.begin() + static_cast<std::ptrdiff_t>(n_owned_),
+              u_.begin());
+    fields::exchange(mesh_, u_);
+    u_old_ = u_;
+    initialiseFluxes();
+}
+
+void FluidSolver::initialiseFluxes() {
+    fields::exchange(mesh_, eps_);
+    fields::exchange(mesh_, u_);
+    for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
+        const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
+        const Real w = mesh_.face_weight[f];
+        const Vec3 superficial = w * eps_[o] * u_[o] + (1 - w) * eps_[n] * u_[n];
+        flux_[f] = superficial.dot(mesh_.face_area[f]);
+    }
+    const fields::BoundaryFaces& out = mesh_.patch[outlet];
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        const auto o = idx(out.owner[i]);
+        boundary_flux_[outlet][i] = eps_[o] * u_[o].dot(out.area[i]);
+    }
+    std::fill(boundary_flux_[wall].begin(), boundary_flux_[wall].end(), 0.0);
+    fluxes_initialised_ = true;
+}
+
+fields::ScalarField FluidSolver::modifiedPressure() const {
+    fields::ScalarField p(n_local_);
+    for (std::size_t c = 0; c < n_local_; ++c)
+        p[c] = settings_.density * p_[c];
+    return p;
+}
+
+fields::ScalarField FluidSolver::staticPressure() const {
+    fields::ScalarField p(n_local_);
+    for (std::size_t c = 0; c < n_local_; ++c)
+        p[c] =
+            settings_.density * (p_[c] + settings_.gravity.dot(mesh_.centre[c] - outlet_centre_));
+    return p;
+}
+
+void FluidSolver::scalarGradient(const fields::ScalarField& phi, std::vector<Vec3>& gradient,
+                                 bool outlet_zero) {
+    std::fill(gradient.begin(), gradient.begin() + static_cast<std::ptrdiff_t>(n_owned_),
+              Vec3::Zero());
+    for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
+        const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
+        const Real w = mesh_.face_weight[f];
+        const Vec3 contribution = (w * phi[o] + (1 - w) * phi[n]) * mesh_.face_area[f];
+        if (o < n_owned_)
+            gradient[o] += contribution;
+        if (n < n_owned_)
+            gradient[n] -= contribution;
+    }
+    for (int p = 0; p < mesh::num_patches; ++p) {
+        const fields::BoundaryFaces& faces = mesh_.patch[idx(p)];
+        const bool zero = outlet_zero && p == outlet;
+        for (std::size_t i = 0; i < faces.size(); ++i) {
+            const auto o = idx(faces.owner[i]);
+            if (!zero)
+                gradient[o] += phi[o] * faces.area[i];
+        }
+    }
+    for (std::size_t c = 0; c < n_owned_; ++c)
+        gradient[c] /= mesh_.volume[c];
+    mesh_.halo().exchange(std::span<Vec3>(gradient));
+}
+
+void FluidSolver::velocityGradient() {
+    std::fill(grad_u_.begin(), grad_u_.begin() + static_cast<std::ptrdiff_t>(9 * n_owned_), 0.0);
+    const auto add = [this](std::size_t cell, const Vec3& area, const Vec3& value, Real sign) {
+        Real* g = &grad_u_[9 * cell];
+        for (int i = 0; i < 3; ++i)
+            for (int j = 0; j < 3; ++j)
+                g[3 * i + j] += sign * area[i] * value[j];
+    };
+    for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
+        const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
+        const Real w = mesh_.face_weight[f];
+        const Vec3 value = w * u_[o] + (1 - w) * u_[n];
+        if (o < n_owned_)
+            add(o, mesh_.face_area[f], value, 1.0);
+        if (n < n_owned_)
+            add(n, mesh_.face_area[f], value, -1.0);
+    }
+    for (int p = 0; p < mesh::num_patches; ++p) {
+        const fields::BoundaryFaces& faces = mesh_.patch[idx(p)];
+        for (std::size_t i = 0; i < faces.size(); ++i) {
+            const auto o = idx(faces.owner[i]);
+            Vec3 value = u_[o]; // outlet: zero gradient
+            if (p == inlet)
+                value = inlet_superficial_[i] / eps_[o];
+            else if (p == wall) {
+                if (settings_.slip_wall) {
+                    const Vec3 normal = faces.area[i].normalized();
+                    value = u_[o] - u_[o].dot(normal) * normal;
+                } else
+                    value = Vec3::Zero();
+            }
+            add(o, faces.area[i], value, 1.0);
+        }
+    }
+    for (std::size_t c = 0; c < n_owned_; ++c)
+        for (int k = 0; k < 9; ++k)
+            grad_u_[9 * c + idx(k)] /= mesh_.volume[c];
+    fields::exchange(mesh_, std::span<Real>(grad_u_), 9);
+}
+
+StepReport FluidSolver::step() {
+    const double start = wallSeconds();
+    StepReport report;
+    report.step = step_ + 1;
+    report.time = time_ + settings_.dt;
+    fields::exchange(mesh_, eps_);
+    if (!fluxes_initialised_)
+        initialiseFluxes();
+    // The inlet fixes ε u: with ε changing at the inlet, the interstitial inlet velocity does.
+    u_old_ = u_;
+
+    double t0 = wallSeconds();
+    velocityGradient();
+    scalarGradient(p_, grad_p_, true);
+    assembleMomentum();
+    solveMomentum(report);
+    report.seconds_momentum = wallSeconds() - t0;
+
+    pressureCorrectors(report);
+    std::string problem = findNonFinite(report.step);
+    const int bad_ranks = diagnostics(report, problem.empty() ? 0 : 1);
+    if (bad_ranks > 0)
+        throw Fault(problem.empty() ? "fluid: non-finite values on another rank at step " +
+                                          std::to_string(report.step) + " (see its message)"
+                                    : problem);
+
+    eps_old_ = eps_;
+    time_ = report.time;
+    step_ = report.step;
+    report.seconds_total = wallSeconds() - start;
+    return report;
+}
+
+void FluidSolver::computeHbyA() {
+    // HbyA = (b − Σ_N a_N u_N + (ā − a_c) u_c) / ā, ā the mean of the component diagonals.
+    for (std::size_t c = 0; c < n_owned_; ++c) {
+        Vec3 h = source_[c];
+        for (auto k = mesh_.row_start[c]; k < mesh_.row_start[c + 1]; ++k)
+            h -= off_[idx(k)] * u_[idx(mesh_.column[idx(k)])];
+        const Real a = diag_mean_[c];
+        for (int i = 0; i < 3; ++i)
+            h[i] += (a - diag_[idx(i)][c]) * u_[c][i];
+        hbya_[c] = h / a;
+    }
+    fields::exchange(mesh_, hbya_);
+}
+
+void FluidSolver::assemblePressureMatrix() {
+    for (std::size_t c = 0; c < n_owned_; ++c)
+        rD_[c] = eps_[c] * mesh_.volume[c] / diag_mean_[c];
+    fields::exchange(mesh_, rD_);
+    std::fill(matrix_values_.begin(), matrix_values_.end(), 0.0);
+    for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
+        const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
+        const Real w = mesh_.face_weight[f];
+        const Real coefficient =
+            (w * eps_[o] * rD_[o] + (1 - w) * eps_[n] * rD_[n]) * mesh_.face_delta[f];
+        pressure_coefficient_[f] = coefficient;
+        if (o < n_owned_) {
+            matrix_values_[idx(diag_value_[o])] += coefficient;
+            matrix_values_[idx(slot_value_[idx(mesh_.owner_slot[f])])] = -coefficient;
+        }
+        if (n < n_owned_) {
+            matrix_values_[idx(diag_value_[n])] += coefficient;
+            matrix_values_[idx(slot_value_[idx(mesh_.neighbour_slot[f])])] = -coefficient;
+        }
+    }
+    const fields::BoundaryFaces& out = mesh_.patch[outlet];
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        const auto o = idx(out.owner[i]);
+        const Real coefficient = eps_[o] * rD_[o] * out.delta[i];
+        outlet_coefficient_[i] = coefficient;
+        matrix_values_[idx(diag_value_[o])] += coefficient;
+    }
+    pressure_solver_->setValues(matrix_values_);
+}
+
+void FluidSolver::pressureCorrectors(StepReport& report) {
+    double t0 = wallSeconds();
+    assemblePressureMatrix();
+    report.seconds_pressure_assembly += wallSeconds() - t0;
+    const Real inv_dt = 1.0 / settings_.dt;
+    const fields::BoundaryFaces& out = mesh_.patch[outlet];
+    for (int corrector = 0; corrector < piso_.correctors(); ++corrector) {
+        t0 = wallSeconds();
+        computeHbyA();
+        for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
+            const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
+            const Real w = mesh_.face_weight[f];
+            flux_star_[f] =
+                (w * eps_[o] * hbya_[o] + (1 - w) * eps_[n] * hbya_[n]).dot(mesh_.face_area[f]);
+        }
+        for (std::size_t i = 0; i < out.size(); ++i) {
+            const auto o = idx(out.owner[i]);
+            outlet_flux_star_[i] = eps_[o] * hbya_[o].dot(out.area[i]);
+        }
+        report.seconds_pressure_assembly += wallSeconds() - t0;
+        for (int non_orth = 0; non_orth <= piso_.nonOrthCorrectors(); ++non_orth) {
+            t0 = wallSeconds();
+            // Explicit parts of the face gradient, from the latest pressure: the
+            // non-orthogonal remainder, and the difference between the (εD)-weighted mean of
+            // the cell gradients, which HbyA carries to the face, and (εD)_f times their plain
+            // mean. Where εD jumps (a porous plug) the latter makes the face gradients average
+            // the cell gradients as the momentum balance does; where εD is smooth it vanishes.
+            // The right-hand side gathers −Σ_f (F* − explicit) − V ∂ε/∂t per owned cell.
+            for (std::size_t c = 0; c < n_owned_; ++c)
+                rhs_[c] = -mesh_.volume[c] * (eps_[c] - eps_old_[c]) * inv_dt;
+            for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
+                const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
+                const Real w = mesh_.face_weight[f];
+                const Real owner_part = w * eps_[o] * rD_[o];
+                const Real neighbour_part = (1 - w) * eps_[n] * rD_[n];
+                const Real coefficient = owner_part + neighbour_part;
+                const Vec3 gradient = w * grad_p_[o] + (1 - w) * grad_p_[n];
+                const Vec3 weighted = owner_part * grad_p_[o] + neighbour_part * grad_p_[n];
+                const Real explicit_part =
+                    coefficient * mesh_.face_correction[f].dot(gradient) +
+                    (weighted - coefficient * gradient).dot(mesh_.face_area[f]);
+                nonorth_flux_[f] = explicit_part;
+                const Real explicit_flux = flux_star_[f] - explicit_part;
+                if (o < n_owned_)
+                    rhs_[o] -= explicit_flux;
+                if (n < n_owned_)
+                    rhs_[n] += explicit_flux;
+            }
+            const fields::BoundaryFaces& in = mesh_.patch[inlet];
+            for (std::size_t i = 0; i < in.size(); ++i)
+                rhs_[idx(in.owner[i])] -= boundary_flux_[inlet][i];
+            for (std::size_t i = 0; i < out.size(); ++i)
+                rhs_[idx(out.owner[i])] -= outlet_flux_star_[i];
+            std::copy(p_.begin(), p_.begin() + static_cast<std::ptrdiff_t>(n_owned_),
+                      solution_.begin());
+            report.seconds_pressure_assembly += wallSeconds() - t0;
+
+            t0 = wallSeconds();
+            linsolve::Tolerances tolerances;
+            tolerances.absolute = settings_.pressure_absolute_tolerance;
+            tolerances.relative = piso_.finalSolve(corrector, non_orth)
+                                      ? settings_.pressure_final_relative_tolerance
+                                      : settings_.pressure_relative_tolerance;
+            tolerances.max_iterations = settings_.pressure_max_iterations;
+            const linsolve::SolveReport solve =
+                pressure_solver_->solve(rhs_, solution_, tolerances);
+            report.pressure.push_back(solve);
+            report.seconds_pressure_solve += wallSeconds() - t0;
+            if (!solve.converged)
+                pressureFault(solve, corrector, non_orth);
+            t0 = wallSeconds();
+            std::copy(solution_.begin(), solution_.end(), p_.begin());
+            fields::exchange(mesh_, p_);
+            if (!piso_.finalNonOrth(non_orth))
+                scalarGradient(p_, grad_p_, true);
+            report.seconds_correction += wallSeconds() - t0;
+        }
+        t0 = wallSeconds();
+        // Conservative fluxes from the pressure just solved and, in the same face loop, the
+        // Gauss gradient of that pressure; then the cell velocities.
+        std::fill(grad_p_.begin(), grad_p_.begin() + static_cast<std::ptrdiff_t>(n_owned_),
+                  Vec3::Zero());
+        for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
+            const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
+            flux_[f] =
+                flux_star_[f] - pressure_coefficient_[f] * (p_[n] - p_[o]) - nonorth_flux_[f];
+            const Real w = mesh_.face_weight[f];
+            const Vec3 contribution = (w * p_[o] + (1 - w) * p_[n]) * mesh_.face_area[f];
+            if (o < n_owned_)
+                grad_p_[o] += contribution;
+            if (n < n_owned_)
+                grad_p_[n] -= contribution;
+        }
+        for (std::size_t i = 0; i < out.size(); ++i) {
+            const auto o = idx(out.owner[i]);
+            boundary_flux_[outlet][i] = outlet_flux_star_[i] + outlet_coefficient_[i] * p_[o];
+        }
+        for (int patch : {inlet, wall}) { // zero gradient: p_b = p_P; the outlet has p_b = 0
+            const fields::BoundaryFaces& faces = mesh_.patch[idx(patch)];
+            for (std::size_t i = 0; i < faces.size(); ++i)
+                grad_p_[idx(faces.owner[i])] += p_[idx(faces.owner[i])] * faces.area[i];
+        }
+        for (std::size_t c = 0; c < n_owned_; ++c)
+            grad_p_[c] /= mesh_.volume[c];
+        mesh_.halo().exchange(std::span<Vec3>(grad_p_));
+        for (std::size_t c = 0; c < n_owned_; ++c)
+            u_[c] = hbya_[c] - rD_[c] * grad_p_[c];
+        fields::exchange(mesh_, u_);
+        report.seconds_correction += wallSeconds() - t0;
+    }
+}
+
+void FluidSolver::pressureFault(const linsolve::SolveReport& solve, int corrector,
+                                int non_orth) const {
+    // Where: the owned cell with the largest pressure-equation source.
+    std::size_t worst = 0;
+    for (std::size_t c = 1; c < n_owned_; ++c)
+        if (!(std::abs(rhs_[c]) <= std::abs(rhs_[worst])))
+            worst = c;
+    std::ostringstream message;
+    message << "fluid: pressure solve (" << pressure_solver_->describe() << ") failed at step "
+            << step_ + 1 << ", corrector " << corrector + 1 << ", non-orthogonal iteration "
+            << non_orth << ": " << solve.reason << " after " << solve.iterations
+            << " iterations, normalised residual " << solve.initial_residual << " -> "
+            << solve.final_residual;
+    if (n_owned_ > 0) {
+        const Vec3& x = mesh_.centre[worst];
+        message << "; on rank " << mesh_.comm().rank() << " the largest source is in cell "
+                << mesh_.cell_global[worst] << " at (" << x.x() << ", " << x.y() << ", " << x.z()
+                << ") m, " << rhs_[worst] << " m³/s";
+    }
+    throw Fault(message.str());
+}
+
+int FluidSolver::diagnostics(StepReport& report, int bad_here) {
+    const Real inv_dt = 1.0 / settings_.dt;
+    std::fill(cell_imbalance_.begin(), cell_imbalance_.end(), 0.0);
+    std::vector<Real>& outflow = scratch_; // Σ|φ| per cell for the Courant number
+    outflow.assign(n_owned_, 0.0);
+    for (std::size_t c = 0; c < n_owned_; ++c)
+        cell_imbalance_[c] = mesh_.volume[c] * (eps_[c] - eps_old_[c]) * inv_dt;
+    for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
+        const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
+        const Real w = mesh_.face_weight[f];
+        const Real volume_flux = std::abs(flux_[f]) / (w * eps_[o] + (1 - w) * eps_[n]);
+        if (o < n_owned_) {
+            cell_imbalance_[o] += flux_[f];
+            outflow[o] += volume_flux;
+        }
+        if (n < n_owned_) {
+            cell_imbalance_[n] -= flux_[f];
+            outflow[n] += volume_flux;
+        }
+    }
+    Real inflow = 0.0, inlet_pressure_area = 0.0;
+    for (int p = 0; p < mesh::num_patches; ++p) {
+        const fields::BoundaryFaces& faces = mesh_.patch[idx(p)];
+        for (std::size_t i = 0; i < faces.size(); ++i) {
+            const auto o = idx(faces.owner[i]);
+            const Real flux = boundary_flux_[idx(p)][i];
+            cell_imbalance_[o] += flux;
+            outflow[o] += std::abs(flux) / eps_[o];
+            if (p == inlet) {
+                inflow -= flux;
+                inlet_pressure_area += settings_.density * p_[o] * faces.area[i].norm();
+            }
+        }
+    }
+    Real local_sum = 0.0, local_max = 0.0, courant = 0.0;
+    for (std::size_t c = 0; c < n_owned_; ++c) {
+        local_sum += cell_imbalance_[c];
+        local_max = std::max(local_max, std::abs(cell_imbalance_[c]));
+        courant = std::max(courant, 0.5 * outflow[c] * settings_.dt / mesh_.volume[c]);
+    }
+    // One reduction for everything: three sums, the bad-rank count, and each rank's two
+    // maxima in its own slots (a max through a sum; the rank counts here are small).
+    const auto ranks = static_cast<std::size_t>(mesh_.comm().size());
+    const auto me = static_cast<std::size_t>(mesh_.comm().rank());
+    std::vector<double>& buffer = reduction_buffer_;
+    buffer.assign(4 + 2 * ranks, 0.0);
+    buffer[0] = local_sum;
+    buffer[1] = inflow;
+    buffer[2] = inlet_pressure_area;
+    buffer[3] = bad_here;
+    buffer[4 + 2 * me] = local_max;
+    buffer[5 + 2 * me] = courant;
+    mesh_.comm().sumInPlace(buffer);
+    Real global_max = 0.0, global_courant = 0.0;
+    for (std::size_t r = 0; r < ranks; ++r) {
+        global_max = std::max(global_max, buffer[4 + 2 * r]);
+        global_courant = std::max(global_courant, buffer[5 + 2 * r]);
+    }
+    report.through_flow = buffer[1];
+    const Real scale = std::abs(buffer[1]) > 0 ? std::abs(buffer[1]) : 1.0;
+    report.mass_imbalance = buffer[0] / scale;
+    report.max_cell_mass_imbalance = global_max / scale;
+    report.max_courant = global_courant;
+    report.inlet_pressure = inlet_area_ > 0 ? buffer[2] / inlet_area_ : 0.0;
+    return static_cast<int>(std::lround(buffer[3]));
+}
+
+std::string FluidSolver::findNonFinite(long step) const {
+    for (std::size_t c = 0; c < n_owned_; ++c) {
+        const char* field = nullptr;
+        if (!u_[c].allFinite())
+            field = "velocity U";
+        else if (!std::isfinite(p_[c]))
+            field = "pressure p";
+        if (!field)
+            continue;
+        const Vec3& x = mesh_.centre[c];
+        std::ostringstream problem;
+        problem << "fluid: non-finite " << field << " at step " << step << " in cell "
+                << mesh_.cell_global[c] << " at (" << x.x() << ", " << x.y() << ", " << x.z()
+                << ") m on rank " << mesh_.comm().rank() << " (ε " << eps_[c] << ", K " << drag_[c]
+                << ")";
+        return problem.str();
+    }
+    return "";
+}
+
+} // namespace tubebed::fluid

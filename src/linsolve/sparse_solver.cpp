@@ -1,0 +1,355 @@
+// PETSc Mat/Vec/KSP behind SparseSolver.
+#include "linsolve/sparse_solver.hpp"
+
+#include "core/error.hpp"
+#include "linsolve/petsc_check.hpp"
+#include "linsolve/petsc_session.hpp"
+
+#include <array>
+#include <cmath>
+#include <petscksp.h>
+
+namespace tubebed::linsolve {
+
+namespace {
+
+struct ConvergenceContext {
+    double norm_factor = 1.0;
+    double absolute = 0.0;
+    double relative = 0.0;
+    double initial = 0.0;
+    double last = 0.0;
+};
+
+PetscErrorCode normalisedTest(KSP, PetscInt iteration, PetscReal rnorm, KSPConvergedReason* reason,
+                              void* data) {
+    auto* context = static_cast<ConvergenceContext*>(data);
+    *reason = KSP_CONVERGED_ITERATING;
+    context->last = rnorm;
+    if (iteration == 0)
+        context->initial = rnorm;
+    if (!std::isfinite(rnorm)) {
+        *reason = KSP_DIVERGED_NANORINF;
+        return 0;
+    }
+    if (rnorm <= context->absolute * context->norm_factor)
+        *reason = KSP_CONVERGED_ATOL;
+    else if (iteration > 0 && rnorm <= context->relative * context->initial)
+        *reason = KSP_CONVERGED_RTOL;
+    else if (rnorm > 1e8 * context->initial && iteration > 0)
+        *reason = KSP_DIVERGED_DTOL;
+    return 0;
+}
+
+} // namespace
+
+struct SparseSolver::Impl {
+    Mat matrix = nullptr;
+    Vec rhs = nullptr;
+    Vec solution = nullptr;
+    KSP ksp = nullptr;
+    std::vector<PetscInt> columns;
+    ConvergenceContext context;
+    // Direct fill: value k of the pattern goes to position target[k] of the diagonal block's
+    // value array (target ≥ 0) or −1 − target[k] of the off-diagonal block's. Empty when the
+    // stored structure could not be matched (then MatSetValues is used).
+    std::vector<std::int64_t> target;
+    Mat diagonal_block = nullptr, off_block = nullptr;
+
+    ~Impl() {
+        if (!initialized())
+            return;
+        PetscBool finalized = PETSC_FALSE;
+        PetscFinalized(&finalized);
+        if (finalized)
+            return;
+        KSPDestroy(&ksp);
+        VecDestroy(&solution);
+        VecDestroy(&rhs);
+        MatDestroy(&matrix);
+    }
+};
+
+SparseSolver::SparseSolver(const parallel::Communicator& comm, std::int64_t first_row,
+                           std::int64_t num_global_rows, std::span<const std::int32_t> row_start,
+                           std::span<const std::int64_t> columns, const std::string& prefix,
+                           const SolverDefaults& defaults)
+    : impl_(std::make_unique<Impl>()), comm_(comm), prefix_(prefix),
+      row_start_(row_start.begin(), row_start.end()), columns_(columns.begin(), columns.end()) {
+    initialize();
+    TUBEBED_ASSERT(!row_start_.empty() &&
+                   row_start_.back() == static_cast<std::int32_t>(columns_.size()));
+    const auto rows = static_cast<PetscInt>(numRows());
+    impl_->columns.assign(columns_.begin(), columns_.end());
+    std::vector<PetscInt> diagonal_count(numRows(), 0), off_count(numRows(), 0);
+    for (std::size_t r = 0; r < numRows(); ++r)
+        for (auto k = row_start_[r]; k < row_start_[r + 1]; ++k) {
+            const std::int64_t column = columns_[static_cast<std::size_t>(k)];
+            if (column >= first_row && column < first_row + rows)
+                ++diagonal_count[r];
+            else
+                ++off_count[r];
+        }
+    Mat& a = impl_->matrix;
+    check(MatCreate(comm.raw(), &a), "MatCreate");
+    check(MatSetSizes(a, rows, rows, static_cast<PetscInt>(num_global_rows),
+                      static_cast<PetscInt>(num_global_rows)),
+          "MatSetSizes");
+    check(MatSetType(a, comm.size() > 1 ? MATMPIAIJ : MATSEQAIJ), "MatSetType");
+    if (comm.size() > 1)
+        check(MatMPIAIJSetPreallocation(a, 0, diagonal_count.data(), 0, off_count.data()),
+              "MatMPIAIJSetPreallocation");
+    else
+        check(MatSeqAIJSetPreallocation(a, 0, diagonal_count.data()), "MatSeqAIJSetPreallocation");
+    check(MatSetOption(a, MAT_NEW_NONZERO_ALLOCATION_ERR, PETSC_TRUE), "MatSetOption");
+    check(MatSetOption(a, MAT_NO_OFF_PROC_ENTRIES, PETSC_TRUE), "MatSetOption");
+    // The pattern with unit diagonal, so the matrix is valid before the first setValues().
+    std::vector<double> initial(columns_.size(), 0.0);
+    for (std::size_t r = 0; r < numRows(); ++r)
+        for (auto k = row_start_[r]; k < row_start_[r + 1]; ++k)
+            if (columns_[static_cast<std::size_t>(k)] == first_row + static_cast<std::int64_t>(r))
+                initial[static_cast<std::size_t>(k)] = 1.0;
+    setValues(initial);
+    check(MatSetOption(a, MAT_NEW_NONZERO_LOCATIONS, PETSC_FALSE), "MatSetOption");
+    buildDirectFill(first_row);
+    updates_since_rebuild_ = 0;
+
+    check(MatCreateVecs(a, &impl_->solution, &impl_->rhs), "MatCreateVecs");
+    for (const auto& [name, value] : defaults.options) {
+        const std::string option = "-" + prefix + name;
+        PetscBool set = PETSC_FALSE;
+        check(PetscOptionsHasName(nullptr, nullptr, option.c_str(), &set), "PetscOptionsHasName");
+        if (!set)
+            check(PetscOptionsSetValue(nullptr, option.c_str(), value.c_str()),
+                  "PetscOptionsSetValue");
+    }
+    check(KSPCreate(comm.raw(), &impl_->ksp), "KSPCreate");
+    KSP ksp = impl_->ksp;
+    check(KSPSetOperators(ksp, a, a), "KSPSetOperators");
+    check(KSPSetOptionsPrefix(ksp, prefix.c_str()), "KSPSetOptionsPrefix");
+    check(KSPSetType(ksp, defaults.ksp_type.c_str()), "KSPSetType");
+    PC pc = nullptr;
+    check(KSPGetPC(ksp, &pc), "KSPGetPC");
+    check(PCSetType(pc, defaults.pc_type.c_str()), "PCSetType");
+    if (defaults.pc_type == "gamg") {
+        PetscReal threshold = defaults.gamg_threshold;
+        check(PCGAMGSetThreshold(pc, &threshold, 1), "PCGAMGSetThreshold");
+    }
+    check(KSPSetNormType(ksp, KSP_NORM_UNPRECONDITIONED), "KSPSetNormType");
+    check(KSPSetInitialGuessNonzero(ksp, PETSC_TRUE), "KSPSetInitialGuessNonzero");
+    check(KSPSetFromOptions(ksp), "KSPSetFromOptions");
+    check(KSPSetConvergenceTest(ksp, normalisedTest, &impl_->context, nullptr),
+          "KSPSetConvergenceTest");
+}
+
+SparseSolver::~SparseSolver() = default;
+
+// PETSc's AIJ blocks store each row's columns ascending, as the pattern is; checked here entry
+// by entry against the assembled structure, so the values can be written straight into the
+// blocks' arrays afterwards (no per-row MatSetValues, no assembly).
+void SparseSolver::buildDirectFill(std::int64_t first_row) {
+    Impl& impl = *impl_;
+    impl.target.clear();
+    Mat a = impl.matrix;
+    const PetscInt* garray = nullptr;
+    if (comm_.size() > 1)
+        check(MatMPIAIJGetSeqAIJ(a, &impl.diagonal_block, &impl.off_block, &garray),
+              "MatMPIAIJGetSeqAIJ");
+    else
+        impl.diagonal_block = a;
+    const auto structure = [](Mat block, const PetscInt** ia, const PetscInt** ja, PetscInt* n) {
+        PetscBool done = PETSC_FALSE;
+        check(MatGetRowIJ(block, 0, PETSC_FALSE, PETSC_FALSE, n, ia, ja, &done), "MatGetRowIJ");
+        return done == PETSC_TRUE;
+    };
+    const PetscInt *dia = nullptr, *dja = nullptr, *oia = nullptr, *oja = nullptr;
+    PetscInt dn = 0, on = 0;
+    bool ok = structure(impl.diagonal_block, &dia, &dja, &dn);
+    if (impl.off_block)
+        ok = structure(impl.off_block, &oia, &oja, &on) && ok;
+    std::vector<std::int64_t> target(columns_.size());
+    const auto rows = static_cast<std::int64_t>(numRows());
+    for (std::size_t r = 0; ok && r < numRows(); ++r) {
+        PetscInt d = dia[r], o = impl.off_block ? oia[r] : 0;
+        for (auto k = row_start_[r]; ok && k < row_start_[r + 1]; ++k) {
+            const std::int64_t column = columns_[static_cast<std::size_t>(k)];
+            if (column >= first_row && column < first_row + rows) {
+                ok = d < dia[r + 1] && dja[d] == column - first_row;
+                target[static_cast<std::size_t>(k)] = d++;
+            } else {
+                ok = impl.off_block && o < oia[r + 1] && garray[oja[o]] == column;
+                target[static_cast<std::size_t>(k)] = -1 - static_cast<std::int64_t>(o++);
+            }
+        }
+        ok = ok && d == dia[r + 1] && (!impl.off_block || o == oia[r + 1]);
+    }
+    PetscBool done = PETSC_FALSE;
+    check(MatRestoreRowIJ(impl.diagonal_block, 0, PETSC_FALSE, PETSC_FALSE, &dn, &dia, &dja, &done),
+          "MatRestoreRowIJ");
+    if (impl.off_block)
+        check(MatRestoreRowIJ(impl.off_block, 0, PETSC_FALSE, PETSC_FALSE, &on, &oia, &oja, &done),
+              "MatRestoreRowIJ");
+    if (ok)
+        impl.target = std::move(target);
+}
+
+void SparseSolver::setValues(std::span<const double> values) {
+    TUBEBED_ASSERT(values.size() == columns_.size());
+    if (!impl_->target.empty()) {
+        Impl& impl = *impl_;
+        PetscScalar* diagonal = nullptr;
+        PetscScalar* off = nullptr;
+        check(MatSeqAIJGetArray(impl.diagonal_block, &diagonal), "MatSeqAIJGetArray");
+        if (impl.off_block)
+            check(MatSeqAIJGetArray(impl.off_block, &off), "MatSeqAIJGetArray");
+        row_sum_.assign(numRows(), 0.0);
+        for (std::size_t r = 0; r < numRows(); ++r) {
+            double sum = 0.0;
+            for (auto k = row_start_[r]; k < row_start_[r + 1]; ++k) {
+                const auto i = static_cast<std::size_t>(k);
+                const std::int64_t t = impl.target[i];
+                if (t >= 0)
+                    diagonal[t] = values[i];
+                else
+                    off[-1 - t] = values[i];
+                sum += values[i];
+            }
+            row_sum_[r] = sum;
+        }
+        check(MatSeqAIJRestoreArray(impl.diagonal_block, &diagonal), "MatSeqAIJRestoreArray");
+        if (impl.off_block) {
+            check(MatSeqAIJRestoreArray(impl.off_block, &off), "MatSeqAIJRestoreArray");
+            // The parent must see the change too, or KSP would think the operator unchanged:
+            // an assembly with nothing stashed only bumps its state (and checks the blocks).
+            check(MatAssemblyBegin(impl.matrix, MAT_FINAL_ASSEMBLY), "MatAssemblyBegin");
+            check(MatAssemblyEnd(impl.matrix, MAT_FINAL_ASSEMBLY), "MatAssemblyEnd");
+        }
+        ++updates_since_rebuild_;
+        return;
+    }
+    const PetscInt first = [&] {
+        PetscInt lo = 0, hi = 0;
+        check(MatGetOwnershipRange(impl_->matrix, &lo, &hi), "MatGetOwnershipRange");
+        return lo;
+    }();
+    row_sum_.assign(numRows(), 0.0);
+    for (std::size_t r = 0; r < numRows(); ++r) {
+        const PetscInt row = first + static_cast<PetscInt>(r);
+        const auto begin = row_start_[r];
+        const auto count = static_cast<PetscInt>(row_start_[r + 1] - begin);
+        check(MatSetValues(impl_->matrix, 1, &row, count, impl_->columns.data() + begin,
+                           values.data() + begin, INSERT_VALUES),
+              "MatSetValues");
+        double sum = 0.0;
+        for (auto k = begin; k < row_start_[r + 1]; ++k)
+            sum += values[static_cast<std::size_t>(k)];
+        row_sum_[r] = sum;
+    }
+    check(MatAssemblyBegin(impl_->matrix, MAT_FINAL_ASSEMBLY), "MatAssemblyBegin");
+    check(MatAssemblyEnd(impl_->matrix, MAT_FINAL_ASSEMBLY), "MatAssemblyEnd");
+    ++updates_since_rebuild_;
+}
+
+SolveReport SparseSolver::solve(std::span<const double> rhs, std::span<double> x,
+                                const Tolerances& tolerances) {
+    TUBEBED_ASSERT(rhs.size() == numRows() && x.size() == numRows());
+    Impl& impl = *impl_;
+    // x → PETSc, A x, then the normalisation factor from local sums and one reduction.
+    PetscScalar* array = nullptr;
+    check(VecGetArray(impl.solution, &array), "VecGetArray");
+    std::copy(x.begin(), x.end(), array);
+    check(VecRestoreArray(impl.solution, &array), "VecRestoreArray");
+    check(MatMult(impl.matrix, impl.solution, impl.rhs), "MatMult"); // rhs holds A x for now
+    const PetscScalar* product = nullptr;
+    check(VecGetArrayRead(impl.rhs, &product), "VecGetArrayRead");
+    std::array<double, 2> count_sum{static_cast<double>(numRows()), 0.0};
+    for (double value : x)
+        count_sum[1] += value;
+    comm_.sumInPlace(count_sum);
+    const double mean = count_sum[1] / std::max(count_sum[0], 1.0);
+    std::array<double, 3> squares{0.0, 0.0, 0.0};
+    for (std::size_t r = 0; r < numRows(); ++r) {
+        const double reference = mean * row_sum_[r];
+        squares[0] += (product[r] - reference) * (product[r] - reference);
+        squares[1] += (rhs[r] - reference) * (rhs[r] - reference);
+        squares[2] += (rhs[r] - product[r]) * (rhs[r] - product[r]);
+    }
+    check(VecRestoreArrayRead(impl.rhs, &product), "VecRestoreArrayRead");
+    comm_.sumInPlace(squares);
+    ConvergenceContext& context = impl.context;
+    context.norm_factor = std::sqrt(squares[0]) + std::sqrt(squares[1]) + 1e-20;
+    context.absolute = tolerances.absolute;
+    context.relative = tolerances.relative;
+    const double initial = std::sqrt(squares[2]);
+
+    SolveReport report;
+    report.initial_residual = initial / context.norm_factor;
+    if (!std::isfinite(report.initial_residual)) {
+        report.converged = false;
+        report.reason = "non-finite right-hand side or initial guess";
+        report.final_residual = report.initial_residual;
+        return report;
+    }
+    if (report.initial_residual <= tolerances.absolute) {
+        report.final_residual = report.initial_residual;
+        report.reason = "converged before iterating";
+        return report;
+    }
+
+    check(VecGetArray(impl.rhs, &array), "VecGetArray");
+    std::copy(rhs.begin(), rhs.end(), array);
+    check(VecRestoreArray(impl.rhs, &array), "VecRestoreArray");
+    const bool rebuild = !set_up_ || rebuild_requested_ ||
+                         (rebuild_interval_ > 0 && updates_since_rebuild_ >= rebuild_interval_);
+    check(KSPSetReusePreconditioner(impl.ksp, rebuild ? PETSC_FALSE : PETSC_TRUE),
+          "KSPSetReusePreconditioner");
+    check(KSPSetTolerances(impl.ksp, PETSC_DEFAULT, PETSC_DEFAULT, PETSC_DEFAULT,
+                           static_cast<PetscInt>(tolerances.max_iterations)),
+          "KSPSetTolerances");
+    const PetscErrorCode error = KSPSolve(impl.ksp, impl.rhs, impl.solution);
+    if (rebuild) {
+        set_up_ = true;
+        rebuild_requested_ = false;
+        updates_since_rebuild_ = 0;
+        report.preconditioner_rebuilt = true;
+    }
+    if (error) {
+        report.converged = false;
+        const char* text = nullptr;
+        PetscErrorMessage(error, &text, nullptr);
+        report.reason = std::string("KSPSolve failed: ") + (text ? text : "unknown error");
+        return report;
+    }
+    PetscInt iterations = 0;
+    check(KSPGetIterationNumber(impl.ksp, &iterations), "KSPGetIterationNumber");
+    KSPConvergedReason reason = KSP_CONVERGED_ITERATING;
+    check(KSPGetConvergedReason(impl.ksp, &reason), "KSPGetConvergedReason");
+    const char* reason_text = nullptr;
+    check(KSPGetConvergedReasonString(impl.ksp, &reason_text), "KSPGetConvergedReasonString");
+    report.iterations = static_cast<int>(iterations);
+    report.final_residual = context.last / context.norm_factor;
+    report.converged = reason > 0;
+    report.reason = reason_text ? reason_text : "";
+
+    const PetscScalar* solution = nullptr;
+    check(VecGetArrayRead(impl.solution, &solution), "VecGetArrayRead");
+    std::copy(solution, solution + numRows(), x.begin());
+    check(VecRestoreArrayRead(impl.solution, &solution), "VecRestoreArrayRead");
+    return report;
+}
+
+bool SparseSolver::directFill() const {
+    return !impl_->target.empty();
+}
+
+std::string SparseSolver::describe() const {
+    KSPType ksp_type = nullptr;
+    check(KSPGetType(impl_->ksp, &ksp_type), "KSPGetType");
+    PC pc = nullptr;
+    check(KSPGetPC(impl_->ksp, &pc), "KSPGetPC");
+    PCType pc_type = nullptr;
+    check(PCGetType(pc, &pc_type), "PCGetType");
+    return std::string(ksp_type ? ksp_type : "?") + "/" + (pc_type ? pc_type : "?");
+}
+
+} // namespace tubebed::linsolve

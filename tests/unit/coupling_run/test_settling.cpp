@@ -1,0 +1,181 @@
+// A single sphere settling from rest in still water, through the coupled loop: with one-way
+// coupling its terminal velocity must be the one its own drag law gives at ε = 1
+// (coupling::terminalVelocity) and its first acceleration (ρ_p − ρ_f) g / (ρ_p + C_vm ρ_f)
+// (buoyancy once, added mass in the integrator); with two-way coupling the sphere drags the
+// fluid it samples along, and its terminal velocity is reported against the one-way value.
+// The tube is wide (D/d ≥ 10) so the wall plays little part.
+
+#include "app/coupled_run.hpp"
+#include "app/domain.hpp"
+#include "app/simulation.hpp"
+#include "config/case.hpp"
+#include "coupling/drag.hpp"
+#include "coupling/forces.hpp"
+#include "dem/dem_system.hpp"
+#include "parallel/communicator.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <gtest/gtest.h>
+#include <string>
+
+namespace tubebed {
+namespace {
+
+struct Bead {
+    const char* name;
+    Real diameter;
+    Real density;
+    Real youngs_modulus;
+    Real poisson_ratio;
+};
+// The two species of the paper.
+constexpr Bead alumina{"alumina", 0.006, 3690, 300e9, 0.21};
+constexpr Bead aluminum{"aluminum", 0.0048, 2760, 71e9, 0.34};
+
+struct MeshChoice {
+    int core_cells, radial_cells, axial_layers;
+    Real length;
+};
+
+std::string caseText(const Bead& bead, bool two_way, const MeshChoice& m, Real t_end) {
+    char text[2048];
+    std::snprintf(text, sizeof(text),
+                  "name: settling\n"
+                  "mesh:\n  spec: {diameter: 0.064, length: %g, core_cells: %d, radial_cells: %d, "
+                  "axial_layers: %d}\n"
+                  "fluid: {density: 1000, viscosity: 1.0e-3, inlet_velocity: 0}\n"
+                  "species:\n  - {name: %s, diameter: %g, density: %g, youngs_modulus: %g, "
+                  "poisson_ratio: %g, count: 0}\n"
+                  "time: {end: %g, fluid_dt: 5.0e-4, dem_dt: 1.0e-4}\n"
+                  // A lone sphere never touches anything: the Hertz step limit does not apply.
+                  "dem: {accept_long_time_step: true}\n"
+                  "coupling: {two_way: %s}\n",
+                  m.length, m.core_cells, m.radial_cells, m.axial_layers, bead.name, bead.diameter,
+                  bead.density, bead.youngs_modulus, bead.poisson_ratio, t_end,
+                  two_way ? "true" : "false");
+    return text;
+}
+
+struct Settling {
+    Real first_acceleration = 0; // −v_z after the first fluid step / Δt_f
+    Real final_velocity = 0;     // −v_z at the end
+    Real velocity_before = 0;    // −v_z 0.05 s before the end
+    Real max_momentum_imbalance = 0;
+    Real max_mass_imbalance = 0;
+};
+
+Settling settle(const Bead& bead, bool two_way, const MeshChoice& m, Real t_end, Real z0) {
+    const parallel::Communicator world;
+    const config::Case c = config::parseCase(caseText(bead, two_way, m, t_end), "settling.yaml");
+    const app::Domain domain = app::buildDomain(c, world);
+    particles::ParticleStore store;
+    if (world.rank() == 0) {
+        const dem::DemSettings settings = app::demSettingsFor(c, 0.032, m.length);
+        dem::DemSystem::addParticles(store, settings, {{1, bead.diameter / 2, Vec3(0, 0, z0)}}, 0);
+    }
+    app::CoupledLoop loop(c, domain, world, store);
+    Settling result;
+    const auto steps = std::lround(t_end / loop.fluidTimeStep());
+    const auto before = steps - std::lround(0.05 / loop.fluidTimeStep());
+    for (long s = 1; s <= steps; ++s) {
+        const app::CouplingStepReport report = loop.step();
+        const Real v = -report.mean_particle_velocity.z();
+        if (s == 1)
+            result.first_acceleration = v / loop.fluidTimeStep();
+        if (s == before)
+            result.velocity_before = v;
+        result.final_velocity = v;
+        result.max_momentum_imbalance =
+            std::max(result.max_momentum_imbalance, report.balance.relative_imbalance);
+        result.max_mass_imbalance =
+            std::max(result.max_mass_imbalance, std::abs(report.fluid.max_cell_mass_imbalance));
+    }
+    return result;
+}
+
+Real terminal(const Bead& bead) {
+    return coupling::terminalVelocity(coupling::makeDragLaw({}), bead.diameter, bead.density, 1000,
+                                      1e-3, 9.81, 1.0);
+}
+
+Real addedMassAcceleration(const Bead& bead) {
+    return (bead.density - 1000) * 9.81 / (bead.density + 0.5 * 1000);
+}
+
+TEST(CouplingSettling, OneWayTerminalVelocityAndAddedMass) {
+    // One-way: the fluid stays at rest, so a coarse mesh is enough.
+    const MeshChoice coarse{2, 2, 20, 0.8};
+    for (const Bead& bead : {alumina, aluminum}) {
+        const Settling s = settle(bead, false, coarse, 0.8, 0.75);
+        const Real vt = terminal(bead), a0 = addedMassAcceleration(bead);
+        std::printf("%s one-way: v_t %.5f m/s (drag law %.5f, %+.3f %%), first acceleration %.4f "
+                    "m/s^2 ((rho_p - rho_f) g / (rho_p + C rho_f) = %.4f, %+.3f %%)\n",
+                    bead.name, s.final_velocity, vt, 100 * (s.final_velocity / vt - 1),
+                    s.first_acceleration, a0, 100 * (s.first_acceleration / a0 - 1));
+        // The bound; the held-force ODE converges to the drag law's fixed point.
+        EXPECT_NEAR(s.final_velocity, vt, 0.01 * vt) << bead.name;
+        // Settled: the last 0.05 s changed the velocity by under 0.1 % of it.
+        EXPECT_NEAR(s.final_velocity, s.velocity_before, 1e-3 * vt) << bead.name;
+        // The bound; without added mass it would be 7-10 % higher, buoyancy twice 40 %.
+        EXPECT_NEAR(s.first_acceleration, a0, 0.02 * a0) << bead.name;
+    }
+}
+
+TEST(CouplingSettling, TwoWayTerminalVelocity) {
+    const MeshChoice mesh{4, 4, 100, 0.6};
+    const Real vt_one_way = terminal(alumina);
+    const Settling s = settle(alumina, true, mesh, 0.5, 0.55);
+    const Real tube = 0.064, d = alumina.diameter;
+    // Wall factor of a sphere in a tube at high Re (Di Felice 1996 / Munroe: 1 − (d/D)^1.5).
+    const Real wall_corrected = vt_one_way * (1 - std::pow(d / tube, 1.5));
+    std::printf("alumina two-way: v_t %.5f m/s (%+.2f %% of one-way %.5f; paper 0.671; "
+                "wall-corrected one-way %.5f), first acceleration %.4f m/s^2, max momentum "
+                "imbalance %.2e, max cell mass imbalance %.2e\n",
+                s.final_velocity, 100 * (s.final_velocity / vt_one_way - 1), vt_one_way,
+                wall_corrected, s.first_acceleration, s.max_momentum_imbalance,
+                s.max_mass_imbalance);
+    // The goal for the self-induced velocity: within 10 % of the one-way value.
+    EXPECT_NEAR(s.final_velocity, vt_one_way, 0.10 * vt_one_way);
+    // Deposit and sample are transposes: the exchange balances to round-off.
+    EXPECT_LT(s.max_momentum_imbalance, 1e-10);
+}
+
+// Counts the data rows of run_dir/coupling.csv.
+long monitorRows(const std::string& run_dir) {
+    std::ifstream in(std::filesystem::path(run_dir) / "coupling.csv");
+    std::string line;
+    long rows = -1; // the header
+    while (std::getline(in, line))
+        ++rows;
+    return rows;
+}
+
+TEST(CouplingSettling, RunCoupledAndRunFluidWriteOneMonitorRowPerStep) {
+    const parallel::Communicator world;
+    const MeshChoice coarse{2, 2, 20, 0.8};
+    const config::Case c = config::parseCase(caseText(alumina, true, coarse, 0.01), "run.yaml");
+    const app::Domain domain = app::buildDomain(c, world);
+    const std::string run_dir =
+        (std::filesystem::path(TUBEBED_BINARY_DIR) / "coupling_run_monitor").string();
+    std::filesystem::create_directories(run_dir);
+    particles::ParticleStore store;
+    if (world.rank() == 0) {
+        const dem::DemSettings settings = app::demSettingsFor(c, 0.032, coarse.length);
+        dem::DemSystem::addParticles(store, settings, {{1, alumina.diameter / 2, Vec3(0, 0, 0.5)}},
+                                     0);
+    }
+    app::runCoupled(c, domain, world, store, run_dir);
+    // 0.01 s of 5e-4 s steps.
+    EXPECT_EQ(monitorRows(run_dir), 20);
+    if (store.numOwned() > 0) {
+        EXPECT_LT(store.position[0].z(), 0.5); // it fell
+    }
+    app::runFluid(c, domain, world, run_dir);
+    EXPECT_EQ(monitorRows(run_dir), 20);
+}
+
+} // namespace
+} // namespace tubebed

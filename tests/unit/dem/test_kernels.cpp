@@ -1,0 +1,174 @@
+// Contact kernels alone (Hertz force, damping sign, Mindlin spring, Coulomb cap, history
+// rotation), the registry and the time-step check.
+
+#include "collision.hpp"
+#include "core/error.hpp"
+#include "dem/contact/hertz_mindlin.hpp"
+#include "dem/contact_registry.hpp"
+#include "dem/dem_system.hpp"
+#include "dem/timestep.hpp"
+#include "dem_test_setup.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <gtest/gtest.h>
+#include <string>
+
+namespace tubebed {
+namespace {
+
+using dem::HertzMindlin;
+using dem::PairKinematics;
+using dem::PairMaterial;
+
+dem::ContactForce forceOf(const PairKinematics& k, const PairMaterial& m, Real dt, Vec3& shear) {
+    return HertzMindlin::force(k, HertzMindlin::constants(m, k.effective_radius, k.effective_mass),
+                               dt, shear);
+}
+
+PairMaterial aluminaPair(Real restitution, Real friction) {
+    return dem::combineMaterials(3e11, 0.21, 3e11, 0.21, restitution, friction, 0);
+}
+
+TEST(DemKernel, HertzForceOfAStaticOverlapIsTheHertzLaw) {
+    const PairMaterial m = aluminaPair(0.5, 0.5);
+    PairKinematics k;
+    k.overlap = 2e-6;
+    k.effective_radius = 1.5e-3;
+    k.effective_mass = 2e-4;
+    Vec3 shear = Vec3::Zero();
+    const auto f = forceOf(k, m, 1e-6, shear);
+    const Real expected =
+        4.0 / 3.0 * m.effective_youngs * std::sqrt(k.effective_radius) * std::pow(k.overlap, 1.5);
+    // Same formula evaluated in another order: round-off only.
+    EXPECT_NEAR(f.normal.z(), expected, 1e-12 * expected);
+    EXPECT_EQ(f.tangential, Vec3::Zero());
+    // Y* for two equal materials is E/(2(1-ν²)).
+    EXPECT_NEAR(m.effective_youngs, 3e11 / (2 * (1 - 0.21 * 0.21)), 1e-3);
+}
+
+TEST(DemKernel, DampingResistsApproachAndSeparation) {
+    const PairMaterial m = aluminaPair(0.5, 0.5);
+    PairKinematics k;
+    k.overlap = 2e-6;
+    k.effective_radius = 1.5e-3;
+    k.effective_mass = 2e-4;
+    Vec3 shear = Vec3::Zero();
+    const Real elastic = forceOf(k, m, 1e-6, shear).normal.z();
+    k.relative_velocity = Vec3(0, 0, -0.5); // approaching
+    const Real approaching = forceOf(k, m, 1e-6, shear).normal.z();
+    k.relative_velocity = Vec3(0, 0, 0.5);
+    const Real separating = forceOf(k, m, 1e-6, shear).normal.z();
+    EXPECT_GT(approaching, elastic);
+    EXPECT_LT(separating, elastic);
+    // Symmetric in v_n: the damping is linear in the normal velocity (round-off only).
+    EXPECT_NEAR(approaching - elastic, elastic - separating, 1e-9 * elastic);
+}
+
+TEST(DemKernel, MindlinSpringBelowTheCoulombLimitAndTheCapAbove) {
+    const PairMaterial m = aluminaPair(1.0, 0.5); // e = 1: no damping, pure springs
+    PairKinematics k;
+    k.overlap = 2e-6;
+    k.effective_radius = 1.5e-3;
+    k.effective_mass = 2e-4;
+    const Real dt = 1e-6;
+    const Real k_t = 8 * m.effective_shear * std::sqrt(k.effective_radius * k.overlap);
+    // A small tangential velocity: the spring stretches by v_t dt and F_t = −k_t δ_t.
+    k.relative_velocity = Vec3(1e-4, 0, 0);
+    Vec3 shear = Vec3::Zero();
+    auto f = forceOf(k, m, dt, shear);
+    EXPECT_FALSE(f.sliding);
+    EXPECT_NEAR(shear.x(), 1e-10, 1e-24);
+    EXPECT_NEAR(f.tangential.x(), -k_t * 1e-10, 1e-12 * k_t * 1e-10);
+    // A large one: the force is capped at μ F_n and the spring shortened to carry just that.
+    k.relative_velocity = Vec3(0, 50, 0);
+    shear = Vec3::Zero();
+    f = forceOf(k, m, dt, shear);
+    const Real f_n = f.normal.norm();
+    EXPECT_TRUE(f.sliding);
+    EXPECT_NEAR(f.tangential.norm(), 0.5 * f_n, 1e-12 * f_n);
+    EXPECT_LT(f.tangential.y(), 0);
+    EXPECT_NEAR(shear.norm(), 0.5 * f_n / k_t, 1e-12 * shear.norm());
+}
+
+TEST(DemKernel, HistoryIsRotatedIntoTheTangentPlaneKeepingItsLength) {
+    Vec3 shear(1e-7, 0, 0);
+    const Vec3 normal = Vec3(0.1, 0, 1).normalized();
+    HertzMindlin::rotateIntoTangentPlane(shear, normal);
+    EXPECT_NEAR(shear.dot(normal), 0, 1e-22);
+    EXPECT_NEAR(shear.norm(), 1e-7, 1e-21);
+}
+
+TEST(DemRegistry, KnowsItsLawsAndListsThemForUnknownNames) {
+    EXPECT_NO_THROW(dem::makeContactLaw("hertz_mindlin"));
+    EXPECT_NO_THROW(dem::makeRollingLaw("constant_torque"));
+    try {
+        dem::makeContactLaw("hooke");
+        FAIL() << "an unknown law must be refused";
+    } catch (const InputError& e) {
+        EXPECT_NE(std::string(e.what()).find("hertz_mindlin"), std::string::npos);
+    }
+}
+
+TEST(DemTimeStep, HertzAndRayleighTimesOfThePaperBeads) {
+    dem::DemSettings s = testing::paperSettings(0.5, 0.5);
+    s.time_step = 1e-6;
+    const auto report = dem::timeStepReport(s);
+    // PHYSICS.md 3.3 quotes T_H ≈ 1.2e-5 s for alumina at 1 m/s and peers/RESULTS.md the
+    // Rayleigh times 1.8e-6 s (alumina, E = 300 GPa) and 2.6e-6 s: agree to the digits quoted.
+    EXPECT_NEAR(report.entries[0].hertz_time, 1.2e-5, 0.05e-5);
+    EXPECT_NEAR(report.rayleigh_times[0], 1.8e-6, 0.05e-6);
+    EXPECT_NEAR(report.rayleigh_times[1], 2.6e-6, 0.05e-6);
+    std::printf("%s\n", report.format().c_str());
+}
+
+TEST(DemTimeStep, RefusesALongStepUnlessAccepted) {
+    dem::DemSettings s = testing::paperSettings(0.5, 0.5);
+    s.time_step = 1e-5; // the paper's step: 80 % of the shortest Hertz time here
+    try {
+        dem::checkTimeStep(s);
+        FAIL() << "1e-5 s must be refused at the real moduli";
+    } catch (const InputError& e) {
+        const std::string text = e.what();
+        EXPECT_NE(text.find("largest allowed step"), std::string::npos) << text;
+    }
+    s.accept_long_time_step = true;
+    EXPECT_NO_THROW(dem::checkTimeStep(s));
+}
+
+TEST(DemGuards, AnOverlapBeyondTheLimitStopsWithIdsAndPositions) {
+    const auto s = testing::paperSettings(0.5, 0.5);
+    particles::ParticleStore store;
+    // Two alumina beads placed 20 % of a radius into each other (the limit is 10 %).
+    store.addOwned(testing::particleOf(s, 1, 41, Vec3(0, 0, 0.1), Vec3::Zero()));
+    store.addOwned(testing::particleOf(s, 1, 42, Vec3(0, 0, 0.1 + 0.006 - 0.0006), Vec3::Zero()));
+    dem::DemSystem dem(s, dem::TubeWalls{}, store);
+    try {
+        dem.initialize();
+        FAIL() << "the overlap must stop the run";
+    } catch (const Fault& e) {
+        const std::string text = e.what();
+        EXPECT_NE(text.find("particle 41"), std::string::npos) << text;
+        EXPECT_NE(text.find("particle 42"), std::string::npos) << text;
+        EXPECT_NE(text.find("overlap_guard_fraction"), std::string::npos) << text;
+    }
+}
+
+TEST(DemGuards, ANonFiniteValueStopsWithTheParticle) {
+    const auto s = testing::paperSettings(0.5, 0.5);
+    particles::ParticleStore store;
+    store.addOwned(testing::particleOf(s, 2, 7, Vec3(0, 0, 0.1), Vec3::Zero()));
+    dem::DemSystem dem(s, dem::TubeWalls{}, store);
+    dem.initialize();
+    dem.step();
+    store.external_force[0] = Vec3(0, std::nan(""), 0);
+    try {
+        dem.step();
+        FAIL() << "a NaN force must stop the run";
+    } catch (const Fault& e) {
+        EXPECT_NE(std::string(e.what()).find("particle 7"), std::string::npos) << e.what();
+    }
+}
+
+} // namespace
+} // namespace tubebed

@@ -1,0 +1,51 @@
+// Dense packing (validation 4), the short version: case I (150 alumina + 150 aluminum) poured
+// as the peer LIGGGHTS runs pour it (pack_scene.hpp: same regions, real moduli, Δt = 1e-6 s,
+// buoyancy and the stand-in linear drag, 0.8 s of settling), one seed. The heights use the
+// definitions of dem/bed_metrics.hpp, which jobs/bench/peers/liggghts_heights.py applies to
+// the LIGGGHTS dumps. jobs/bench/dem.sh pack runs all four beds with three seeds.
+//
+// Reference: LIGGGHTS 3.8 on the same bed, seeds 0–2 (jobs/bench/peers/liggghts_pour.sh):
+// z_top,A/D = 3.995, 3.993, 4.007; z_int,A/D = 1.383, 1.406, 1.382; φ_bed = 0.499, 0.499, 0.497
+// (peers/RESULTS.md reports the same: 3.99–4.01 and 1.38–1.41).
+// Tolerance: 3 %, the 2 % goal for a three-seed mean plus 1 % for the scatter of a
+// single seed (LIGGGHTS's own seeds span 0.4 % in z_top and 1.7 % in z_int).
+
+#include "dem/bed_metrics.hpp"
+#include "pack_scene.hpp"
+
+#include <cstdio>
+#include <gtest/gtest.h>
+
+namespace tubebed {
+namespace {
+
+TEST(DemPack, CaseIPourMatchesLiggghts) {
+    const auto& c = testing::bedCase("I");
+    const auto s = testing::packSettings(c, 1, 1.0, 1e-6);
+    particles::ParticleStore store;
+    dem::DemSystem::insertParticles(store, s, testing::pack_walls);
+    dem::DemSystem dem(s, testing::pack_walls, store);
+    dem.initialize();
+    const long steps = std::lround(c.settle_time / s.time_step);
+    for (long n = 0; n < steps; ++n)
+        dem.step();
+    std::vector<dem::BedSphere> bed;
+    for (std::size_t i = 0; i < store.numOwned(); ++i)
+        bed.push_back({store.species[i], store.position[i].z(), store.radius[i]});
+    const Real d = 0.0254;
+    const auto h = dem::bedHeights(bed, d);
+    const Real ke = dem.kineticEnergy() / static_cast<Real>(store.numOwned());
+    std::printf("case I, seed 1: %s, kinetic energy per particle %.1e J\n", h.format(d).c_str(),
+                ke);
+    const Real top_ref = (3.995 + 3.993 + 4.007) / 3, int_ref = (1.383 + 1.406 + 1.382) / 3;
+    const Real phi_ref = (0.499 + 0.499 + 0.497) / 3;
+    EXPECT_NEAR(h.top_a / d / top_ref, 1, 0.03);
+    EXPECT_NEAR(h.interface_a / d / int_ref, 1, 0.03);
+    EXPECT_NEAR(h.solid_fraction / phi_ref, 1, 0.03);
+    // Settled: LIGGGHTS ends its pour at ≤ 2e-13 J per particle; 1e-10 J is a bead of 0.4 mg
+    // moving at 0.7 mm/s, far from any motion that would change the heights.
+    EXPECT_LT(ke, 1e-10);
+}
+
+} // namespace
+} // namespace tubebed

@@ -1,0 +1,89 @@
+// Normal impacts through DemSystem (validation 1): particle-particle (both species and the
+// mixed pair) and particle-wall at 0.05, 0.2 and 1 m/s, at the default step fraction of the
+// shortest Hertz time: restitution against the damping law's exact value (and the input e),
+// contact duration and peak force of elastic impacts against Hertz theory.
+
+#include "collision.hpp"
+#include "dem/contact/kinematics.hpp"
+#include "dem_test_setup.hpp"
+
+#include <cmath>
+#include <cstdio>
+#include <gtest/gtest.h>
+
+namespace tubebed {
+namespace {
+
+struct PairCase {
+    int a, b; // b = 0: bottom wall
+    const char* name;
+};
+const PairCase pair_cases[] = {{1, 1, "alumina-alumina"},
+                               {2, 2, "aluminum-aluminum"},
+                               {1, 2, "alumina-aluminum"},
+                               {1, 0, "alumina-wall"},
+                               {2, 0, "aluminum-wall"}};
+const Real impact_speeds[] = {0.05, 0.2, 1.0};
+// Where the contact starts within a step changes the error: four phases, the worst must pass.
+const Real entry_phases[] = {0.1, 0.35, 0.6, 0.85};
+
+// Effective constants of a case, as the test computes them independently of DemSystem.
+void effective(const dem::DemSettings& s, const PairCase& c, Real& m, Real& r, Real& y) {
+    const auto& a = s.species[static_cast<std::size_t>(c.a - 1)];
+    const auto& b = c.b == 0 ? a : s.species[static_cast<std::size_t>(c.b - 1)];
+    y = 1 / ((1 - a.material.poisson_ratio * a.material.poisson_ratio) / a.material.youngs_modulus +
+             (1 - b.material.poisson_ratio * b.material.poisson_ratio) / b.material.youngs_modulus);
+    m = c.b == 0 ? a.mass() : a.mass() * b.mass() / (a.mass() + b.mass());
+    r = c.b == 0 ? a.radius() : a.radius() * b.radius() / (a.radius() + b.radius());
+}
+
+TEST(DemRestitution, NormalImpactsReturnTheLawsRestitution) {
+    const Real e_input = 0.5;
+    const dem::DemSettings s = testing::paperSettings(e_input, 0.5);
+    const Real e_law = testing::exactLawRestitution(dem::restitutionBeta(e_input));
+    std::printf("restitution: input e = %.4f, exact value of the damping law = %.5f "
+                "(dt = %.3g s = %.3g of the shortest T_H at 1 m/s)\n",
+                e_input, e_law, s.time_step, s.time_step_fraction);
+    std::printf("%-18s %6s %9s %10s %10s %7s\n", "pair", "v", "e_dem", "vs e_law", "vs e_input",
+                "steps");
+    for (const auto& c : pair_cases)
+        for (Real v : impact_speeds)
+            for (Real phase : entry_phases) {
+                testing::CollisionSpec spec{c.a, c.b, v, 0, s.time_step, 2 + phase};
+                const auto r = testing::collide(s, spec);
+                const Real error_law = r.restitution / e_law - 1;
+                std::printf("%-18s %6.2f %9.5f %+9.3f%% %+9.3f%% %7d %5.2f\n", c.name, v,
+                            r.restitution, 100 * error_law, 100 * (r.restitution / e_input - 1),
+                            r.contact_steps, phase);
+                // Validation 1: within 1 % of the exact value of the law (the law is not exact).
+                EXPECT_NEAR(error_law, 0, 0.01) << c.name << " at " << v << " m/s";
+            }
+}
+
+TEST(DemRestitution, ElasticImpactsMatchHertzDurationAndPeakForce) {
+    const dem::DemSettings s = testing::paperSettings(1.0, 0.5);
+    std::printf("%-18s %6s %11s %9s %11s %9s %7s\n", "pair", "v", "t_c (s)", "error", "F_max (N)",
+                "error", "steps");
+    for (const auto& c : pair_cases)
+        for (Real v : impact_speeds)
+            for (Real phase : entry_phases) {
+                testing::CollisionSpec spec{c.a, c.b, v, 0, s.time_step, 2 + phase};
+                const auto r = testing::collide(s, spec);
+                Real m, rad, y;
+                effective(s, c, m, rad, y);
+                const auto h = testing::hertzImpact(m, rad, y, v);
+                const Real error_t = r.duration / h.duration - 1;
+                const Real error_f = r.peak_force / h.peak_force - 1;
+                std::printf("%-18s %6.2f %11.4e %+8.3f%% %11.4e %+8.3f%% %7d\n", c.name, v,
+                            r.duration, 100 * error_t, r.peak_force, 100 * error_f,
+                            r.contact_steps);
+                // Validation 1: duration and peak force within 1 % of Hertz theory.
+                EXPECT_NEAR(error_t, 0, 0.01) << c.name << " at " << v << " m/s";
+                EXPECT_NEAR(error_f, 0, 0.01) << c.name << " at " << v << " m/s";
+                // e = 1: the rebound speed equals the impact speed to the same 1 %.
+                EXPECT_NEAR(r.restitution, 1, 0.01);
+            }
+}
+
+} // namespace
+} // namespace tubebed

@@ -1,0 +1,103 @@
+// The local mesh (fields) and the PETSc-backed sparse solver (linsolve) on their own.
+#include "fluid_case.hpp"
+#include "linsolve/sparse_solver.hpp"
+
+#include <cmath>
+#include <gtest/gtest.h>
+
+using namespace tubebed;
+
+TEST(LocalMesh, CoversTheMeshOnce) {
+    const parallel::Communicator comm;
+    mesh::OGridSpec spec{0.0254, 0.1, 4, 4, 10};
+    const mesh::Mesh mesh = mesh::buildOGrid(spec);
+    const parallel::CsrGraph graph = fields::cellGraph(mesh);
+    for (const bool metis : {false, true}) {
+        const parallel::Partition partition =
+            metis ? parallel::partitionMetis(graph, comm.size())
+                  : parallel::partitionSlabs(mesh.numLayers(),
+                                             static_cast<int>(mesh.cellsPerLayer()), comm.size());
+        const auto plan = parallel::HaloPlan::build(comm, graph, partition, 1);
+        const fields::LocalMesh local(mesh, partition, plan, comm);
+        // Owned volumes add up to the mesh volume (exact to round-off).
+        double volume = 0.0, total = 0.0;
+        for (LocalIndex c = 0; c < local.numOwned(); ++c)
+            volume += local.volume[static_cast<std::size_t>(c)];
+        for (Real v : mesh.cellVolumes())
+            total += v;
+        EXPECT_NEAR(comm.sum(volume), total, 1e-12 * total);
+        // Every owned hexahedron sees its six faces: internal ones here, boundary ones in a patch.
+        std::vector<int> faces(static_cast<std::size_t>(local.numOwned()), 0);
+        for (std::size_t f = 0; f < local.numFaces(); ++f) {
+            if (local.face_owner[f] < local.numOwned())
+                ++faces[static_cast<std::size_t>(local.face_owner[f])];
+            if (local.face_neighbour[f] < local.numOwned())
+                ++faces[static_cast<std::size_t>(local.face_neighbour[f])];
+        }
+        for (const auto& patch : local.patch)
+            for (LocalIndex o : patch.owner)
+                ++faces[static_cast<std::size_t>(o)];
+        for (int count : faces)
+            EXPECT_EQ(count, 6);
+        // Rows: owned cells are this rank's contiguous block, halo rows are the owners' rows.
+        for (LocalIndex c = 0; c < local.numOwned(); ++c)
+            EXPECT_EQ(local.row_of[static_cast<std::size_t>(c)], local.first_row + c);
+        std::vector<Real> rows(static_cast<std::size_t>(local.numLocal()));
+        for (std::size_t c = 0; c < rows.size(); ++c)
+            rows[c] = static_cast<Real>(local.row_of[c]);
+        std::vector<Real> exchanged = rows;
+        fields::exchange(local, exchanged);
+        EXPECT_EQ(exchanged, rows); // the halo's rows, computed locally, match the owners'
+        EXPECT_EQ(comm.sum(static_cast<std::int64_t>(local.numOwned())), mesh.numCells());
+    }
+}
+
+// A 1-D Dirichlet Laplacian split over the ranks: the solver must find the exact solution,
+// and a change of values must reach PETSc while the preconditioner is reused.
+TEST(SparseSolver, SolvesAndFollowsValueUpdates) {
+    const parallel::Communicator comm;
+    const std::int64_t n = 200;
+    const std::int64_t first = comm.rank() * n / comm.size();
+    const std::int64_t last = (comm.rank() + 1) * n / comm.size();
+    std::vector<std::int32_t> start{0};
+    std::vector<std::int64_t> columns;
+    std::vector<double> values;
+    for (std::int64_t i = first; i < last; ++i) {
+        for (std::int64_t j = i - 1; j <= i + 1; ++j)
+            if (j >= 0 && j < n) {
+                columns.push_back(j);
+                values.push_back(j == i ? 2.0 : -1.0);
+            }
+        start.push_back(static_cast<std::int32_t>(columns.size()));
+    }
+    linsolve::SparseSolver solver(comm, first, n, start, columns, "test_");
+    EXPECT_TRUE(solver.directFill());
+    solver.setRebuildInterval(0); // never rebuild after the first set-up
+    double total_scale = 1.0;
+    const auto solveFor = [&](double scale) {
+        total_scale *= scale;
+        for (auto& v : values)
+            v = v * scale;
+        solver.setValues(values);
+        std::vector<double> exact, rhs, x(static_cast<std::size_t>(last - first), 0.0);
+        for (std::int64_t i = first; i < last; ++i)
+            exact.push_back(std::sin(0.1 * static_cast<double>(i)));
+        for (std::int64_t i = first; i < last; ++i) { // rhs = A x_exact, with the exact halo
+            double sum = 0.0;
+            for (std::int64_t j = i - 1; j <= i + 1; ++j)
+                if (j >= 0 && j < n)
+                    sum += (j == i ? 2.0 : -1.0) * std::sin(0.1 * static_cast<double>(j));
+            rhs.push_back(total_scale * sum);
+        }
+        linsolve::Tolerances tolerances{1e-15, 1e-13, 1000};
+        const linsolve::SolveReport report = solver.solve(rhs, x, tolerances);
+        EXPECT_TRUE(report.converged) << report.reason;
+        double error = 0.0;
+        for (std::size_t i = 0; i < x.size(); ++i)
+            error = std::max(error, std::abs(x[i] - exact[i]));
+        return comm.max(error);
+    };
+    // Cond(A) ≈ 1.6e4: 1e-13 relative leaves errors far below 1e-8.
+    EXPECT_LT(solveFor(1.0), 1e-8);
+    EXPECT_LT(solveFor(3.0), 1e-8); // values ×3 (rhs too): same solution only if PETSc saw them
+}
