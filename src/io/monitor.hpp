@@ -8,7 +8,7 @@
 //   mass_imbalance  global continuity residual of the last fluid step, relative to the inflow
 //   pressure_drop   cross-section mean pressure at the inlet minus at the outlet, Pa
 //   kinetic_energy  translational + rotational kinetic energy of the particles, J
-//   max_overlap     largest particle-particle or particle-wall overlap, m
+//   max_overlap     largest overlap over the smaller radius of the pair (δ/r), dimensionless
 //   z_top, z_int    bed top and layer interface heights, m (bed_heights.hpp)
 // A value that does not exist yet (no fluid solved) is NaN and written as `nan`.
 
