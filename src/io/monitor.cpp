@@ -29,10 +29,10 @@ std::string monitorHeader() {
 
 std::string formatMonitorRow(const MonitorRow& row) {
     return shortestExact(row.time) + ',' + shortestExact(row.wall_time) + ',' +
-           std::to_string(row.ksp_iterations) + ',' + shortestExact(row.mass_imbalance) + ',' +
-           shortestExact(row.pressure_drop) + ',' + shortestExact(row.kinetic_energy) + ',' +
-           shortestExact(row.max_overlap) + ',' + shortestExact(row.z_top) + ',' +
-           shortestExact(row.z_int);
+           (row.ksp_iterations < 0 ? std::string("nan") : std::to_string(row.ksp_iterations)) +
+           ',' + shortestExact(row.mass_imbalance) + ',' + shortestExact(row.pressure_drop) + ',' +
+           shortestExact(row.kinetic_energy) + ',' + shortestExact(row.max_overlap) + ',' +
+           shortestExact(row.z_top) + ',' + shortestExact(row.z_int);
 }
 
 MonitorWriter::MonitorWriter(const parallel::Communicator& comm, std::string path, Mode mode)

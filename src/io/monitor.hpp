@@ -26,7 +26,7 @@ struct MonitorRow {
     static constexpr Real missing = std::numeric_limits<Real>::quiet_NaN();
     Real time = missing;
     Real wall_time = missing;
-    std::int64_t ksp_iterations = 0;
+    std::int64_t ksp_iterations = -1; // negative: no pressure solve (written as nan)
     Real mass_imbalance = missing;
     Real pressure_drop = missing;
     Real kinetic_energy = missing;

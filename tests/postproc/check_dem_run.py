@@ -36,8 +36,9 @@ def main(run_dir, snapshots, particles, monitor_rows):
     if len(rows) != monitor_rows:
         problems.append(f"monitor.csv has {len(rows)} rows, expected {monitor_rows}")
     for row in rows:
-        if not math.isnan(float(row["pressure_drop"])):
-            problems.append(f"pressure_drop = {row['pressure_drop']} in a run without fluid")
+        for key in ("pressure_drop", "ksp_iterations"):
+            if not math.isnan(float(row[key])):
+                problems.append(f"{key} = {row[key]} in a run without fluid")
         if not all(math.isfinite(float(row[key])) for key in ("kinetic_energy", "z_top", "z_int")):
             problems.append(f"monitor row at t = {row['time']} is not finite: {row}")
     for problem in problems:

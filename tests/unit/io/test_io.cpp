@@ -114,6 +114,8 @@ TEST(Monitor, RowsReadBackExactly) {
     EXPECT_EQ(cells[2], "17");
     EXPECT_EQ(std::strtod(cells[4].c_str(), nullptr), 1234.5678);
     EXPECT_EQ(cells[8], "nan"); // z_int not set
+    // A row with no pressure solve says so rather than claiming zero iterations.
+    EXPECT_EQ(io::formatMonitorRow(io::MonitorRow{}).substr(0, 12), "nan,nan,nan,");
 }
 
 TEST(Xdmf, TextIsWellFormedForAnyNumberOfSteps) {
