@@ -39,11 +39,15 @@ def read_reference(path=REFERENCE_TABLE):
     return rows
 
 
-def default_times(start, end, every=3.0):
-    """start, start + every, ... up to end (the paper's profiles every 3 s)."""
+def default_times(start, end, every=3.0, fewest=3, short_run_frames=7):
+    """start, start + every, ... up to end (the paper's profiles every 3 s); a run too short
+    for `fewest` such times (a pour, a test run) gets `short_run_frames` evenly spaced times."""
     if not math.isfinite(start) or not math.isfinite(end) or end < start:
         return []
     count = int(math.floor((end - start) / every + 1e-9)) + 1
+    if count < fewest and end > start:
+        step = (end - start) / (short_run_frames - 1)
+        return [start + step * k for k in range(short_run_frames)]
     return [start + every * k for k in range(count)]
 
 

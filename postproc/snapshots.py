@@ -55,9 +55,9 @@ def main(args):
         ax.set_xlim(-panel_width / 2 * 1000, panel_width / 2 * 1000)
         ax.set_ylim(0, height * 1000)
         ax.set_aspect("equal")
-        ax.set_title(f"{common.seconds(particles.times[i] - ctx.flow_start)} s")
-        ax.set_xticks([-radius_tube * 1000, 0, radius_tube * 1000])
-        ax.set_xticklabels(["$-R$", "0", "$R$"])
+        ax.set_title(f"{common.seconds(particles.times[i] - ctx.flow_start)} s", fontsize="small")
+        ax.set_xticks([-radius_tube * 1000, radius_tube * 1000])  # "0" between them crowds narrow panels
+        ax.set_xticklabels(["$-R$", "$R$"])
         ax.tick_params(top=False, right=False)
         for spine in ("top", "right"):
             ax.spines[spine].set_visible(False)
