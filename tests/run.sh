@@ -14,7 +14,7 @@ build=${BUILD_DIR:-build}
 jobs=${JOBS:-2}
 PYTHON=$(tubebed_python)
 export PYTHON
-cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DTUBEBED_WERROR=ON \
+cmake -S . -B "$build" -DCMAKE_BUILD_TYPE=Release -DTUBEBED_WERROR=ON -DTUBEBED_BUILD_TESTS=ON \
   -DTUBEBED_PYTHON="$PYTHON"
 cmake --build "$build" -j "$jobs"
 cd "$build"
