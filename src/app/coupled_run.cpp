@@ -162,7 +162,7 @@ fluid::FluidSettings fluidSettingsFor(const config::Case& c) {
 
 coupling::ForceSettings forceSettingsFor(const config::Case& c) {
     coupling::ForceSettings s;
-    s.drag.law = coupling::dragLaws().find(c.coupling.drag);
+    s.drag.law = coupling::dragLaws().require(c.coupling.drag);
     s.drag.newton_cap = c.coupling.newton_cap;
     s.pressure_gradient = c.coupling.pressure_gradient_force;
     s.viscous = c.coupling.viscous_force;
@@ -234,7 +234,7 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
 
     // ---- void fraction, on a halo deep enough for its support
     coupling::VoidFractionSettings vf;
-    vf.model = coupling::voidFractionModels().find(c.coupling.void_fraction);
+    vf.model = coupling::voidFractionModels().require(c.coupling.void_fraction);
     vf.reference_diameter = c.largestParticleDiameter();
     vf.max_particle_radius = dem_settings_.largestRadius();
     vf.drift_margin = c.dem.skin;

@@ -6,8 +6,8 @@
 // Di Felice define it). Validity: 0 < ε ≤ 1, d > 0, any U ≥ 0 (both laws are finite as U → 0).
 // The chosen law is one value of DragLaw; the registry (drag_registry.cpp) maps names to it.
 
+#include "core/name_registry.hpp"
 #include "core/types.hpp"
-#include "coupling/registry.hpp"
 
 #include <cmath>
 #include <variant>
@@ -94,7 +94,7 @@ using DragLaw = std::variant<GidaspowDrag, DiFeliceDrag>;
 
 enum class DragLawKind { gidaspow, di_felice };
 
-const ModelRegistry<DragLawKind>& dragLaws();
+const NameRegistry<DragLawKind>& dragLaws();
 
 struct DragSettings {
     DragLawKind law = DragLawKind::gidaspow;

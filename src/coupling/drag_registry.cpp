@@ -7,8 +7,8 @@
 
 namespace tubebed::coupling {
 
-const ModelRegistry<DragLawKind>& dragLaws() {
-    static const ModelRegistry<DragLawKind> registry(
+const NameRegistry<DragLawKind>& dragLaws() {
+    static const NameRegistry<DragLawKind> registry(
         "drag law",
         {
             {"gidaspow", DragLawKind::gidaspow,

@@ -41,10 +41,10 @@
 // Σ_c (deposited q)_c φ_c = Σ_i q_i (sampled φ)_i holds exactly: this is what makes the drag
 // exchange balance.
 
+#include "core/name_registry.hpp"
 #include "core/types.hpp"
 #include "coupling/cells.hpp"
 #include "coupling/diffusion_smoother.hpp"
-#include "coupling/registry.hpp"
 #include "coupling/sphere_quadrature.hpp"
 #include "parallel/communicator.hpp"
 #include "particles/store.hpp"
@@ -60,7 +60,7 @@ namespace tubebed::coupling {
 
 enum class VoidFractionModelKind { big_particle, diffusion, centroid };
 
-const ModelRegistry<VoidFractionModelKind>& voidFractionModels();
+const NameRegistry<VoidFractionModelKind>& voidFractionModels();
 
 struct BigParticleSettings {
     Real porosity = 5.0;  // R_s = R·porosity^{1/3} (CFDEM's doc example uses 5; CFDEM default 1)

@@ -9,8 +9,8 @@
 
 namespace tubebed::coupling {
 
-const ModelRegistry<VoidFractionModelKind>& voidFractionModels() {
-    static const ModelRegistry<VoidFractionModelKind> registry(
+const NameRegistry<VoidFractionModelKind>& voidFractionModels() {
+    static const NameRegistry<VoidFractionModelKind> registry(
         "void fraction model",
         {
             {"diffusion", VoidFractionModelKind::diffusion,

@@ -233,10 +233,10 @@ TEST(Forces, BadVoidFractionIsAFault) {
 }
 
 TEST(Registry, NamesMapToLawsAndUnknownNamesListTheChoices) {
-    EXPECT_EQ(dragLaws().find("gidaspow"), DragLawKind::gidaspow);
-    EXPECT_EQ(dragLaws().find("di_felice"), DragLawKind::di_felice);
+    EXPECT_EQ(dragLaws().require("gidaspow"), DragLawKind::gidaspow);
+    EXPECT_EQ(dragLaws().require("di_felice"), DragLawKind::di_felice);
     try {
-        dragLaws().find("koch_hill");
+        dragLaws().require("koch_hill");
         FAIL() << "no exception";
     } catch (const InputError& e) {
         EXPECT_NE(std::string(e.what()).find("gidaspow, di_felice"), std::string::npos);
