@@ -9,6 +9,10 @@
 #include "coupling/cells.hpp"
 #include "coupling/drag.hpp"
 #include "fields/cell_field.hpp"
+#include "io/bed_heights.hpp"
+#include "io/field_writer.hpp"
+#include "io/monitor.hpp"
+#include "io/particle_writer.hpp"
 #include "parallel/migration.hpp"
 
 #include <algorithm>
@@ -195,10 +199,6 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
         throw InputError(c.source_path +
                          ": dem.stand_in_drag and dem.buoyancy_reduced_gravity stand in for the "
                          "liquid in DEM-only scenes; set them false when physics.fluid is true");
-    if (c.coupling.inlet_ramp_time > 0)
-        throw InputError(c.source_path +
-                         ": coupling.inlet_ramp_time > 0: the fluid solver keeps its inlet "
-                         "velocity fixed in this version; set it to 0");
     fluid_dt_ = c.time.fluid_dt;
     sub_steps_ = subStepsFor(c);
     two_way_ = c.coupling.two_way;
@@ -256,7 +256,11 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
               << (force_settings_.virtual_mass ? c.coupling.virtual_mass_form : "off");
 
     // ---- fluid, started from the superficial inflow through the bed
-    fluid_ = std::make_unique<fluid::FluidSolver>(*local_, fluidSettingsFor(c));
+    // A settling stage or a ramp starts from still water.
+    inlet_velocity_ = c.time.settle > 0 ? 0.0 : inletVelocityAt(c, 0.0);
+    fluid::FluidSettings fluid_settings = fluidSettingsFor(c);
+    fluid_settings.inlet_velocity = inlet_velocity_;
+    fluid_ = std::make_unique<fluid::FluidSolver>(*local_, fluid_settings);
     const auto local = idx(local_->numLocal());
     eps_.assign(local, 1.0);
     fields::VectorField u0(local, Vec3::Zero());
@@ -267,7 +271,7 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
     }
     const Vec3 axis = -c.gravity.normalized();
     for (std::size_t i = 0; i < local; ++i)
-        u0[i] = c.fluid.inlet_velocity / (two_way_ ? eps_[i] : 1.0) * axis;
+        u0[i] = inlet_velocity_ / (two_way_ ? eps_[i] : 1.0) * axis;
     fluid_->setVelocity(u0);
     previous_velocity_ = fluid_->velocity();
     CouplingStepReport initial;
@@ -275,6 +279,24 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
 }
 
 CoupledLoop::~CoupledLoop() = default;
+
+void CoupledLoop::setInletVelocity(Real superficial_velocity) {
+    if (superficial_velocity == inlet_velocity_)
+        return;
+    inlet_velocity_ = superficial_velocity;
+    fluid_->setInletVelocity(superficial_velocity);
+}
+
+void CoupledLoop::restartClock() {
+    fluid_->setClock(0.0, 0);
+}
+
+Real inletVelocityAt(const config::Case& c, Real time) {
+    const Real ramp = c.coupling.inlet_ramp_time;
+    if (ramp <= 0 || time >= ramp)
+        return c.fluid.inlet_velocity;
+    return c.fluid.inlet_velocity * std::max<Real>(0, time) / ramp;
+}
 
 void CoupledLoop::migrateToOwners() {
     ScopedTimer timer("dem.migrate");
@@ -424,7 +446,7 @@ CouplingStepReport CoupledLoop::step() {
     }
     report.step = fluid_->stepCount();
     report.time = fluid_->time();
-    report.inlet_velocity = case_.fluid.inlet_velocity;
+    report.inlet_velocity = inlet_velocity_;
     double sums[5] = {static_cast<double>(store_.numOwned()), 0, 0, 0, 0};
     for (std::size_t i = 0; i < store_.numOwned(); ++i) {
         sums[1] += store_.velocity[i].x();
@@ -441,47 +463,197 @@ CouplingStepReport CoupledLoop::step() {
     return report;
 }
 
+namespace {
+
+// The run's files (DESIGN.md, "Files a run writes"): particles.h5, fields.h5 and monitor.csv,
+// each at its own whole number of fluid steps. Every call is collective.
+class CoupledOutput {
+public:
+    CoupledOutput(const config::Case& c, const parallel::Communicator& comm,
+                  const std::string& run_dir, const mesh::Mesh& mesh, std::int64_t total_steps,
+                  bool with_particles, double wall_start)
+        : comm_(comm), wall_start_(wall_start),
+          particles_due_(outputCadence(c.output.particles_interval, c.time.fluid_dt, total_steps)),
+          fields_due_(outputCadence(c.output.fields_interval, c.time.fluid_dt, total_steps)),
+          monitor_due_(outputCadence(c.output.monitor_interval, c.time.fluid_dt, total_steps)) {
+        ScopedTimer timer("output.open");
+        const std::filesystem::path folder(run_dir);
+        const std::string yaml = config::resolvedYaml(c);
+        if (with_particles)
+            particles_ = std::make_unique<io::ParticleWriter>(
+                comm, (folder / "particles.h5").string(), yaml);
+        fields_ =
+            std::make_unique<io::FieldWriter>(comm, (folder / "fields.h5").string(), yaml, mesh);
+        monitor_ = std::make_unique<io::MonitorWriter>(comm, (folder / "monitor.csv").string());
+    }
+
+    bool particlesDue(std::int64_t step) const { return particles_ && particles_due_.due(step); }
+    bool fieldsDue(std::int64_t step) const { return fields_due_.due(step); }
+    bool monitorDue(std::int64_t step) const { return monitor_due_.due(step); }
+
+    void writeParticles(std::int64_t step, Real time, const particles::ParticleStore& store) {
+        ScopedTimer timer("output.particles");
+        particles_->write(step, time, store);
+    }
+
+    void writeFields(std::int64_t step, Real time, const fluid::FluidSolver& fluid) {
+        ScopedTimer timer("output.fields");
+        const fields::LocalMesh& local = fluid.mesh();
+        const auto owned = idx(local.numOwned());
+        const fields::ScalarField p = fluid.staticPressure();
+        io::CellFields cells;
+        cells.cells = std::span<const GlobalId>(local.cell_global.data(), owned);
+        cells.eps = std::span<const Real>(fluid.voidFractionOld().data(), owned);
+        cells.U = std::span<const Vec3>(fluid.velocity().data(), owned);
+        cells.p = std::span<const Real>(p.data(), owned);
+        fields_->write(step, time, cells);
+    }
+
+    // The fluid columns from the last step's report; the particle ones when there is a DEM.
+    void writeMonitor(const CouplingStepReport& report, const dem::DemSystem* dem,
+                      const particles::ParticleStore* store) {
+        ScopedTimer timer("output.monitor");
+        io::MonitorRow row;
+        row.time = report.time;
+        row.wall_time = wallSeconds() - wall_start_;
+        row.ksp_iterations = report.fluid.pressureIterations();
+        row.mass_imbalance = report.fluid.mass_imbalance;
+        row.pressure_drop = report.fluid.inlet_pressure; // p_rgh is 0 on the outlet
+        if (dem != nullptr && store != nullptr) {
+            row.kinetic_energy = comm_.sum(dem->kineticEnergy());
+            row.max_overlap = comm_.max(dem->statistics().largest_overlap_ratio);
+            const io::BedHeights heights = io::bedHeights(comm_, *store);
+            row.z_top = heights.z_top;
+            row.z_int = heights.z_int;
+        }
+        monitor_->write(row);
+    }
+
+private:
+    const parallel::Communicator& comm_;
+    double wall_start_;
+    OutputCadence particles_due_, fields_due_, monitor_due_;
+    std::unique_ptr<io::ParticleWriter> particles_;
+    std::unique_ptr<io::FieldWriter> fields_;
+    std::unique_ptr<io::MonitorWriter> monitor_;
+};
+
+// Root-mean-square speed of all particles, m/s. Collective.
+Real rmsSpeed(const parallel::Communicator& comm, const particles::ParticleStore& store) {
+    double sums[2] = {static_cast<double>(store.numOwned()), 0.0};
+    for (std::size_t i = 0; i < store.numOwned(); ++i)
+        sums[1] += store.velocity[i].squaredNorm();
+    comm.sumInPlace(std::span<double>(sums, 2));
+    return sums[0] > 0 ? std::sqrt(sums[1] / sums[0]) : 0.0;
+}
+
+// The settling stage: still water until the rms particle speed falls below
+// time.rest_velocity (after a first 0.1 s, so that the insertion's free fall counts) or
+// time.settle has passed; its monitors in settling.csv. Returns the stage's duration.
+Real settle(const config::Case& c, CoupledLoop& loop, const parallel::Communicator& comm,
+            particles::ParticleStore& store, const std::string& run_dir, double wall_start) {
+    constexpr Real earliest_rest = 0.1; // s
+    const auto max_steps =
+        static_cast<std::int64_t>(std::ceil(c.time.settle / c.time.fluid_dt - 1e-9));
+    const auto check_every =
+        std::max<std::int64_t>(1, std::llround(c.output.monitor_interval / c.time.fluid_dt));
+    io::MonitorWriter monitor(comm, (std::filesystem::path(run_dir) / "settling.csv").string());
+    logInfo() << "settling stage: still water for up to " << c.time.settle
+              << " s, until the rms particle speed is below " << c.time.rest_velocity << " m/s";
+    ProgressReporter progress(0.0, c.time.settle);
+    for (std::int64_t step = 1; step <= max_steps; ++step) {
+        const CouplingStepReport report = loop.step();
+        if (step % check_every != 0 && step != max_steps)
+            continue;
+        const Real speed = rmsSpeed(comm, store);
+        io::MonitorRow row;
+        row.time = report.time;
+        row.wall_time = wallSeconds() - wall_start;
+        row.ksp_iterations = report.fluid.pressureIterations();
+        row.mass_imbalance = report.fluid.mass_imbalance;
+        row.pressure_drop = report.fluid.inlet_pressure;
+        row.kinetic_energy = comm.sum(loop.dem().kineticEnergy());
+        row.max_overlap = comm.max(loop.dem().statistics().largest_overlap_ratio);
+        const io::BedHeights heights = io::bedHeights(comm, store);
+        row.z_top = heights.z_top;
+        row.z_int = heights.z_int;
+        monitor.write(row);
+        const std::string line = progress.update(report.time, static_cast<long>(step), false);
+        if (!line.empty())
+            logInfo() << "settling: " << line << ", rms particle speed " << speed << " m/s, z_top "
+                      << heights.z_top << " m, z_int " << heights.z_int << " m";
+        if (report.time >= earliest_rest && speed < c.time.rest_velocity) {
+            logInfo() << "settling stage: at rest after " << report.time
+                      << " s (rms particle speed " << speed << " m/s); z_top " << heights.z_top
+                      << " m, z_int " << heights.z_int << " m";
+            return report.time;
+        }
+    }
+    logWarning() << "settling stage: not at rest after time.settle = " << c.time.settle
+                 << " s (rms particle speed " << rmsSpeed(comm, store)
+                 << " m/s); the flow starts anyway";
+    return loop.time();
+}
+
+} // namespace
+
 void runCoupled(const config::Case& c, const Domain& domain, const parallel::Communicator& comm,
                 particles::ParticleStore& store, const std::string& run_dir) {
+    const double wall_start = wallSeconds();
     CoupledLoop loop(c, domain, comm, store);
-    MonitorFile monitor(comm, run_dir);
+    if (c.time.settle > 0) {
+        settle(c, loop, comm, store, run_dir, wall_start);
+        loop.restartClock();
+    }
+    MonitorFile steps_file(comm, run_dir);
     const auto total_steps =
         static_cast<std::int64_t>(std::ceil(c.time.end / loop.fluidTimeStep() - 1e-9));
-    const auto monitor_every =
-        std::max<std::int64_t>(1, std::llround(c.output.monitor_interval / loop.fluidTimeStep()));
+    CoupledOutput output(c, comm, run_dir, domain.mesh, total_steps, true, wall_start);
+    // The bed before the inflow acts, at t = 0.
+    output.writeParticles(0, 0.0, store);
+    output.writeFields(0, 0.0, loop.fluid());
     ProgressReporter progress(0.0, c.time.end);
     for (std::int64_t step = 1; step <= total_steps; ++step) {
+        loop.setInletVelocity(inletVelocityAt(c, loop.time() + loop.fluidTimeStep()));
         const CouplingStepReport report = loop.step();
-        monitor.write(report);
+        steps_file.write(report);
         logDebug() << report.format();
-        if (step % monitor_every == 0 || step == total_steps)
-            logInfo() << "t = " << report.time << " s: pressure iterations "
-                      << report.fluid.pressureIterations() << ", mass imbalance "
-                      << report.fluid.mass_imbalance << ", max Courant " << report.fluid.max_courant
-                      << ", momentum imbalance " << report.balance.relative_imbalance
-                      << ", min eps " << report.void_fraction.min_eps << ", inlet p_rgh "
-                      << report.fluid.inlet_pressure << " Pa";
+        if (output.particlesDue(step))
+            output.writeParticles(step, report.time, store);
+        if (output.fieldsDue(step))
+            output.writeFields(step, report.time, loop.fluid());
+        if (!output.monitorDue(step))
+            continue;
+        output.writeMonitor(report, &loop.dem(), &store);
         const std::string line =
             progress.update(report.time, static_cast<long>(step), step == total_steps);
         if (!line.empty())
-            logInfo() << line << ", mean particle height " << report.mean_particle_height
-                      << " m, mean v_z " << report.mean_particle_velocity.z() << " m/s";
+            logInfo() << line << ": pressure iterations " << report.fluid.pressureIterations()
+                      << ", max Courant " << report.fluid.max_courant << ", momentum imbalance "
+                      << report.balance.relative_imbalance << ", min eps "
+                      << report.void_fraction.min_eps << ", inlet p_rgh "
+                      << report.fluid.inlet_pressure << " Pa, mean particle height "
+                      << report.mean_particle_height << " m";
     }
 }
 
 void runFluid(const config::Case& c, const Domain& domain, const parallel::Communicator& comm,
               const std::string& run_dir) {
+    const double wall_start = wallSeconds();
     const fields::LocalMesh local(domain.mesh, domain.partition, domain.halo, comm);
-    fluid::FluidSolver solver(local, fluidSettingsFor(c));
+    fluid::FluidSettings settings = fluidSettingsFor(c);
+    settings.inlet_velocity = inletVelocityAt(c, 0.0);
+    fluid::FluidSolver solver(local, settings);
     const Vec3 axis = -c.gravity.normalized();
-    solver.setVelocity(fields::VectorField(idx(local.numLocal()), c.fluid.inlet_velocity * axis));
-    MonitorFile monitor(comm, run_dir);
+    solver.setVelocity(fields::VectorField(idx(local.numLocal()), settings.inlet_velocity * axis));
+    MonitorFile steps_file(comm, run_dir);
     const auto total_steps =
         static_cast<std::int64_t>(std::ceil(c.time.end / c.time.fluid_dt - 1e-9));
-    const auto monitor_every =
-        std::max<std::int64_t>(1, std::llround(c.output.monitor_interval / c.time.fluid_dt));
+    CoupledOutput output(c, comm, run_dir, domain.mesh, total_steps, false, wall_start);
+    output.writeFields(0, 0.0, solver);
     ProgressReporter progress(0.0, c.time.end);
     for (std::int64_t step = 1; step <= total_steps; ++step) {
+        solver.setInletVelocity(inletVelocityAt(c, solver.time() + c.time.fluid_dt));
         CouplingStepReport report;
         {
             ScopedTimer timer("fluid.step");
@@ -489,15 +661,18 @@ void runFluid(const config::Case& c, const Domain& domain, const parallel::Commu
         }
         report.step = solver.stepCount();
         report.time = solver.time();
-        report.inlet_velocity = c.fluid.inlet_velocity;
-        monitor.write(report);
+        report.inlet_velocity = solver.settings().inlet_velocity;
+        steps_file.write(report);
         logDebug() << report.fluid.format();
-        if (step % monitor_every == 0 || step == total_steps)
-            logInfo() << "t = " << report.time << " s: " << report.fluid.format();
+        if (output.fieldsDue(step))
+            output.writeFields(step, report.time, solver);
+        if (!output.monitorDue(step))
+            continue;
+        output.writeMonitor(report, nullptr, nullptr);
         const std::string line =
             progress.update(report.time, static_cast<long>(step), step == total_steps);
         if (!line.empty())
-            logInfo() << line;
+            logInfo() << line << ": " << report.fluid.format();
     }
 }
 

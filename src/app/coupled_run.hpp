@@ -71,6 +71,11 @@ public:
     CouplingStepReport step();
 
     Real time() const { return fluid_->time(); }
+    // The superficial inflow from the next step on (settling stage, ramp), m/s.
+    void setInletVelocity(Real superficial_velocity);
+    Real inletVelocity() const { return inlet_velocity_; }
+    // Ends a stage: the clock (time and step count) starts again from zero.
+    void restartClock();
     Real fluidTimeStep() const { return fluid_dt_; }
     int subSteps() const { return sub_steps_; }
     const fluid::FluidSolver& fluid() const { return *fluid_; }
@@ -107,6 +112,7 @@ private:
     bool two_way_ = true;
     bool implicit_added_mass_ = true; // false: the paper form, added mass explicit (lagged)
     Real fluid_dt_ = 0;
+    Real inlet_velocity_ = 0;
     int sub_steps_ = 1;
 
     std::vector<Real> eps_;
@@ -119,8 +125,16 @@ private:
     fields::VectorField previous_velocity_;           // fluid u at the start of the last step
 };
 
-// The coupled run of a case (physics.fluid and physics.particles): the loop above until
-// time.end, a log line per monitor interval, every step's monitors in run_dir/coupling.csv.
+// The inflow at time t of the flow stage: fluid.inlet_velocity, ramped linearly from 0 over
+// coupling.inlet_ramp_time when that is set.
+Real inletVelocityAt(const config::Case& simulation_case, Real time);
+
+// The coupled run of a case (physics.fluid and physics.particles). An optional settling stage
+// in still water (time.settle > 0: the paper's protocol) runs until the bed is at rest, its
+// monitors in run_dir/settling.csv; then the clock starts at t = 0 with the inflow on and the
+// loop runs until time.end, writing particles.h5 (the settled bed is its first snapshot),
+// fields.h5, monitor.csv, every step's coupling figures in coupling.csv and a progress line with
+// an ETA per monitor interval.
 void runCoupled(const config::Case& simulation_case, const Domain& domain,
                 const parallel::Communicator& comm, particles::ParticleStore& store,
                 const std::string& run_dir);

@@ -304,6 +304,14 @@ const Schema<Case>& caseSchema() {
                "Fluid time step.");
         s.real("time.dem_dt", TUBEBED_MEMBER(time.dem_dt), 1.0e-6, greaterThan(0), "s",
                "DEM time step; at most time.fluid_dt.");
+        s.real("time.settle", TUBEBED_MEMBER(time.settle), 0.0, atLeast(0), "s",
+               "Coupled runs: longest settling stage in still water before the inflow starts "
+               "at t = 0 (the paper's protocol); it ends early once the bed is at rest. 0: no "
+               "settling stage.");
+        s.real("time.rest_velocity", TUBEBED_MEMBER(time.rest_velocity), 0.005, greaterThan(0),
+               "m/s",
+               "The settling stage ends when the rms particle speed falls below this (checked "
+               "every output.monitor_interval after the first 0.1 s).");
         s.boolean("physics.fluid", TUBEBED_MEMBER(physics.fluid), true,
                   "Solve the fluid; false: a DEM-only scene (the fluid half is not built).");
         s.boolean("physics.particles", TUBEBED_MEMBER(physics.particles), true,
@@ -373,8 +381,8 @@ const Schema<Case>& caseSchema() {
                "paper: C_vm (1 - eps), added mass from the previous step's acceleration.");
         s.real("coupling.inlet_ramp_time", TUBEBED_MEMBER(coupling.inlet_ramp_time), 0.0,
                atLeast(0), "s",
-               "Ramp of the inflow from 0 to fluid.inlet_velocity over this time; 0: none. Coupled "
-               "runs refuse values > 0 until the fluid solver can change its inflow in a run.");
+               "Linear ramp of the inflow from 0 at t = 0 to fluid.inlet_velocity at this time; 0: "
+               "the full inflow from the first step.");
         s.choice("parallel.partitioner", TUBEBED_MEMBER(parallel.partitioner), Partitioner::slab,
                  partitioners(), "How the cells are divided among ranks.");
         s.integer("parallel.halo_depth", TUBEBED_MEMBER(parallel.halo_depth), 1, closed(1, 4),

@@ -84,6 +84,8 @@ struct TimeConfig {
     Real end = 0;
     Real fluid_dt = 0;
     Real dem_dt = 0;
+    Real settle = 0;        // s, longest settling stage in still water before t = 0
+    Real rest_velocity = 0; // m/s, rms particle speed at which the settling stage ends
     bool operator==(const TimeConfig&) const = default;
 };
 

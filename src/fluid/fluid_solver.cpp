@@ -182,6 +182,18 @@ void FluidSolver::setInitialVoidFraction(const fields::ScalarField& eps) {
         initialiseFluxes();
 }
 
+void FluidSolver::setInletVelocity(Real superficial_velocity) {
+    if (!(superficial_velocity >= 0) || !std::isfinite(superficial_velocity))
+        throw InternalError("fluid: the inlet velocity must be finite and ≥ 0");
+    settings_.inlet_velocity = superficial_velocity;
+    computeInletProfile();
+}
+
+void FluidSolver::setClock(Real time, long step) {
+    time_ = time;
+    step_ = step;
+}
+
 void FluidSolver::setVelocity(const fields::VectorField& velocity) {
     TUBEBED_ASSERT(velocity.size() >= n_owned_);
     std::copy(velocity.begin(), velocity.begin() + static_cast<std::ptrdiff_t>(n_owned_),

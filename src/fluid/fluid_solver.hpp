@@ -85,6 +85,10 @@ public:
     void setInitialVoidFraction(const fields::ScalarField& eps);
     // Sets u (owned entries) and the face fluxes interpolated from it.
     void setVelocity(const fields::VectorField& velocity);
+    // The superficial inlet velocity from the next step on (an inflow ramp or switch), m/s.
+    void setInletVelocity(Real superficial_velocity);
+    // Restarts the clock (time and step count), e.g. at the end of a settling stage.
+    void setClock(Real time, long step);
 
     // ---- state
     const fields::VectorField& velocity() const { return u_; } // interstitial, m/s
