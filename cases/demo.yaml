@@ -1,20 +1,30 @@
-# The reference scene: layer inversion of a binary bed of spheres fluidized by water in a
-# narrow vertical tube (Cúñez & Franklin, Powder Technology 364 (2020) 994–1008), case I
-# (150 + 150 beads) at the lower flow rate, Q = 250 l/h. SI units throughout.
+# A short layer inversion: the scene of Cúñez & Franklin (Powder Technology 364 (2020)
+# 994–1008) scaled down so that it runs in a few minutes on a 2-core laptop. 60 alumina beads
+# start on top of 60 aluminum beads in water in the 25.4 mm tube; after settling in still
+# water the inflow starts at t = 0 and within about 3 s the heavier alumina ends at the
+# bottom. What differs from the paper's runs (cases/paper/) and why:
+#   - 60 + 60 beads instead of 150 + 150, in a 0.15 m tube on a coarse 2 720-cell mesh;
+#   - Young's moduli softened 1000 times, so that the DEM step is 12.5 µs instead of 1 µs
+#     (the contacts stay short: the Hertz contact time is 0.2 ms, still well below the
+#     fluid step's 0.5 ms and far below the bed's seconds);
+#   - the higher of the paper's two flow rates (Q = 300 l/h, 0.164 m/s).
 # Every key and its default: cases/README.md. Check it with `tubebed check cases/demo.yaml`.
 # (Exponents are written as 1.0e-3 so that YAML 1.1 readers such as PyYAML see numbers too.)
 
 name: demo
 
 mesh:
-  # 32 000 hexahedra, as the paper's OpenFOAM mesh (D = 25.4 mm, L = 0.45 m).
-  # The path is relative to this file's folder.
-  spec: ../mesh/tube-32k.yaml
+  spec:                  # 80 cells per layer x 34 layers (cells ~2.5 mm across, 4.4 mm tall)
+    diameter: 0.0254     # m
+    length: 0.15         # m
+    core_cells: 4
+    radial_cells: 4
+    axial_layers: 34
 
 fluid:
   density: 1000          # kg/m³, water
   viscosity: 1.0e-3      # Pa·s, dynamic
-  inlet_velocity: 0.137  # m/s, superficial (Re_D = 3481); the paper's second flow rate is 0.164
+  inlet_velocity: 0.164  # m/s, superficial (Re_D = 4177)
 
 gravity: [0, 0, -9.81]   # m/s², the tube axis is z, the inlet at the bottom
 
@@ -23,34 +33,34 @@ species:
   - name: alumina        # species 1: the heavier beads, they end at the bottom
     diameter: 0.006      # m (D/d = 4.23)
     density: 3690        # kg/m³
-    youngs_modulus: 300.0e+9  # Pa
+    youngs_modulus: 300.0e+6  # Pa (the paper's 300 GPa / 1000)
     poisson_ratio: 0.21
     restitution: 0.5
     friction: 0.5
-    count: 150
+    count: 60
   - name: aluminum       # species 2: the lighter beads, they start at the bottom
     diameter: 0.0048     # m (D/d = 5.29)
     density: 2760        # kg/m³
-    youngs_modulus: 71.0e+9   # Pa
+    youngs_modulus: 71.0e+6   # Pa (the paper's 71 GPa / 1000)
     poisson_ratio: 0.34
     restitution: 0.5
     friction: 0.5
-    count: 150
+    count: 60
 
 time:
-  end: 1.0               # s; the paper's runs cover at least 30 s
+  settle: 1.0            # s at most in still water before the inflow (ends once at rest)
+  end: 6.0               # s of flow
   fluid_dt: 5.0e-4       # s, as the paper
-  # The paper used 1e-5 s; the Hertz contact time of two alumina beads meeting at 0.5 m/s
-  # is about 14 µs, so a step of 1 µs resolves a contact in about 14 steps.
-  dem_dt: 1.0e-6         # s
+  dem_dt: 1.25e-5        # s, 0.067 of the shortest Hertz contact time at 1 m/s
+
+coupling:
+  inlet_ramp_time: 0.05  # s, the inflow switched on over 100 fluid steps
 
 parallel:
   partitioner: slab      # axial slabs: the tube is long and thin
-  halo_depth: 1          # cell layers
-  ghost_distance: 0      # m; 0: the largest particle diameter (6 mm here)
 
 output:
   directory: ""          # empty: runs/<name> (runs/demo)
-  particles_interval: 0.01  # s
-  fields_interval: 0.1      # s
-  monitor_interval: 0.001   # s
+  particles_interval: 0.05  # s
+  fields_interval: 0.5      # s
+  monitor_interval: 0.01    # s

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The first command of the README: installs what is missing, builds tubebed, meshes the
 # paper's 32 000-cell tube, checks every communication path of cases/demo.yaml on 2 ranks with
-# both partitioners, pours the paper's case-I bed (DEM only) on 2 ranks and post-processes it.
-# The summary goes to runs/quickstart/summary.txt. Environment: BUILD_DIR, JOBS, RANKS.
+# both partitioners, runs the demo (a short coupled layer inversion, a few minutes) on 2 ranks
+# and post-processes it into a report with plots. The summary goes to
+# runs/quickstart/summary.txt. Environment: BUILD_DIR, JOBS, RANKS.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
@@ -31,14 +32,14 @@ summary=$out/summary.txt
       --set "parallel.partitioner=$partitioner" 2>&1
   done
   echo
-  echo "== run: cases/pour-case-I.yaml on $ranks ranks (the paper's case-I bed poured, DEM only) =="
-  mpiexec -n "$ranks" "$build/bin/tubebed" run cases/pour-case-I.yaml -o "$out/pour-case-I" 2>&1
+  echo "== run: cases/demo.yaml on $ranks ranks (a short layer inversion: settling, then 6 s of flow) =="
+  mpiexec -n "$ranks" "$build/bin/tubebed" run cases/demo.yaml -o "$out/demo" 2>&1
   echo
-  echo "== post-processing: $out/pour-case-I =="
+  echo "== post-processing: $out/demo =="
   # The figures are a by-product: a missing Python package must not hide the run's result.
-  jobs/postproc.sh "$out/pour-case-I" report 2>&1 || echo "postproc report failed (exit $?)"
-  echo "report: $out/pour-case-I/post/report.md"
+  jobs/postproc.sh "$out/demo" report 2>&1 || echo "postproc report failed (exit $?)"
+  echo "report: $out/demo/post/report.md"
 } | tee "$summary"
 echo
 echo "quick start done: $summary"
-echo "pour report: $out/pour-case-I/post/report.md"
+echo "demo report: $out/demo/post/report.md"

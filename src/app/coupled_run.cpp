@@ -98,6 +98,27 @@ void fluidDerivatives(const fields::LocalMesh& mesh, const fields::VectorField& 
         stress_divergence[c] /= mesh.volume[c];
 }
 
+// ∂ε/∂t = ∇·J per owned cell from the solid superficial velocity J (m/s, per local cell, halo
+// current): linear face interpolation, no solid flux through the boundary, so Σ_c V_c ∂ε/∂t = 0
+// exactly.
+void solidFluxDivergence(const fields::LocalMesh& mesh, std::span<const Vec3> solid_velocity,
+                         std::span<Real> rate) {
+    const auto owned = idx(mesh.numOwned());
+    std::fill(rate.begin(), rate.begin() + static_cast<std::ptrdiff_t>(owned), 0.0);
+    for (std::size_t f = 0; f < mesh.numFaces(); ++f) {
+        const auto o = idx(mesh.face_owner[f]), n = idx(mesh.face_neighbour[f]);
+        const Real w = mesh.face_weight[f];
+        const Real flux =
+            (w * solid_velocity[o] + (1 - w) * solid_velocity[n]).dot(mesh.face_area[f]);
+        if (o < owned)
+            rate[o] += flux;
+        if (n < owned)
+            rate[n] -= flux;
+    }
+    for (std::size_t c = 0; c < owned; ++c)
+        rate[c] /= mesh.volume[c];
+}
+
 int subStepsFor(const config::Case& c) {
     const Real ratio = c.time.fluid_dt / c.time.dem_dt;
     const long n = std::lround(ratio);
@@ -203,6 +224,10 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
     sub_steps_ = subStepsFor(c);
     two_way_ = c.coupling.two_way;
     force_settings_ = forceSettingsFor(c);
+    if (c.coupling.void_fraction_rate != "flux" && c.coupling.void_fraction_rate != "difference")
+        throw InputError(c.source_path + ": coupling.void_fraction_rate = '" +
+                         c.coupling.void_fraction_rate + "' (valid: flux, difference)");
+    flux_rate_ = c.coupling.void_fraction_rate == "flux";
     implicit_added_mass_ = force_settings_.virtual_mass &&
                            force_settings_.virtual_mass_form == coupling::VirtualMassForm::code;
 
@@ -400,6 +425,19 @@ void CoupledLoop::couple(CouplingStepReport& report) {
                             std::to_string(vf.min_eps) + "): " + vf.format());
             std::copy(eps_.begin(), eps_.begin() + local_->numOwned(),
                       fluid_->voidFraction().begin());
+            if (flux_rate_) {
+                std::vector<Vec3> flux(n);
+                for (std::size_t i = 0; i < n; ++i) {
+                    const Real r = store_.radius[i];
+                    flux[i] = 4.0 / 3.0 * constants::pi * r * r * r * store_.velocity[i];
+                }
+                solid_velocity_.assign(idx(local_->numLocal()), Vec3::Zero());
+                void_fraction_->deposit(flux, solid_velocity_);
+                for (std::size_t c = 0; c < solid_velocity_.size(); ++c)
+                    solid_velocity_[c] /= local_->volume[c];
+                solidFluxDivergence(*local_, solid_velocity_, fluid_->voidFractionRate());
+                fluid_->useVoidFractionRate(true);
+            }
         }
     }
     ScopedTimer timer("coupling.forces");

@@ -110,7 +110,9 @@ private:
 
     coupling::ForceSettings force_settings_;
     bool two_way_ = true;
-    bool implicit_added_mass_ = true; // false: the paper form, added mass explicit (lagged)
+    bool flux_rate_ = true; // ∂ε/∂t as the divergence of the solid flux (else ε differences)
+    std::vector<Vec3> solid_velocity_; // deposited solid superficial velocity per local cell
+    bool implicit_added_mass_ = true;  // false: the paper form, added mass explicit (lagged)
     Real fluid_dt_ = 0;
     Real inlet_velocity_ = 0;
     int sub_steps_ = 1;

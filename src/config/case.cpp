@@ -127,8 +127,8 @@ Key<Case> nameKey() {
     key.default_text = "the case file's name without extension";
     key.allowed = "non-empty, no '/'";
     key.description = "Name of the case; the default output folder is named after it.";
-    key.apply_default = [](Case& c, const ParseContext& context) {
-        c.name = std::filesystem::path(context.document->name).stem().string();
+    key.apply_default = [](Case& c, const ParseContext&) {
+        c.name = std::filesystem::path(c.source_path).stem().string();
         if (c.name.empty())
             c.name = "case";
     };
@@ -359,6 +359,10 @@ const Schema<Case>& caseSchema() {
         s.real("coupling.bandwidth", TUBEBED_MEMBER(coupling.bandwidth), 2.0, greaterThan(0),
                "diameters",
                "Bandwidth of the diffusion void fraction, in diameters of the largest species.");
+        s.text("coupling.void_fraction_rate", TUBEBED_MEMBER(coupling.void_fraction_rate), "flux",
+               "The d(eps)/dt of continuity: flux, the divergence of the deposited solid volume "
+               "flux (smooth in time); difference, (eps - eps_old)/dt of the deposited eps, whose "
+               "jumps as particle volume crosses cell faces make pressure spikes.");
         s.real("coupling.void_fraction_floor", TUBEBED_MEMBER(coupling.void_fraction_floor), 0.1,
                openBelow(0, 1), "-", "Void fraction below which a cell is reported.");
         s.real("coupling.big_particle_porosity", TUBEBED_MEMBER(coupling.big_particle_porosity),
@@ -561,10 +565,9 @@ bool Case::operator==(const Case& other) const {
            coupling == other.coupling && parallel == other.parallel && output == other.output;
 }
 
-Case parseCase(const std::string& yaml_text, const std::string& source_name,
-               const std::vector<std::string>& overrides) {
-    const Document document = documentFor(source_name);
-    YAML::Node root = parseTopLevelMap(yaml_text, document);
+namespace {
+Case parseCaseTree(YAML::Node root, const Document& document, const std::string& source_name,
+                   const std::vector<std::string>& overrides) {
     std::set<std::string> overridden;
     for (const std::string& assignment : overrides)
         overridden.insert(applyOverride(root, assignment, document));
@@ -575,9 +578,109 @@ Case parseCase(const std::string& yaml_text, const std::string& source_name,
     checkAcrossKeys(result, document, key_lines);
     return result;
 }
+} // namespace
+
+Case parseCase(const std::string& yaml_text, const std::string& source_name,
+               const std::vector<std::string>& overrides) {
+    const Document document = documentFor(source_name);
+    return parseCaseTree(parseTopLevelMap(yaml_text, document), document, source_name, overrides);
+}
+
+namespace {
+
+// a deep-merged over by b (see case.hpp, `base:`).
+YAML::Node mergeNodes(const YAML::Node& a, const YAML::Node& b) {
+    if (a.IsMap() && b.IsMap()) {
+        YAML::Node result = YAML::Clone(a);
+        for (const auto& entry : b) {
+            const std::string key = entry.first.as<std::string>();
+            result[key] = result[key].IsDefined() ? mergeNodes(result[key], entry.second)
+                                                  : YAML::Clone(entry.second);
+        }
+        return result;
+    }
+    if (a.IsSequence() && b.IsSequence() && a.size() == b.size()) {
+        bool maps = true;
+        for (std::size_t i = 0; i < a.size(); ++i)
+            maps = maps && a[i].IsMap() && b[i].IsMap();
+        if (maps) {
+            YAML::Node result(YAML::NodeType::Sequence);
+            for (std::size_t i = 0; i < a.size(); ++i)
+                result.push_back(mergeNodes(a[i], b[i]));
+            return result;
+        }
+    }
+    return YAML::Clone(b);
+}
+
+// A base's own relative mesh paths, made absolute so that they keep pointing where the base
+// meant once merged into a case elsewhere.
+void anchorPaths(YAML::Node& root, const std::filesystem::path& folder) {
+    YAML::Node mesh = root["mesh"];
+    if (!mesh.IsMap())
+        return;
+    for (const char* key : {"file", "spec"})
+        if (mesh[key].IsScalar())
+            mesh[key] = resolveAgainst(folder, mesh[key].as<std::string>()).string();
+}
+
+constexpr int max_base_depth = 8;
+
+// The file's tree with its bases merged under it; `chain` holds the files being read (cycles).
+YAML::Node loadWithBases(const std::string& path, std::vector<std::string>& chain) {
+    const Document document = documentFor(path);
+    YAML::Node root = parseTopLevelMap(readFile(path, "a case file"), document);
+    const YAML::Node base = root["base"];
+    if (!base.IsDefined())
+        return root;
+    std::vector<std::string> names;
+    if (base.IsScalar())
+        names.push_back(base.as<std::string>());
+    else if (base.IsSequence())
+        for (const auto& item : base) {
+            if (!item.IsScalar())
+                fail(document, lineOf(item, 0), "base: each entry must be a case file path");
+            names.push_back(item.as<std::string>());
+        }
+    else
+        fail(document, lineOf(base, 0), "base must be a case file path or a list of them");
+    YAML::Node merged(YAML::NodeType::Map);
+    for (const std::string& name : names) {
+        const std::string base_path = resolveAgainst(document.folder, name).string();
+        std::error_code error;
+        if (!std::filesystem::is_regular_file(base_path, error))
+            fail(document, lineOf(base, 0),
+                 "base = '" + name + "': no such case file (looked for " + base_path + ")");
+        if (std::find(chain.begin(), chain.end(), base_path) != chain.end())
+            fail(document, lineOf(base, 0),
+                 "base = '" + name + "' includes itself (through " + chain.back() + ")");
+        if (static_cast<int>(chain.size()) >= max_base_depth)
+            fail(document, lineOf(base, 0),
+                 "base: more than " + std::to_string(max_base_depth) + " levels of bases");
+        chain.push_back(base_path);
+        YAML::Node inherited = loadWithBases(base_path, chain);
+        chain.pop_back();
+        inherited.remove("name"); // a case is named by its own file
+        anchorPaths(inherited, documentFor(base_path).folder);
+        merged = mergeNodes(merged, inherited);
+    }
+    root.remove("base");
+    return mergeNodes(merged, root);
+}
+
+} // namespace
 
 Case loadCase(const std::string& path, const std::vector<std::string>& overrides) {
-    return parseCase(readFile(path, "a case file"), path, overrides);
+    const std::string text = readFile(path, "a case file");
+    const Document document = documentFor(path);
+    if (!parseTopLevelMap(text, document)["base"].IsDefined())
+        return parseCase(text, path, overrides);
+    std::vector<std::string> chain{resolveAgainst(".", path).string()};
+    YAML::Node merged = loadWithBases(path, chain);
+    Document merged_document = document;
+    merged_document.name = path + " (or its base)";
+    merged_document.merged = true;
+    return parseCaseTree(merged, merged_document, path, overrides);
 }
 
 MeshSpec parseMeshSpec(const std::string& yaml_text, const std::string& source_name) {
@@ -610,7 +713,7 @@ std::string schemaMarkdown() {
         "\n"
         "A case is one YAML file in SI units; `tubebed check case.yaml` validates it and "
         "`tubebed run` writes it back, resolved (every key with its value), into the run "
-        "folder. `demo.yaml` here is the reference scene.\n"
+        "folder. `paper/` holds the paper's runs, `demo.yaml` a short layer inversion.\n"
         "\n"
         "- Every key not listed is an error (with a suggestion for near misses), and so are "
         "duplicate keys, values of the wrong type, numbers out of range, NaN and infinities.\n"
@@ -619,6 +722,12 @@ std::string schemaMarkdown() {
         "- Integers are written without a decimal point.\n"
         "- Relative paths (`mesh.file`, `mesh.spec`) are resolved against the case file's "
         "folder.\n"
+        "- `base: FILE` (or a list of files) at the top level starts the case from other case "
+        "files, deep-merged in order, then the file's own keys over them: maps merge key by "
+        "key, a list of maps with as many entries as the base's merges entry by entry (so "
+        "`species: [{count: 50}, {count: 100}]` changes only the counts), any other value "
+        "replaces the base's. A base's `name` is not inherited; its relative paths stay "
+        "relative to its own folder. `cases/paper/` uses this for the paper's runs.\n"
         "\n"
         "## Case keys\n"
         "\n" +

@@ -119,6 +119,7 @@ struct CouplingConfig {
     std::string void_fraction;
     Real bandwidth = 0; // particle diameters
     Real void_fraction_floor = 0;
+    std::string void_fraction_rate; // flux or difference
     Real big_particle_porosity = 0;
     Real big_particle_alpha_min = 0;
     bool pressure_gradient_force = true;
@@ -167,8 +168,14 @@ struct Case {
 // Reads and validates a case file. Relative paths in it are resolved against its folder.
 // Each override is "KEY=VALUE" (tubebed --set): KEY a full key such as fluid.density or
 // species[2].count, VALUE YAML; it replaces or adds that key before validation.
+// `base: FILE` (or a list of files, merged in order) at the top level: the case is its base
+// deep-merged with the file's own keys (maps merge key by key; a list of maps with as many
+// entries as the base's merges entry by entry, e.g. species[2].count alone; any other value
+// replaces the base's). Bases may have bases (up to 8 levels, no cycles); a base's `name` is
+// not inherited and its relative mesh paths stay relative to the base's own folder.
 Case loadCase(const std::string& path, const std::vector<std::string>& overrides = {});
-// The same from text; source_name names the file in messages and gives the folder for paths.
+// The same from text (no `base:`); source_name names the file in messages and gives the folder for
+// paths.
 Case parseCase(const std::string& yaml_text, const std::string& source_name,
                const std::vector<std::string>& overrides = {});
 

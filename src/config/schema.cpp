@@ -113,7 +113,7 @@ void fail(const Document& document, int line, const std::string& message) {
     std::string where = document.name;
     if (line == from_command_line)
         where += " (--set)";
-    else if (line > 0)
+    else if (line > 0 && !document.merged)
         where += ":" + std::to_string(line);
     throw InputError(where + ": " + oneLine(message));
 }

@@ -30,6 +30,9 @@ namespace tubebed::config::schema {
 struct Document {
     std::string name;
     std::filesystem::path folder;
+    // A tree merged from several files (`base:`): its nodes' lines mean nothing, so messages
+    // name the key alone.
+    bool merged = false;
 };
 
 // The line of values given on the command line (tubebed --set KEY=VALUE), not in the file.

@@ -63,6 +63,7 @@ FluidSolver::FluidSolver(const fields::LocalMesh& mesh, const FluidSettings& set
     eps_.assign(n_local_, 1.0);
     eps_old_ = eps_;
     drag_.assign(n_local_, 0.0);
+    eps_rate_.assign(n_local_, 0.0);
     particle_velocity_.assign(n_local_, Vec3::Zero());
     explicit_force_.assign(n_local_, Vec3::Zero());
     grad_p_.assign(n_local_, Vec3::Zero());
@@ -409,7 +410,7 @@ void FluidSolver::pressureCorrectors(StepReport& report) {
             // the cell gradients as the momentum balance does; where εD is smooth it vanishes.
             // The right-hand side gathers −Σ_f (F* − explicit) − V ∂ε/∂t per owned cell.
             for (std::size_t c = 0; c < n_owned_; ++c)
-                rhs_[c] = -mesh_.volume[c] * (eps_[c] - eps_old_[c]) * inv_dt;
+                rhs_[c] = -mesh_.volume[c] * voidFractionRateOf(c, inv_dt);
             for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
                 const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
                 const Real w = mesh_.face_weight[f];
@@ -520,7 +521,7 @@ int FluidSolver::diagnostics(StepReport& report, int bad_here) {
     std::vector<Real>& outflow = scratch_; // Σ|φ| per cell for the Courant number
     outflow.assign(n_owned_, 0.0);
     for (std::size_t c = 0; c < n_owned_; ++c)
-        cell_imbalance_[c] = mesh_.volume[c] * (eps_[c] - eps_old_[c]) * inv_dt;
+        cell_imbalance_[c] = mesh_.volume[c] * voidFractionRateOf(c, inv_dt);
     for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
         const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
         const Real w = mesh_.face_weight[f];

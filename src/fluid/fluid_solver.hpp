@@ -81,6 +81,12 @@ public:
     fields::ScalarField& dragCoefficient() { return drag_; } // K, kg/(m³ s)
     fields::VectorField& particleVelocity() { return particle_velocity_; }
     fields::VectorField& explicitForce() { return explicit_force_; } // N/m³
+    // ∂ε/∂t per owned cell (1/s) for continuity, used instead of (ε − ε⁰)/Δt once
+    // useVoidFractionRate(true) was called: the coupling gives it as the divergence of the solid
+    // volume flux, smooth in time where the difference of deposited ε jumps as particle volume
+    // crosses cell faces (those jumps over Δt drive pressure spikes ∝ 1/Δt²).
+    fields::ScalarField& voidFractionRate() { return eps_rate_; }
+    void useVoidFractionRate(bool use) { use_eps_rate_ = use; }
     // Sets ε for the start of the run too (no ∂ε/∂t in the first step).
     void setInitialVoidFraction(const fields::ScalarField& eps);
     // Sets u (owned entries) and the face fluxes interpolated from it.
@@ -113,6 +119,9 @@ public:
 
 private:
     void computeInletProfile();
+    Real voidFractionRateOf(std::size_t cell, Real inv_dt) const {
+        return use_eps_rate_ ? eps_rate_[cell] : (eps_[cell] - eps_old_[cell]) * inv_dt;
+    }
     void initialiseFluxes();
     // Gauss gradients on owned cells, halo refreshed.
     void scalarGradient(const fields::ScalarField& phi, std::vector<Vec3>& gradient,
@@ -145,7 +154,8 @@ private:
     // cell fields (local)
     fields::VectorField u_, u_old_;
     fields::ScalarField p_; // kinematic p_rgh
-    fields::ScalarField eps_, eps_old_, drag_;
+    fields::ScalarField eps_, eps_old_, drag_, eps_rate_;
+    bool use_eps_rate_ = false;
     fields::VectorField particle_velocity_, explicit_force_;
     std::vector<Vec3> grad_p_;
     std::vector<Real> grad_u_; // 9 per local cell, G[3i+j] = ∂_i u_j

@@ -57,3 +57,23 @@ add_test(NAME app_postproc_pour_snapshots
                  ${pour_output_dir} 6 80 11)
 set_tests_properties(app_postproc_pour_snapshots PROPERTIES
   LABELS "postproc;app" FIXTURES_REQUIRED pour_output ENVIRONMENT "${postproc_env}")
+
+# The demo (cases/demo.yaml): a short coupled layer inversion on 2 ranks, checked for the
+# inversion and the bed's pressure drop, then post-processed.
+set(demo_output_dir ${CMAKE_CURRENT_BINARY_DIR}/demo-run)
+add_test(NAME app_demo_inversion_run
+         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe
+                 $<TARGET_FILE:tubebed> run ${PROJECT_SOURCE_DIR}/cases/demo.yaml
+                 -o ${demo_output_dir})
+set_tests_properties(app_demo_inversion_run PROPERTIES
+  LABELS "app;mpi;coupling" PROCESSORS 2 TIMEOUT 900 ENVIRONMENT "${TUBEBED_MPI_TEST_ENV}"
+  FIXTURES_SETUP demo_output PASS_REGULAR_EXPRESSION "100.0 %" FAIL_REGULAR_EXPRESSION "error")
+add_test(NAME app_demo_inversion_check
+         COMMAND ${TUBEBED_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_demo.py ${demo_output_dir})
+set_tests_properties(app_demo_inversion_check PROPERTIES
+  LABELS "app;coupling" FIXTURES_REQUIRED demo_output ENVIRONMENT "${postproc_env}")
+add_test(NAME app_demo_report
+         COMMAND ${TUBEBED_PYTHON} -m postproc report ${demo_output_dir})
+set_tests_properties(app_demo_report PROPERTIES
+  LABELS "postproc;app" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} FIXTURES_REQUIRED demo_output
+  ENVIRONMENT "${postproc_env}" FAIL_REGULAR_EXPRESSION "Traceback")

@@ -38,9 +38,9 @@ def test_case_yaml_reads_the_resolved_case_and_the_committed_demo():
     assert [s["count"] for s in case["species"]] == [150, 250]
     assert case["mesh"]["spec"]["diameter"] == synthetic.D
     demo = caseyaml.load(os.path.join(ROOT, "cases", "demo.yaml"))
-    assert demo["species"][0]["youngs_modulus"] == 300.0e9
+    assert demo["species"][0]["youngs_modulus"] == 300.0e6
     assert demo["output"]["directory"] == ""
-    assert demo["mesh"]["spec"] == "../mesh/tube-32k.yaml"
+    assert demo["mesh"]["spec"]["axial_layers"] == 34
     with pytest.raises(caseyaml.CaseYamlError):
         caseyaml.loads("a:\n  b: 1\n   c: 2\n")
 

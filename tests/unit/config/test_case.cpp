@@ -226,33 +226,122 @@ TEST(CaseFile, BadOverridesNameTheCommandLine) {
     }
 }
 
-TEST(CaseFile, DemoLoadsAsThePaperScene) {
-    const std::string path = (source_dir / "cases/demo.yaml").string();
-    const Case demo = loadCase(path);
-    EXPECT_EQ(demo.name, "demo");
-    ASSERT_TRUE(demo.mesh.spec.has_value());
-    EXPECT_EQ(demo.mesh.spec->cellCount(), 32000);
-    EXPECT_EQ(demo.mesh.spec->diameter, 0.0254); // exact: copied from the file
-    EXPECT_EQ(demo.fluid.inlet_velocity, 0.137);
-    ASSERT_EQ(demo.species.size(), 2u);
-    EXPECT_EQ(demo.species[0].name, "alumina");
-    EXPECT_EQ(demo.species[0].diameter, 0.006);
-    EXPECT_EQ(demo.species[0].density, 3690.0);
-    EXPECT_EQ(demo.species[0].youngs_modulus, 300e9);
-    EXPECT_EQ(demo.species[0].poisson_ratio, 0.21);
-    EXPECT_EQ(demo.species[0].count, 150);
-    EXPECT_EQ(demo.species[1].name, "aluminum");
-    EXPECT_EQ(demo.species[1].diameter, 0.0048);
-    EXPECT_EQ(demo.species[1].density, 2760.0);
-    EXPECT_EQ(demo.species[1].youngs_modulus, 71e9);
-    EXPECT_EQ(demo.species[1].poisson_ratio, 0.34);
-    EXPECT_EQ(demo.species[1].count, 150);
-    EXPECT_EQ(demo.time.end, 1.0);
-    EXPECT_EQ(demo.parallel.partitioner, Partitioner::slab);
-    EXPECT_EQ(demo.largestParticleDiameter(), 0.006);
+// The paper's runs are base.yaml plus a few keys each: case II at 0.164 m/s must come out as the
+// paper's scene, with only its own keys changed.
+TEST(CaseFile, PaperRunsLoadAsThePaperScene) {
+    const std::string path = (source_dir / "cases/paper/II-0.164.yaml").string();
+    const Case run = loadCase(path);
+    EXPECT_EQ(run.name, "II-0.164"); // the base's name is never inherited
+    ASSERT_TRUE(run.mesh.spec.has_value());
+    EXPECT_EQ(run.mesh.spec->cellCount(), 32000);
+    EXPECT_EQ(run.mesh.spec->diameter, 0.0254); // exact: copied from the file
+    EXPECT_EQ(run.fluid.inlet_velocity, 0.164);
+    ASSERT_EQ(run.species.size(), 2u);
+    EXPECT_EQ(run.species[0].name, "alumina");
+    EXPECT_EQ(run.species[0].diameter, 0.006);
+    EXPECT_EQ(run.species[0].density, 3690.0);
+    EXPECT_EQ(run.species[0].youngs_modulus, 300e9);
+    EXPECT_EQ(run.species[0].poisson_ratio, 0.21);
+    EXPECT_EQ(run.species[0].count, 150);
+    EXPECT_EQ(run.species[1].name, "aluminum");
+    EXPECT_EQ(run.species[1].diameter, 0.0048);
+    EXPECT_EQ(run.species[1].density, 2760.0);
+    EXPECT_EQ(run.species[1].youngs_modulus, 71e9);
+    EXPECT_EQ(run.species[1].poisson_ratio, 0.34);
+    EXPECT_EQ(run.species[1].count, 250);
+    EXPECT_EQ(run.time.fluid_dt, 5e-4);
+    EXPECT_TRUE(run.coupling.virtual_mass);
+    EXPECT_EQ(run.largestParticleDiameter(), 0.006);
 
-    const Case again = parseCase(resolvedYaml(demo), path);
-    EXPECT_TRUE(again == demo) << resolvedYaml(demo);
+    // A base of a base: the run without virtual mass differs from case I only there.
+    const Case novm = loadCase((source_dir / "cases/paper/I-0.164-novm.yaml").string());
+    Case with_vm = loadCase((source_dir / "cases/paper/I-0.164.yaml").string());
+    EXPECT_FALSE(novm.coupling.virtual_mass);
+    with_vm.coupling.virtual_mass = false;
+    with_vm.name = novm.name;
+    with_vm.source_path = novm.source_path;
+    EXPECT_TRUE(with_vm == novm);
+
+    const Case again = parseCase(resolvedYaml(run), path);
+    EXPECT_TRUE(again == run) << resolvedYaml(run);
+}
+
+TEST(CaseFile, DemoIsASmallCoupledRun) {
+    const Case demo = loadCase((source_dir / "cases/demo.yaml").string());
+    EXPECT_EQ(demo.name, "demo");
+    EXPECT_TRUE(demo.physics.fluid && demo.physics.particles);
+    ASSERT_TRUE(demo.mesh.spec.has_value());
+    EXPECT_LE(demo.mesh.spec->cellCount(), 4000);
+    EXPECT_GT(demo.time.settle, 0.0);
+    ASSERT_EQ(demo.species.size(), 2u);
+    EXPECT_EQ(demo.species[0].density, 3690.0);
+    EXPECT_EQ(demo.species[1].density, 2760.0);
+}
+
+// `base:` merges maps key by key, lists of maps entry by entry, replaces other values, anchors
+// the base's relative mesh paths to its own folder and refuses cycles and missing bases.
+TEST(CaseFile, BaseFilesAreDeepMerged) {
+    const std::filesystem::path folder =
+        std::filesystem::path(TUBEBED_BINARY_DIR) / "test_config_base";
+    std::filesystem::remove_all(folder);
+    std::filesystem::create_directories(folder / "common/meshes");
+    std::filesystem::create_directories(folder / "runs");
+    writeText(folder / "common/meshes/tube.h5", "placeholder: only its existence is checked");
+    writeText(folder / "common/base.yaml", R"(name: base
+mesh: {file: meshes/tube.h5}
+fluid: {density: 998, inlet_velocity: 0.1}
+gravity: [0, 0, -9.8]
+species:
+  - {name: a, diameter: 0.006, density: 3690, youngs_modulus: 3.0e+8, poisson_ratio: 0.21, count: 10}
+  - {name: b, diameter: 0.0048, density: 2760, youngs_modulus: 7.1e+7, poisson_ratio: 0.34, count: 20}
+time: {end: 1.0, fluid_dt: 5.0e-4}
+)");
+    writeText(folder / "runs/run.yaml", R"(base: ../common/base.yaml
+fluid: {inlet_velocity: 0.2}
+gravity: [0, 0, -9.81]
+species:
+  - {count: 5}
+  - {count: 7}
+)");
+    const Case run = loadCase((folder / "runs/run.yaml").string());
+    EXPECT_EQ(run.name, "run");
+    EXPECT_EQ(run.fluid.density, 998.0);      // kept from the base
+    EXPECT_EQ(run.fluid.inlet_velocity, 0.2); // the run's own
+    EXPECT_EQ(run.gravity.z(), -9.81);        // a list of numbers replaces the base's
+    ASSERT_EQ(run.species.size(), 2u);
+    EXPECT_EQ(run.species[0].name, "a");
+    EXPECT_EQ(run.species[0].count, 5);
+    EXPECT_EQ(run.species[1].count, 7);
+    EXPECT_EQ(run.species[1].density, 2760.0);
+    EXPECT_EQ(std::filesystem::path(run.mesh.file),
+              std::filesystem::absolute(folder / "common/meshes/tube.h5").lexically_normal());
+
+    // A list of maps of another length replaces the base's list.
+    writeText(folder / "runs/one.yaml", R"(base: ../common/base.yaml
+species:
+  - {name: c, diameter: 0.005, density: 2500, youngs_modulus: 1.0e+8, poisson_ratio: 0.3, count: 3}
+)");
+    const Case one = loadCase((folder / "runs/one.yaml").string());
+    ASSERT_EQ(one.species.size(), 1u);
+    EXPECT_EQ(one.species[0].name, "c");
+
+    const auto expectRefusal = [](const std::filesystem::path& path, const std::string& fragment) {
+        try {
+            loadCase(path.string());
+            ADD_FAILURE() << path << " accepted, expected: " << fragment;
+        } catch (const InputError& error) {
+            EXPECT_NE(std::string(error.what()).find(fragment), std::string::npos) << error.what();
+        }
+    };
+    writeText(folder / "runs/loop-a.yaml", "base: loop-b.yaml\n");
+    writeText(folder / "runs/loop-b.yaml", "base: loop-a.yaml\n");
+    expectRefusal(folder / "runs/loop-a.yaml", "includes itself");
+    writeText(folder / "runs/missing.yaml", "base: nowhere.yaml\n");
+    expectRefusal(folder / "runs/missing.yaml", "base = 'nowhere.yaml': no such case file");
+    // A bad value inherited from the base names the key and says it may be in the base.
+    writeText(folder / "runs/bad.yaml", "base: ../common/base.yaml\nspecies: [{count: -1}, {}]\n");
+    expectRefusal(folder / "runs/bad.yaml", "(or its base): species[1].count = -1 is out of range");
+    std::filesystem::remove_all(folder);
 }
 
 TEST(CaseFile, StockMeshSpecsLoad) {

@@ -1,0 +1,7 @@
+# Case II of the paper (150 beads of species 1 over 250 of species 2) at Ū = 0.164 m/s.
+base: base.yaml
+fluid:
+  inlet_velocity: 0.164
+species:
+  - count: 150
+  - count: 250

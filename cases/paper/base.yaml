@@ -1,0 +1,51 @@
+# The settings every run of the paper shares (Cúñez & Franklin, Powder Technology 364 (2020)
+# 994–1008: tube, water, beads, time steps, forces). The run files next to this one take it
+# as `base:` and set only the bed and the inflow. Every key and its default: ../README.md.
+
+mesh:
+  spec: ../../mesh/tube-32k.yaml   # 32 000 hexahedra, as the paper's mesh (D = 25.4 mm, L = 0.45 m)
+
+fluid:
+  density: 1000          # kg/m³, water
+  viscosity: 1.0e-3      # Pa·s
+  inlet_velocity: 0.137  # m/s; each run sets its own (0.137 or 0.164)
+
+gravity: [0, 0, -9.81]
+
+species:
+  - name: alumina        # species 1, starts on top and ends at the bottom
+    diameter: 0.006
+    density: 3690
+    youngs_modulus: 300.0e+9
+    poisson_ratio: 0.21
+    restitution: 0.5
+    friction: 0.5
+    count: 150
+  - name: aluminum       # species 2, starts at the bottom
+    diameter: 0.0048
+    density: 2760
+    youngs_modulus: 71.0e+9
+    poisson_ratio: 0.34
+    restitution: 0.5
+    friction: 0.5
+    count: 150
+
+time:
+  settle: 2.0            # s, at most: free fall and settling in still water (ends at rest)
+  rest_velocity: 0.005   # m/s, rms particle speed of "at rest"
+  end: 30.0              # s of flow after the inflow starts (the paper: at least 30 s)
+  fluid_dt: 5.0e-4       # s, as the paper
+  # The paper's 1e-5 s is unstable at E = 300 GPa; 1e-6 s is what the time-step check allows
+  # (0.1 of the alumina–alumina Hertz time at 1 m/s).
+  dem_dt: 1.0e-6
+
+coupling:
+  drag: gidaspow         # as the paper
+  virtual_mass: true     # C_vm = 0.5, as the code the paper ran
+  pressure_gradient_force: true
+  viscous_force: true
+
+output:
+  particles_interval: 0.01  # s
+  fields_interval: 0.1      # s
+  monitor_interval: 0.01    # s

@@ -1,0 +1,99 @@
+#!/usr/bin/env bash
+# The paper's nine runs (cases/paper/: cases I–IV at 0.137 and 0.164 m/s, and case I at
+# 0.164 m/s without virtual mass) into runs/paper/<run>/, then the comparison with the
+# experiment (python3 -m postproc compare) into runs/paper/post/ and runs/paper/RESULTS.md.
+#
+# Usage: jobs/paper.sh [-j N] [-n RANKS] [--slurm] [--only PATTERN] [--set KEY=VALUE]...
+#   -j N          runs side by side (local; default 1)
+#   -n RANKS      MPI ranks per run (default 2)
+#   --slurm       submit each run with jobs/slurm/run-case.sbatch instead of running it here
+#                 (then run this script again without --slurm once they finished, to compare)
+#   --only PAT    only the runs whose name matches the shell pattern PAT (e.g. 'I-*')
+#   --set K=V     passed to every run (e.g. --set time.end=5 for a short campaign)
+# Resumable: a run whose folder holds DONE is skipped; an unfinished one starts again.
+set -euo pipefail
+root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$root"
+# shellcheck source=jobs/env.sh
+source jobs/env.sh
+
+jobs=1 ranks=2 slurm=0 only='*'
+overrides=()
+while [[ $# -gt 0 ]]; do
+  case "$1" in
+    -j) jobs=$2; shift 2 ;;
+    -n) ranks=$2; shift 2 ;;
+    --slurm) slurm=1; shift ;;
+    --only) only=$2; shift 2 ;;
+    --set) overrides+=(--set "$2"); shift 2 ;;
+    -h | --help) sed -n '2,16p' "$0"; exit 0 ;;
+    *) echo "paper.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
+  esac
+done
+
+tubebed=${TUBEBED_BIN:-$root/build/bin/tubebed}
+[[ -x "$tubebed" ]] || { echo "paper.sh: no $tubebed; run jobs/quickstart.sh or build first" >&2; exit 1; }
+out=runs/paper
+mkdir -p "$out"
+
+runs=()
+for case_file in cases/paper/*.yaml; do
+  name=$(basename "$case_file" .yaml)
+  [[ "$name" == base ]] && continue
+  # shellcheck disable=SC2053 # PAT is a pattern on purpose
+  [[ "$name" == $only ]] || continue
+  "$tubebed" check "$case_file" "${overrides[@]}" >/dev/null
+  runs+=("$name")
+done
+echo "paper.sh: ${#runs[@]} runs, $ranks ranks each, $jobs at a time"
+
+run_one() {
+  local name=$1 dir="$out/$1"
+  if [[ -f "$dir/DONE" ]]; then
+    echo "paper.sh: $name already finished, skipped"
+    return 0
+  fi
+  mkdir -p "$dir"
+  local start=$SECONDS
+  if mpirun -n "$ranks" "$tubebed" run "cases/paper/$name.yaml" -o "$dir" \
+      "${overrides[@]}" >"$dir/stdout.txt" 2>&1; then
+    echo "$((SECONDS - start))" >"$dir/DONE"
+    echo "paper.sh: $name finished in $((SECONDS - start)) s"
+  else
+    echo "paper.sh: $name FAILED after $((SECONDS - start)) s (see $dir/log.txt)" >&2
+    return 1
+  fi
+}
+
+if [[ $slurm -eq 1 ]]; then
+  for name in "${runs[@]}"; do
+    [[ -f "$out/$name/DONE" ]] && continue
+    sbatch -n "$ranks" --job-name "tubebed-$name" jobs/slurm/run-case.sbatch \
+      "cases/paper/$name.yaml" "$out/$name"
+  done
+  echo "paper.sh: submitted; run jobs/paper.sh again when the jobs are done to compare"
+  exit 0
+fi
+
+failed=0
+pids=()
+for name in "${runs[@]}"; do
+  while [[ $(jobs -rp | wc -l) -ge $jobs ]]; do
+    wait -n || failed=1
+  done
+  run_one "$name" &
+  pids+=($!)
+done
+for pid in "${pids[@]}"; do
+  wait "$pid" || failed=1
+done
+
+finished=()
+for name in "${runs[@]}"; do
+  [[ -f "$out/$name/DONE" ]] && finished+=("$out/$name")
+done
+if [[ ${#finished[@]} -gt 0 ]]; then
+  python=$(tubebed_python)
+  "$python" -m postproc compare "${finished[@]}" --out "$out/post" | tee "$out/RESULTS.md"
+fi
+exit $failed
