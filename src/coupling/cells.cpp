@@ -12,8 +12,6 @@
 
 namespace tubebed::coupling {
 
-namespace {
-
 Real faceCoefficient(const mesh::Mesh& mesh, GlobalId face) {
     const auto f = static_cast<std::size_t>(face);
     const Vec3& area = mesh.faceAreaVectors()[f];
@@ -25,6 +23,8 @@ Real faceCoefficient(const mesh::Mesh& mesh, GlobalId face) {
                          " has its neighbour centre behind it (d·S ≤ 0)");
     return area.squaredNorm() / ds;
 }
+
+namespace {
 
 // Per cell, the largest face area, for the thickness bound.
 std::vector<Real> largestFaceArea(const mesh::Mesh& mesh) {

@@ -55,6 +55,10 @@ private:
 
 // Halo depth (graph distance) that covers every cell within `support_radius` of a point of an
 // owned cell: ⌈radius / thickness⌉ + 1, conservative for the O-grid and box meshes.
+// |S|²/(d·S) of an internal face, d from the owner's to the neighbour's centre (InputError if
+// d·S ≤ 0): the orthogonal finite-volume diffusion coefficient.
+Real faceCoefficient(const mesh::Mesh& mesh, GlobalId face);
+
 int haloDepthFor(const mesh::Mesh& mesh, Real support_radius);
 
 } // namespace tubebed::coupling

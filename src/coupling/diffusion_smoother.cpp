@@ -4,6 +4,7 @@
 
 #include "core/error.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <string>
@@ -45,6 +46,132 @@ std::vector<Real> heatKernelCoefficients(Real spectrum, Real tolerance) {
     for (Real& value : c)
         value /= sum;
     return c;
+}
+
+} // namespace
+
+// ---- the separable exact heat kernel (extruded meshes)
+
+struct DiffusionSmoother::Separable {
+    std::size_t cells_per_layer = 0;
+    int layers = 0;
+    Eigen::MatrixXd deposit_xy; // D_xy = exp(−τ A_xy M_xy⁻¹), columns sum to 1
+    Eigen::MatrixXd deposit_z;  // D_z, entries below 1e-13 of the largest dropped
+    int band = 0;               // D_z(i, j) = 0 for |i − j| > band
+    int first_active = 0, last_active = -1;
+    mutable std::vector<Real> gathered, scratch;
+};
+
+namespace {
+
+// exp(−τ A M⁻¹) for a symmetric A and diagonal M > 0, through S = M^{-1/2} A M^{-1/2}.
+Eigen::MatrixXd depositKernel(const Eigen::MatrixXd& a, const Eigen::VectorXd& m, Real tau) {
+    const Eigen::VectorXd root = m.cwiseSqrt();
+    const Eigen::VectorXd inverse_root = root.cwiseInverse();
+    const Eigen::MatrixXd s = inverse_root.asDiagonal() * a * inverse_root.asDiagonal();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(s);
+    if (eigen.info() != Eigen::Success)
+        throw InternalError("diffusion smoothing: eigendecomposition failed");
+    const Eigen::VectorXd decay = (-tau * eigen.eigenvalues().cwiseMax(0.0)).array().exp();
+    Eigen::MatrixXd d = root.asDiagonal() * eigen.eigenvectors() * decay.asDiagonal() *
+                        eigen.eigenvectors().transpose() * inverse_root.asDiagonal();
+    return d;
+}
+
+bool close(Real a, Real b) {
+    return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b));
+}
+
+// The factors when the mesh is extruded (null otherwise): every lateral face coefficient over
+// its layer height, every cross-section area and every axial coefficient over its area the
+// same in all layers and columns (to 1e-9).
+std::unique_ptr<DiffusionSmoother::Separable> makeSeparable(const mesh::Mesh& mesh, Real tau) {
+    const auto cpl = static_cast<std::size_t>(mesh.cellsPerLayer());
+    const int layers = mesh.numLayers();
+    constexpr std::size_t max_dense = 3000; // a 3000² factor is 72 MB
+    if (cpl == 0 || layers < 1 || cpl > max_dense || static_cast<std::size_t>(layers) > max_dense ||
+        cpl * static_cast<std::size_t>(layers) != static_cast<std::size_t>(mesh.numCells()))
+        return nullptr;
+    const auto& z = mesh.layerZ();
+    Eigen::VectorXd area(static_cast<Eigen::Index>(cpl)), height(layers);
+    for (int l = 0; l < layers; ++l)
+        height[l] = z[static_cast<std::size_t>(l) + 1] - z[static_cast<std::size_t>(l)];
+    for (std::size_t c = 0; c < cpl; ++c)
+        area[static_cast<Eigen::Index>(c)] = mesh.cellVolumes()[c] / height[0];
+    for (std::size_t g = 0; g < cpl * static_cast<std::size_t>(layers); ++g)
+        if (!close(mesh.cellVolumes()[g] / height[static_cast<Eigen::Index>(g / cpl)],
+                   area[static_cast<Eigen::Index>(g % cpl)]))
+            return nullptr;
+    Eigen::MatrixXd a_xy =
+        Eigen::MatrixXd::Zero(static_cast<Eigen::Index>(cpl), static_cast<Eigen::Index>(cpl));
+    Eigen::MatrixXd a_z = Eigen::MatrixXd::Zero(layers, layers);
+    std::vector<Real> lateral_sum(cpl * static_cast<std::size_t>(layers), 0.0);
+    std::vector<Real> axial(static_cast<std::size_t>(layers), -1.0); // per layer pair (l, l+1)
+    for (GlobalId f = 0; f < mesh.numInternalFaces(); ++f) {
+        const auto o = static_cast<std::size_t>(mesh.owner()[static_cast<std::size_t>(f)]);
+        const auto n = static_cast<std::size_t>(mesh.neighbour()[static_cast<std::size_t>(f)]);
+        const Real coefficient = faceCoefficient(mesh, f);
+        const std::size_t lo = o / cpl, ln = n / cpl, co = o % cpl, cn = n % cpl;
+        if (lo == ln) {
+            const Real per_height = coefficient / height[static_cast<Eigen::Index>(lo)];
+            lateral_sum[o] += per_height;
+            lateral_sum[n] += per_height;
+            if (lo == 0) {
+                const auto i = static_cast<Eigen::Index>(co), j = static_cast<Eigen::Index>(cn);
+                a_xy(i, i) += per_height;
+                a_xy(j, j) += per_height;
+                a_xy(i, j) -= per_height;
+                a_xy(j, i) -= per_height;
+            }
+        } else {
+            if (co != cn || (lo + 1 != ln && ln + 1 != lo))
+                return nullptr;
+            const std::size_t lower = std::min(lo, ln);
+            const Real per_area = coefficient / area[static_cast<Eigen::Index>(co)];
+            if (axial[lower] < 0)
+                axial[lower] = per_area;
+            else if (!close(axial[lower], per_area))
+                return nullptr;
+        }
+    }
+    for (std::size_t g = cpl; g < lateral_sum.size(); ++g)
+        if (!close(lateral_sum[g], lateral_sum[g % cpl]) &&
+            std::abs(lateral_sum[g] - lateral_sum[g % cpl]) > 1e-12 * lateral_sum[g % cpl])
+            return nullptr;
+    for (int l = 0; l + 1 < layers; ++l) {
+        const Real g = axial[static_cast<std::size_t>(l)];
+        if (!(g > 0))
+            return nullptr;
+        a_z(l, l) += g;
+        a_z(l + 1, l + 1) += g;
+        a_z(l, l + 1) -= g;
+        a_z(l + 1, l) -= g;
+    }
+
+    auto separable = std::make_unique<DiffusionSmoother::Separable>();
+    separable->cells_per_layer = cpl;
+    separable->layers = layers;
+    separable->first_active = 0;
+    separable->last_active = layers - 1;
+    separable->deposit_xy = depositKernel(a_xy, area, tau);
+    separable->deposit_z = depositKernel(a_z, height, tau);
+    // Drop the axial tail (≤ 1e-13 of the peak) to get a band; then make every column sum to 1
+    // exactly, so that the total deposited is conserved to round-off.
+    Eigen::MatrixXd& dz = separable->deposit_z;
+    const Real cut = 1e-13 * dz.cwiseAbs().maxCoeff();
+    for (int j = 0; j < layers; ++j)
+        for (int i = 0; i < layers; ++i) {
+            if (std::abs(dz(i, j)) <= cut)
+                dz(i, j) = 0;
+            else
+                separable->band = std::max(separable->band, std::abs(i - j));
+        }
+    for (Eigen::MatrixXd* d : {&separable->deposit_xy, &dz}) {
+        *d = d->cwiseMax(0.0); // exp(−τL) of a graph Laplacian is ≥ 0: clear round-off below 0
+        for (Eigen::Index j = 0; j < d->cols(); ++j)
+            d->col(j) /= d->col(j).sum();
+    }
+    return separable;
 }
 
 } // namespace
@@ -96,7 +223,11 @@ DiffusionSmoother::DiffusionSmoother(const CouplingCells& cells,
         inverse_diagonal_[c] =
             1 / (cells.volume(static_cast<LocalIndex>(c)) + step_tau_ * diagonal[global]);
     }
+    if (settings.separable && settings.scheme == DiffusionScheme::heat_kernel && tau_ > 0)
+        separable_ = makeSeparable(mesh, tau_);
 }
+
+DiffusionSmoother::~DiffusionSmoother() = default;
 
 void DiffusionSmoother::exchange(std::span<Real> values, int components) const {
     cells_->halo().exchange(values, components);
@@ -259,12 +390,122 @@ void DiffusionSmoother::heatKernel(std::span<Real> values, int components, bool 
         values[i] = result[i];
 }
 
+void DiffusionSmoother::setActiveLayers(int first, int last) {
+    if (!separable_)
+        return;
+    separable_->first_active = std::max(first, 0);
+    separable_->last_active = std::min(last, separable_->layers - 1);
+}
+
+// Deposit: input on the active layers, output on them widened by the band; sample: output on
+// the active layers, input widened by the band. Every rank fills its owned cells of the input
+// window into a global buffer (zeros elsewhere), one sum over ranks makes it whole (each entry
+// comes from one rank plus zeros: exact), then every rank applies the factors and keeps its
+// local cells, halo included.
+void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
+                                        bool deposit) const {
+    const Separable& s = *separable_;
+    const auto k = static_cast<std::size_t>(components);
+    const std::size_t cpl = s.cells_per_layer;
+    const auto local = static_cast<std::size_t>(cells_->numLocal());
+    const auto owned = static_cast<std::size_t>(cells_->numOwned());
+    const int active_lo = s.first_active, active_hi = s.last_active;
+    const auto layerOf = [&](std::size_t l) {
+        return static_cast<int>(
+            static_cast<std::size_t>(cells_->globalOf(static_cast<LocalIndex>(l))) / cpl);
+    };
+    if (active_hi < active_lo) {
+        std::fill(values.begin(), values.end(), 0.0);
+        return;
+    }
+    const int wide_lo = std::max(0, active_lo - s.band);
+    const int wide_hi = std::min(s.layers - 1, active_hi + s.band);
+    const int in_lo = deposit ? active_lo : wide_lo, in_hi = deposit ? active_hi : wide_hi;
+    const int out_lo = deposit ? wide_lo : active_lo, out_hi = deposit ? wide_hi : active_hi;
+    const auto in_layers = static_cast<std::size_t>(in_hi - in_lo + 1);
+    const auto out_layers = static_cast<std::size_t>(out_hi - out_lo + 1);
+    const std::size_t layer_size = cpl * k;
+
+    std::vector<Real>& in = s.gathered;
+    in.assign(in_layers * layer_size, 0.0);
+    for (std::size_t l = 0; l < owned; ++l) {
+        const int layer = layerOf(l);
+        if (layer < in_lo || layer > in_hi)
+            continue;
+        const std::size_t c =
+            static_cast<std::size_t>(cells_->globalOf(static_cast<LocalIndex>(l))) % cpl;
+        std::copy_n(values.data() + l * k, k,
+                    in.data() + static_cast<std::size_t>(layer - in_lo) * layer_size + c * k);
+    }
+    cells_->halo().comm().sumInPlace(std::span<double>(in));
+
+    // A layer's values as a cpl × k row-major matrix (cell rows, component columns).
+    using LayerMatrix = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    using LayerMap = Eigen::Map<LayerMatrix>;
+    const auto cplIndex = static_cast<Eigen::Index>(cpl);
+    const auto kIndex = static_cast<Eigen::Index>(k);
+    std::vector<Real>& out = s.scratch;
+    out.assign(out_layers * layer_size, 0.0);
+    if (deposit) {
+        // xy on each input layer (in place), then z from the input layers to the output ones.
+        for (std::size_t L = 0; L < in_layers; ++L) {
+            LayerMap layer(in.data() + L * layer_size, cplIndex, kIndex);
+            const LayerMatrix smoothed = s.deposit_xy * layer;
+            layer = smoothed;
+        }
+        for (std::size_t O = 0; O < out_layers; ++O) {
+            const int row = out_lo + static_cast<int>(O);
+            LayerMap target(out.data() + O * layer_size, cplIndex, kIndex);
+            for (int col = std::max(in_lo, row - s.band); col <= std::min(in_hi, row + s.band);
+                 ++col) {
+                const Real weight = s.deposit_z(row, col);
+                if (weight != 0)
+                    target += weight * LayerMap(in.data() + static_cast<std::size_t>(col - in_lo) *
+                                                                layer_size,
+                                                cplIndex, kIndex);
+            }
+        }
+    } else {
+        // z (Eᵀ: E_z(row, col) = D_z(col, row)) to the output layers, then xy (E_xy = D_xyᵀ).
+        for (std::size_t O = 0; O < out_layers; ++O) {
+            const int row = out_lo + static_cast<int>(O);
+            LayerMap target(out.data() + O * layer_size, cplIndex, kIndex);
+            for (int col = std::max(in_lo, row - s.band); col <= std::min(in_hi, row + s.band);
+                 ++col) {
+                const Real weight = s.deposit_z(col, row);
+                if (weight != 0)
+                    target += weight * LayerMap(in.data() + static_cast<std::size_t>(col - in_lo) *
+                                                                layer_size,
+                                                cplIndex, kIndex);
+            }
+            const LayerMatrix smoothed = s.deposit_xy.transpose() * target;
+            target = smoothed;
+        }
+    }
+    for (std::size_t l = 0; l < local; ++l) {
+        const int layer = layerOf(l);
+        Real* destination = values.data() + l * k;
+        if (layer < out_lo || layer > out_hi) {
+            std::fill_n(destination, k, 0.0);
+            continue;
+        }
+        const std::size_t c =
+            static_cast<std::size_t>(cells_->globalOf(static_cast<LocalIndex>(l))) % cpl;
+        std::copy_n(out.data() + static_cast<std::size_t>(layer - out_lo) * layer_size + c * k, k,
+                    destination);
+    }
+}
+
 void DiffusionSmoother::smoothDeposit(std::span<Real> values, int components) const {
     const auto k = static_cast<std::size_t>(components);
     const std::size_t local = static_cast<std::size_t>(cells_->numLocal()) * k;
     const std::size_t owned = static_cast<std::size_t>(cells_->numOwned()) * k;
     if (values.size() != local)
         throw InternalError("diffusion smoothing: field size does not match the local cells");
+    if (separable_) {
+        separableSmooth(values, components, true);
+        return;
+    }
     if (tau_ > 0 && settings_.scheme == DiffusionScheme::heat_kernel) {
         heatKernel(values, components, true);
     } else if (tau_ > 0) {
@@ -287,6 +528,10 @@ void DiffusionSmoother::smoothSample(std::span<Real> values, int components) con
     const std::size_t owned = static_cast<std::size_t>(cells_->numOwned()) * k;
     if (values.size() != local)
         throw InternalError("diffusion smoothing: field size does not match the local cells");
+    if (separable_) {
+        separableSmooth(values, components, false);
+        return;
+    }
     exchange(values, components);
     if (tau_ > 0 && settings_.scheme == DiffusionScheme::heat_kernel) {
         heatKernel(values, components, false);

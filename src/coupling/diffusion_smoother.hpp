@@ -21,6 +21,14 @@
 //   flux form, Σ_c (G q)_c = p(0) Σ_c q_c = Σ_c q_c to round-off. The expansion is stable
 //   (|T_k| ≤ 1 on the spectrum) for any τ, unlike explicit Euler sub-steps (Δτ ≤ V/A_cc: ~100
 //   steps at b = 12 mm on tube-32k, growing as 1/h²); its degree grows as √X ∝ b/h.
+//   On an extruded mesh (every layer the same cross-section, straight axial faces: the O-grid
+//   tubes) the operator is a Kronecker sum, M⁻¹A = I ⊗ M_xy⁻¹A_xy + M_z⁻¹A_z ⊗ I, so the exact
+//   G = exp(−τ M_z⁻¹A_z) ⊗ exp(−τ M_xy⁻¹A_xy): a dense cross-section factor and a banded axial
+//   one, each from a symmetric eigendecomposition at start-up (entrywise ≥ 0: no ripples). A
+//   smoothing then gathers the active layers (those holding particle weights, and the axial
+//   band around them) on every rank by one sum over ranks, applies the two factors and keeps
+//   the local cells: the same arithmetic on any partition, and no cost where no particle is.
+//   The Chebyshev expansion remains for other meshes.
 // - implicit_euler: `steps` steps of (M + Δτ A) y = q, q ← q − Δτ A y (flux form: conserves
 //   whatever y is), solved by Chebyshev iteration with Jacobi preconditioning and a fixed count
 //   from the Gershgorin bounds [λ_min, 2 − λ_min], λ_min = min_c V_c/(V_c + Δτ A_cc). One step
@@ -30,6 +38,7 @@
 #include "core/types.hpp"
 #include "coupling/cells.hpp"
 
+#include <memory>
 #include <span>
 #include <vector>
 
@@ -45,11 +54,22 @@ struct DiffusionSmoothingSettings {
     // error reduction of each solve. Conservation and partition independence do not depend on
     // it, only the kernel's shape (and the size of the negative ripples, ≤ tolerance · peak).
     Real tolerance = 1e-6;
+    // heat_kernel: use the exact separable form where the mesh allows it (false: Chebyshev).
+    bool separable = true;
 };
 
 class DiffusionSmoother {
 public:
     DiffusionSmoother(const CouplingCells& cells, const DiffusionSmoothingSettings& settings);
+    ~DiffusionSmoother();
+    DiffusionSmoother(const DiffusionSmoother&) = delete;
+    DiffusionSmoother& operator=(const DiffusionSmoother&) = delete;
+
+    // Separable form only: the global layers [first, last] that hold the deposited values (and,
+    // for sampling, where the result is read); outside them deposits are zero and samples are
+    // not computed (left 0). Default: every layer; first > last: none.
+    void setActiveLayers(int first, int last);
+    bool isSeparable() const { return separable_ != nullptr; }
 
     // values: numLocal() × components, interleaved. Reads the owned entries; on return the owned
     // entries hold the smoothed field and the halo entries are refreshed. Collective.
@@ -61,7 +81,10 @@ public:
     Real pseudoTime() const { return tau_; } // τ = b²/4, m²
     Real lambdaMin() const { return lambda_min_; }
 
+    struct Separable; // the two factors (diffusion_smoother.cpp)
+
 private:
+    void separableSmooth(std::span<Real> values, int components, bool deposit) const;
     void solve(std::span<const Real> rhs, std::span<Real> solution, int components) const;
     // heat_kernel: values ← p(Op) values, Op = A M⁻¹ (deposit) or M⁻¹ A (sample).
     void heatKernel(std::span<Real> values, int components, bool deposit) const;
@@ -80,6 +103,7 @@ private:
     Real spectrum_bound_ = 0;            // X = τ L
     std::vector<Real> coefficients_; // Chebyshev coefficients of exp(−X(1 − t)/2), c₀ halved
     mutable std::vector<Real> x_, r_, d_, w_, t0_, t1_, result_, product_;
+    std::unique_ptr<Separable> separable_;
 };
 
 } // namespace tubebed::coupling

@@ -220,6 +220,18 @@ void VoidFraction::computeWeights(const particles::ParticleStore& store,
         throw Fault(failure.empty() ? "void fraction: a particle could not be deposited on "
                                       "another rank (see its message)"
                                     : failure);
+    if (smoother_ && smoother_->isSeparable()) {
+        // The layers holding weights: the separable filter works on them (and its band) only.
+        const auto per_layer = static_cast<std::size_t>(mesh.cellsPerLayer());
+        int first = std::numeric_limits<int>::max(), last = -1;
+        for (const LocalIndex l : weights_.cell) {
+            const auto layer =
+                static_cast<int>(static_cast<std::size_t>(cells_->globalOf(l)) / per_layer);
+            first = std::min(first, layer);
+            last = std::max(last, layer);
+        }
+        smoother_->setActiveLayers(comm_.min(first), comm_.max(last));
+    }
     report.wall_overhang_volume = comm_.sum(tallies.overhang);
     report.outside_tube_volume = comm_.sum(tallies.outside);
     report.wall_truncated_volume = comm_.sum(tallies.truncated);

@@ -62,6 +62,8 @@ public:
                       sizeof(T) * static_cast<std::size_t>(components));
     }
 
+    const Communicator& comm() const { return comm_; }
+
     void sumToOwners(std::span<double> values, int components = 1) const;
     void sumToOwners(std::span<std::int64_t> values, int components = 1) const;
     void sumToOwners(std::span<Vec3> values) const;

@@ -519,6 +519,64 @@ TEST(Exchange, MomentumBalanceToRoundOff) {
         }
 }
 
+// The separable form is the exact exp(−τ M⁻¹A) on an extruded mesh; the Chebyshev expansion
+// approximates the same operator to its tolerance (1e-12 here), so the two must agree to that
+// order on a deposit and a sample, on any partition. The separable path must also be the one
+// taken on a tube (a silent fallback would only be slower) and its deposit conserves the total.
+TEST(VoidFraction, SeparableKernelIsTheChebyshevOperator) {
+    const Communicator world;
+    const mesh::Mesh& m = tube(); // 0.09 m: the deposit fills the lower half
+    for (const Cut cut : {Cut::slab, Cut::metis}) {
+        const RankSetup setup(m, world, cut, 1);
+        DiffusionSmoothingSettings settings;
+        settings.bandwidth = 0.012; // 2 d of the 6 mm beads, as the default
+        settings.tolerance = 1e-12;
+        const DiffusionSmoother separable(*setup.cells, settings);
+        settings.separable = false;
+        const DiffusionSmoother chebyshev(*setup.cells, settings);
+        ASSERT_TRUE(separable.isSeparable());
+        ASSERT_FALSE(chebyshev.isSeparable());
+        const auto local = static_cast<std::size_t>(setup.cells->numLocal());
+        const auto owned = static_cast<std::size_t>(setup.cells->numOwned());
+        constexpr int k = 3;
+        std::vector<Real> a(local * k, 0.0), b, u(local * k, 0.0), v;
+        Real total = 0;
+        for (std::size_t c = 0; c < owned; ++c) {
+            const auto g =
+                static_cast<std::size_t>(setup.cells->globalOf(static_cast<LocalIndex>(c)));
+            const Vec3& x = m.cellCentres()[g];
+            for (int j = 0; j < k; ++j) {
+                // a deposit in the lower half only (as a bed), a smooth field everywhere
+                a[c * k + j] = x.z() < 0.045 ? std::cos(300 * x.x() + j) + 1.5 : 0.0;
+                u[c * k + j] = std::sin(150 * x.y() + 40 * x.z() + j);
+                total += j == 0 ? a[c * k] : 0.0;
+            }
+        }
+        total = world.sum(total);
+        b = a;
+        v = u;
+        separable.smoothDeposit(a, k);
+        chebyshev.smoothDeposit(b, k);
+        separable.smoothSample(u, k);
+        chebyshev.smoothSample(v, k);
+        Real deposit_error = 0, sample_error = 0, deposited = 0, peak = 0;
+        for (std::size_t i = 0; i < owned * k; ++i) {
+            deposit_error = std::max(deposit_error, std::abs(a[i] - b[i]));
+            sample_error = std::max(sample_error, std::abs(u[i] - v[i]));
+            peak = std::max(peak, std::abs(b[i]));
+            deposited += i % k == 0 ? a[i] : 0.0;
+        }
+        deposit_error = world.max(deposit_error) / world.max(peak);
+        sample_error = world.max(sample_error);
+        EXPECT_LT(deposit_error, 1e-9) << "deposit";
+        EXPECT_LT(sample_error, 1e-9) << "sample (|u| ≤ 1)";
+        EXPECT_NEAR(world.sum(deposited), total, 1e-12 * total);
+        if (world.isRoot())
+            std::printf("separable vs Chebyshev (%s): deposit %.2e, sample %.2e\n",
+                        cut == Cut::slab ? "slab" : "metis", deposit_error, sample_error);
+    }
+}
+
 TEST(VoidFraction, CostOnTube32k) {
     // tube-32k, 400 beads in the lower 0.12 m: wall time of the steps the time loop calls.
     const Communicator world;
