@@ -503,6 +503,27 @@ CouplingStepReport CoupledLoop::step() {
 
 namespace {
 
+// One monitor.csv row: the fluid columns from a step's report, the particle ones (kinetic
+// energy, overlap, bed heights) when there is a DEM. Collective.
+io::MonitorRow monitorRow(const parallel::Communicator& comm, const CouplingStepReport& report,
+                          double wall_start, const dem::DemSystem* dem,
+                          const particles::ParticleStore* store) {
+    io::MonitorRow row;
+    row.time = report.time;
+    row.wall_time = wallSeconds() - wall_start;
+    row.ksp_iterations = report.fluid.pressureIterations();
+    row.mass_imbalance = report.fluid.mass_imbalance;
+    row.pressure_drop = report.fluid.inlet_pressure; // p_rgh is 0 on the outlet
+    if (dem != nullptr && store != nullptr) {
+        row.kinetic_energy = comm.sum(dem->kineticEnergy());
+        row.max_overlap = comm.max(dem->statistics().largest_overlap_ratio);
+        const io::BedHeights heights = io::bedHeights(comm, *store);
+        row.z_top = heights.z_top;
+        row.z_int = heights.z_int;
+    }
+    return row;
+}
+
 // The run's files (DESIGN.md, "Files a run writes"): particles.h5, fields.h5 and monitor.csv,
 // each at its own whole number of fluid steps. Every call is collective.
 class CoupledOutput {
@@ -551,20 +572,7 @@ public:
     void writeMonitor(const CouplingStepReport& report, const dem::DemSystem* dem,
                       const particles::ParticleStore* store) {
         ScopedTimer timer("output.monitor");
-        io::MonitorRow row;
-        row.time = report.time;
-        row.wall_time = wallSeconds() - wall_start_;
-        row.ksp_iterations = report.fluid.pressureIterations();
-        row.mass_imbalance = report.fluid.mass_imbalance;
-        row.pressure_drop = report.fluid.inlet_pressure; // p_rgh is 0 on the outlet
-        if (dem != nullptr && store != nullptr) {
-            row.kinetic_energy = comm_.sum(dem->kineticEnergy());
-            row.max_overlap = comm_.max(dem->statistics().largest_overlap_ratio);
-            const io::BedHeights heights = io::bedHeights(comm_, *store);
-            row.z_top = heights.z_top;
-            row.z_int = heights.z_int;
-        }
-        monitor_->write(row);
+        monitor_->write(monitorRow(comm_, report, wall_start_, dem, store));
     }
 
 private:
@@ -604,18 +612,9 @@ Real settle(const config::Case& c, CoupledLoop& loop, const parallel::Communicat
         if (step % check_every != 0 && step != max_steps)
             continue;
         const Real speed = rmsSpeed(comm, store);
-        io::MonitorRow row;
-        row.time = report.time;
-        row.wall_time = wallSeconds() - wall_start;
-        row.ksp_iterations = report.fluid.pressureIterations();
-        row.mass_imbalance = report.fluid.mass_imbalance;
-        row.pressure_drop = report.fluid.inlet_pressure;
-        row.kinetic_energy = comm.sum(loop.dem().kineticEnergy());
-        row.max_overlap = comm.max(loop.dem().statistics().largest_overlap_ratio);
-        const io::BedHeights heights = io::bedHeights(comm, store);
-        row.z_top = heights.z_top;
-        row.z_int = heights.z_int;
+        const io::MonitorRow row = monitorRow(comm, report, wall_start, &loop.dem(), &store);
         monitor.write(row);
+        const io::BedHeights heights{row.z_top, row.z_int};
         const std::string line = progress.update(report.time, static_cast<long>(step), false);
         if (!line.empty())
             logInfo() << "settling: " << line << ", rms particle speed " << speed << " m/s, z_top "
