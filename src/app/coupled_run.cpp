@@ -316,6 +316,17 @@ void CoupledLoop::restartClock() {
     fluid_->setClock(0.0, 0);
 }
 
+void CoupledLoop::freezeParticles(bool frozen) {
+    frozen_ = frozen;
+    if (!frozen)
+        return;
+    for (std::size_t i = 0; i < store_.numOwned(); ++i) {
+        store_.velocity[i] = Vec3::Zero();
+        store_.omega[i] = Vec3::Zero();
+    }
+    acceleration_.clear();
+}
+
 Real inletVelocityAt(const config::Case& c, Real time) {
     const Real ramp = c.coupling.inlet_ramp_time;
     if (ramp <= 0 || time >= ramp)
@@ -340,6 +351,8 @@ void CoupledLoop::migrateToOwners() {
 }
 
 void CoupledLoop::demSubSteps() {
+    if (frozen_)
+        return;
     std::unordered_map<GlobalId, Vec3> start_velocity;
     start_velocity.reserve(store_.numOwned());
     for (std::size_t i = 0; i < store_.numOwned(); ++i)

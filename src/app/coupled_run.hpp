@@ -76,6 +76,9 @@ public:
     Real inletVelocity() const { return inlet_velocity_; }
     // Ends a stage: the clock (time and step count) starts again from zero.
     void restartClock();
+    // Frozen particles (a fixed bed) do not move: the DEM sub-steps are skipped and their
+    // velocities are zero; the fluid still sees their volume and drag.
+    void freezeParticles(bool frozen);
     Real fluidTimeStep() const { return fluid_dt_; }
     int subSteps() const { return sub_steps_; }
     const fluid::FluidSolver& fluid() const { return *fluid_; }
@@ -115,6 +118,7 @@ private:
     bool implicit_added_mass_ = true;  // false: the paper form, added mass explicit (lagged)
     Real fluid_dt_ = 0;
     Real inlet_velocity_ = 0;
+    bool frozen_ = false;
     int sub_steps_ = 1;
 
     std::vector<Real> eps_;

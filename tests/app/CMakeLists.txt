@@ -77,3 +77,29 @@ add_test(NAME app_demo_report
 set_tests_properties(app_demo_report PROPERTIES
   LABELS "postproc;app" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} FIXTURES_REQUIRED demo_output
   ENVIRONMENT "${postproc_env}" FAIL_REGULAR_EXPRESSION "Traceback")
+
+# Partition independence of the coupled loop: case I's bed on 1 rank, 2 slab and 2 METIS ranks.
+set(partition_dirs "")
+foreach(layout np1 slab metis)
+  set(dir ${CMAKE_CURRENT_BINARY_DIR}/partition-${layout})
+  list(APPEND partition_dirs ${dir})
+  if(layout STREQUAL np1)
+    set(ranks 1)
+    set(partitioner slab)
+  else()
+    set(ranks 2)
+    set(partitioner ${layout})
+  endif()
+  add_test(NAME app_coupled_partition_run_${layout}
+           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe
+                   $<TARGET_FILE:tubebed> run ${PROJECT_SOURCE_DIR}/tests/cases/partition-case-I.yaml
+                   -o ${dir} --set parallel.partitioner=${partitioner})
+  set_tests_properties(app_coupled_partition_run_${layout} PROPERTIES
+    LABELS "app;mpi;coupling" PROCESSORS ${ranks} TIMEOUT 900 ENVIRONMENT "${TUBEBED_MPI_TEST_ENV}"
+    FIXTURES_SETUP coupled_partition PASS_REGULAR_EXPRESSION "100.0 %"
+    FAIL_REGULAR_EXPRESSION "error")
+endforeach()
+add_test(NAME app_coupled_partition_check
+         COMMAND ${TUBEBED_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_partition.py ${partition_dirs})
+set_tests_properties(app_coupled_partition_check PROPERTIES
+  LABELS "app;coupling" FIXTURES_REQUIRED coupled_partition ENVIRONMENT "${postproc_env}")

@@ -4,4 +4,6 @@
 tubebed_test(test_coupling_settling SOURCES test_settling.cpp DEPENDS app RANKS 1)
 set_tests_properties(test_coupling_settling PROPERTIES TIMEOUT 120)
 tubebed_test(test_coupling_fluidized SOURCES test_fluidized.cpp DEPENDS app RANKS 1)
-set_tests_properties(test_coupling_fluidized PROPERTIES TIMEOUT 180)
+set_tests_properties(test_coupling_fluidized PROPERTIES TIMEOUT 900)
+tubebed_test(test_coupling_ergun SOURCES test_ergun.cpp DEPENDS app RANKS 1)
+set_tests_properties(test_coupling_ergun PROPERTIES TIMEOUT 600)

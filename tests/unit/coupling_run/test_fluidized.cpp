@@ -1,19 +1,28 @@
-// A small mono-disperse bed (100 alumina beads) fluidized by water in the 25.4 mm tube at the
-// paper's second flow rate, through the coupled loop with two-way coupling: once the bed floats,
-// the modified-pressure drop from the inlet to the outlet carries the bed's buoyant weight,
-// Δp_rgh = Σ (m − ρ_f V_p) g / A, averaged over time (the incompressible fluid's pressure answers
-// every ∂ε/∂t of the colliding beads at once, so the instantaneous drop swings by ±2 kPa). What
-// the fluid does not carry rests on the distributor: the beads touching it are counted and
-// reported (1–2 on average, at most 1 % of the weight each; at 0.137 m/s the drop came out
-// 2.5 % low, mostly for that reason, friction 0 or 0.5 alike). Moduli are softened 1000× so that a
-// 12.5 µs DEM step resolves the contacts (the step check confirms it) and the test stays short;
-// the weight balance does not depend on the contact stiffness.
+// Mono-disperse beds (250 beads of one species) fluidized by water in the 25.4 mm tube at the
+// paper's two flow rates, through the coupled loop with two-way coupling (issue: fluidization).
+// 1. Once the bed floats, the modified-pressure drop from the inlet to the outlet carries the
+//    bed's buoyant weight, Δp_rgh = Σ (m − ρ_f V_p) g / A, time-averaged; within 2 %. What the
+//    fluid does not carry rests on the distributor (the beads touching it are counted and
+//    reported) or on the wall by friction.
+// 2. The expanded voidage, from the bed height h = 2 × the mean bead height (a uniform bed from
+//    0 to h), agrees within 10 % (the issue's bound; Richardson–Zaki itself scatters by ±5–10 %
+//    in ε for D/d ≈ 4–5) with Richardson–Zaki, U = v_i ε^n with n = 2.4 (the paper's) and the
+//    wall-corrected v_i = v_t 10^(−d/D), v_t the terminal velocity of the code's drag law with
+//    the Newton cap (C_d = 0.44 above Re = 1000, the single-sphere value in this regime). The
+//    uncapped law that the runs use (as CFDEM) puts v_t at 0.925 and 0.601 m/s, 38 % and 27 %
+//    above the paper's measured 0.671 and 0.473 m/s, and with that v_t the reference misses by
+//    9–19 %; the bed never sees that C_d (its drag is Gidaspow's Ergun branch, ε < 0.8), so it
+//    is the reference, not the bed, that is off. The uncapped v_t, the paper's v_t and Garside &
+//    Al-Dibouni (1977) are printed alongside.
+// Moduli are softened 1000× so that a 12.5 µs DEM step resolves the contacts (the step check
+// confirms it) and the test stays short; neither balance depends on the contact stiffness.
 
 #include "app/coupled_run.hpp"
 #include "app/domain.hpp"
 #include "config/case.hpp"
 #include "core/timer.hpp"
 #include "coupling/drag.hpp"
+#include "coupling/forces.hpp"
 #include "parallel/communicator.hpp"
 
 #include <cmath>
@@ -24,23 +33,50 @@
 namespace tubebed {
 namespace {
 
-constexpr int bead_count = 100;
-constexpr Real diameter = 0.006, density = 3690;
+constexpr int bead_count = 250;
 
-const char* case_text = R"(name: fluidized
+struct Bed {
+    const char* species;
+    Real diameter, density, youngs_modulus, poisson_ratio, velocity;
+};
+
+std::string caseText(const Bed& bed) {
+    char text[1024];
+    std::snprintf(text, sizeof(text), R"(name: fluidized
 mesh:
-  spec: {diameter: 0.0254, length: 0.2, core_cells: 4, radial_cells: 3, axial_layers: 40}
-fluid: {density: 1000, viscosity: 1.0e-3, inlet_velocity: 0.164}
+  spec: {diameter: 0.0254, length: 0.36, core_cells: 4, radial_cells: 3, axial_layers: 72}
+fluid: {density: 1000, viscosity: 1.0e-3, inlet_velocity: %.6g}
 species:
-  - {name: alumina, diameter: 0.006, density: 3690, youngs_modulus: 3.0e+8, poisson_ratio: 0.21,
-     restitution: 0.5, friction: 0.5, count: 100}
-time: {end: 3.0, fluid_dt: 1.0e-3, dem_dt: 1.25e-5}
-coupling: {two_way: true}
-)";
+  - {name: %s, diameter: %.6g, density: %.6g, youngs_modulus: %.6g, poisson_ratio: %.6g,
+     restitution: 0.5, friction: 0.5, count: %d}
+time: {end: 4.0, fluid_dt: 1.0e-3, dem_dt: 1.25e-5}
+coupling: {two_way: true, inlet_ramp_time: 0.1}
+)",
+                  bed.velocity, bed.species, bed.diameter, bed.density, bed.youngs_modulus,
+                  bed.poisson_ratio, bead_count);
+    return text;
+}
 
-TEST(CouplingFluidized, PressureDropCarriesTheBuoyantWeight) {
+// Garside & Al-Dibouni (1977): (Re/Re_t − A)/(B − Re/Re_t) = 0.06 Re_t, A = ε^4.14,
+// B = 0.8 ε^1.28 (ε ≤ 0.85) or ε^2.65; solved for ε by bisection.
+Real garsideAlDibouni(Real velocity_ratio, Real reynolds_terminal) {
+    Real lo = 0.2, hi = 1.0;
+    for (int i = 0; i < 100; ++i) {
+        const Real eps = 0.5 * (lo + hi);
+        const Real a = std::pow(eps, 4.14);
+        const Real b = eps <= 0.85 ? 0.8 * std::pow(eps, 1.28) : std::pow(eps, 2.65);
+        const Real ratio = (a + 0.06 * reynolds_terminal * b) / (1 + 0.06 * reynolds_terminal);
+        (ratio < velocity_ratio ? lo : hi) = eps;
+    }
+    return 0.5 * (lo + hi);
+}
+
+class CouplingFluidized : public ::testing::TestWithParam<Bed> {};
+
+TEST_P(CouplingFluidized, PressureDropAndExpansion) {
+    const Bed& bed = GetParam();
     const parallel::Communicator world;
-    const config::Case c = config::parseCase(case_text, "fluidized.yaml");
+    const config::Case c = config::parseCase(caseText(bed), "fluidized.yaml");
     const app::Domain domain = app::buildDomain(c, world);
     particles::ParticleStore store;
     app::CoupledLoop loop(c, domain, world, store);
@@ -50,14 +86,15 @@ TEST(CouplingFluidized, PressureDropCarriesTheBuoyantWeight) {
     for (const Real v : domain.mesh.cellVolumes())
         volume_sum += v;
     const Real area = volume_sum / (domain.mesh.layerZ().back() - domain.mesh.layerZ().front());
-    const Real volume = coupling::particleVolume(diameter);
-    const Real weight = bead_count * (density - 1000) * volume * 9.81 / area;
+    const Real volume = coupling::particleVolume(bed.diameter);
+    const Real weight = bead_count * (bed.density - 1000) * volume * 9.81 / area;
 
-    const Real t_end = 3.0, t_average = 0.5;
+    const Real t_end = 4.0, t_average = 1.5;
     const auto steps = std::lround(t_end / loop.fluidTimeStep());
     Real sum = 0, height = 0, max_imbalance = 0, on_bottom = 0;
     long samples = 0;
     for (long s = 1; s <= steps; ++s) {
+        loop.setInletVelocity(app::inletVelocityAt(c, loop.time() + loop.fluidTimeStep()));
         const app::CouplingStepReport report = loop.step();
         max_imbalance = std::max(max_imbalance, report.balance.relative_imbalance);
         if (report.time > t_average + 1e-9) {
@@ -67,26 +104,53 @@ TEST(CouplingFluidized, PressureDropCarriesTheBuoyantWeight) {
                 on_bottom += store.position[i].z() < store.radius[i] ? 1.0 : 0.0;
             ++samples;
         }
-        if (s % 250 == 0)
-            std::printf("t = %.3f s: inlet p_rgh %.1f Pa (buoyant weight / area %.1f Pa), mean "
-                        "height %.4f m, mean v_z %.4f m/s\n",
-                        report.time, report.fluid.inlet_pressure, weight,
-                        report.mean_particle_height, report.mean_particle_velocity.z());
     }
-    std::printf("%s", timers().summary(0.0).c_str());
     const Real drop = sum / static_cast<Real>(samples);
-    std::printf("fluidized bed of %d alumina beads at U = 0.164 m/s: mean Delta p_rgh over "
-                "%.2f-%.2f s = %.2f Pa, buoyant weight / area = %.2f Pa (%+.2f %%), mean bead "
-                "height %.4f m, beads touching the distributor %.2f on average, max momentum "
-                "imbalance %.2e\n",
-                bead_count, t_average, t_end, drop, weight, 100 * (drop / weight - 1),
-                height / static_cast<Real>(samples),
-                world.sum(on_bottom) / static_cast<Real>(samples), max_imbalance);
-    // The issue's bound; wall shear and the bed's residual acceleration stay well inside it.
+    const Real bed_height = 2 * height / static_cast<Real>(samples);
+    const Real eps = 1 - bead_count * volume / (area * bed_height);
+
+    coupling::GidaspowDrag capped;
+    capped.newton_cap = true;
+    const auto terminal = [&](const coupling::DragLaw& law) {
+        return coupling::terminalVelocity(law, bed.diameter, bed.density, 1000, 1e-3, 9.81);
+    };
+    const Real v_t = terminal(capped), v_t_uncapped = terminal(coupling::GidaspowDrag{});
+    const Real v_t_paper = bed.density > 3000 ? 0.671 : 0.473;
+    const Real n = 2.4, wall = std::pow(10.0, -bed.diameter / 0.0254);
+    const auto richardsonZaki = [&](Real v_i) { return std::pow(bed.velocity / v_i, 1 / n); };
+    const Real eps_rz = richardsonZaki(v_t * wall);
+    const Real eps_ga = garsideAlDibouni(bed.velocity / v_t, 1000 * v_t * bed.diameter / 1e-3);
+    std::printf("%d %s beads at U = %.3f m/s: mean Delta p_rgh over %.1f-%.1f s = %.2f Pa, "
+                "buoyant weight / area = %.2f Pa (%+.2f %%); beads touching the distributor "
+                "%.2f on average; max momentum imbalance %.2e\n",
+                bead_count, bed.species, bed.velocity, t_average, t_end, drop, weight,
+                100 * (drop / weight - 1), world.sum(on_bottom) / static_cast<Real>(samples),
+                max_imbalance);
+    std::printf("  bed height %.4f m, voidage %.4f; Richardson-Zaki (n = 2.4, v_i = v_t "
+                "10^(-d/D)) with v_t %.4f m/s (capped): %.4f (%+.1f %%); with the uncapped v_t "
+                "%.4f: %.4f (%+.1f %%); with the paper's v_t %.3f: %.4f (%+.1f %%); without the "
+                "wall correction (capped v_t): %.4f; Garside-Al-Dibouni: %.4f\n",
+                bed_height, eps, v_t, eps_rz, 100 * (eps / eps_rz - 1), v_t_uncapped,
+                richardsonZaki(v_t_uncapped * wall),
+                100 * (eps / richardsonZaki(v_t_uncapped * wall) - 1), v_t_paper,
+                richardsonZaki(v_t_paper * wall),
+                100 * (eps / richardsonZaki(v_t_paper * wall) - 1), richardsonZaki(v_t), eps_ga);
     EXPECT_NEAR(drop, weight, 0.02 * weight);
+    EXPECT_NEAR(eps, eps_rz, 0.10 * eps_rz);
     // Deposit and sample are transposes: the exchange balances to round-off.
     EXPECT_LT(max_imbalance, 1e-10);
 }
+
+// Species 1 (alumina) and 2 (aluminum) of the paper at its two flow rates.
+INSTANTIATE_TEST_SUITE_P(PaperBeads, CouplingFluidized,
+                         ::testing::Values(Bed{"alumina", 0.006, 3690, 3.0e8, 0.21, 0.137},
+                                           Bed{"alumina", 0.006, 3690, 3.0e8, 0.21, 0.164},
+                                           Bed{"aluminum", 0.0048, 2760, 7.1e7, 0.34, 0.137},
+                                           Bed{"aluminum", 0.0048, 2760, 7.1e7, 0.34, 0.164}),
+                         [](const ::testing::TestParamInfo<Bed>& param_info) {
+                             return std::string(param_info.param.species) +
+                                    (param_info.param.velocity < 0.15 ? "_0137" : "_0164");
+                         });
 
 } // namespace
 } // namespace tubebed

@@ -1,0 +1,54 @@
+"""Partition independence of a coupled run: the same case on 1 rank, 2 slab ranks and 2 METIS
+ranks (tests/app/CMakeLists.txt). Usage: check_partition.py REFERENCE_DIR OTHER_DIR...
+
+- First 20 coupling steps (coupling.csv): the particles' mean height agrees to 1e-9 relative
+  and their mean vertical velocity to 1e-6 m/s, the inlet pressure to 1e-4 relative. Not to
+  the last bit: the pressure solver stops at its tolerance (1e-6 absolute, 1e-2 relative on
+  the first corrector) and its iterates depend on the partition through the preconditioner
+  and the reduction order, so the pressure differs at that level; every other sum is the
+  same up to reduction order. The bounds are those tolerances carried through one step's
+  forces, with a factor 10 of room (measured: see the printout).
+- The whole run (monitor.csv, last 0.1 s): the mean z_top and z_int agree within 2 % (the
+  issue's bound): by then the DEM's chaos has amplified those differences into a different
+  but statistically equal bed.
+"""
+import sys
+
+import numpy as np
+
+
+def read(path):
+    return np.genfromtxt(path, delimiter=",", names=True)
+
+
+def main(reference, others):
+    failures = []
+    ref_steps = read(f"{reference}/coupling.csv")[:20]
+    ref_monitor = read(f"{reference}/monitor.csv")
+    late = ref_monitor["time"] >= ref_monitor["time"][-1] - 0.1
+    ref_heights = {k: ref_monitor[k][late].mean() for k in ("z_top", "z_int")}
+    for other in others:
+        steps = read(f"{other}/coupling.csv")[:20]
+        dz = np.max(np.abs(steps["mean_z"] / ref_steps["mean_z"] - 1))
+        dv = np.max(np.abs(steps["mean_vz"] - ref_steps["mean_vz"]))
+        dp = np.max(np.abs(steps["inlet_pressure"] - ref_steps["inlet_pressure"]) /
+                    np.maximum(np.abs(ref_steps["inlet_pressure"]), 1.0))
+        print(f"{other}: first 20 steps: mean z {dz:.2e} (relative), mean v_z {dv:.2e} m/s, "
+              f"inlet p_rgh {dp:.2e} (relative)")
+        if not (dz < 1e-9 and dv < 1e-6 and dp < 1e-4):
+            failures.append(f"{other}: the first 20 steps differ beyond the solver tolerance")
+        monitor = read(f"{other}/monitor.csv")
+        late = monitor["time"] >= monitor["time"][-1] - 0.1
+        for key, value in ref_heights.items():
+            mine = monitor[key][late].mean()
+            print(f"{other}: mean {key} over the last 0.1 s {mine:.5f} m, reference "
+                  f"{value:.5f} m ({100 * (mine / value - 1):+.2f} %)")
+            if not abs(mine / value - 1) < 0.02:
+                failures.append(f"{other}: {key} differs by more than 2 %")
+    for failure in failures:
+        print("FAIL:", failure)
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1], sys.argv[2:]))
