@@ -10,7 +10,8 @@
 #                 (then run this script again without --slurm once they finished, to compare)
 #   --only PAT    only the runs whose name matches the shell pattern PAT (e.g. 'I-*')
 #   --set K=V     passed to every run (e.g. --set time.end=5 for a short campaign)
-# Resumable: a run whose folder holds DONE is skipped; an unfinished one starts again.
+# Resumable: a run whose folder holds DONE is skipped; an unfinished one continues from its
+# checkpoint.h5 (written every output.checkpoint_interval), or starts again if it has none.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
@@ -54,9 +55,13 @@ run_one() {
     return 0
   fi
   mkdir -p "$dir"
-  local start=$SECONDS
-  if mpirun -n "$ranks" "$tubebed" run "cases/paper/$name.yaml" -o "$dir" \
-      "${overrides[@]}" >"$dir/stdout.txt" 2>&1; then
+  local start=$SECONDS where=(-o "$dir")
+  if [[ -f "$dir/checkpoint.h5" ]]; then
+    echo "paper.sh: $name continues from its checkpoint"
+    where=(--restart "$dir")
+  fi
+  if mpirun -n "$ranks" "$tubebed" run "cases/paper/$name.yaml" "${where[@]}" \
+      "${overrides[@]}" >>"$dir/stdout.txt" 2>&1; then
     echo "$((SECONDS - start))" >"$dir/DONE"
     echo "paper.sh: $name finished in $((SECONDS - start)) s"
   else

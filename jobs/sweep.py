@@ -17,7 +17,8 @@ key changed at a time. Each point gets a folder OUT_DIR/<name>/ (names from the 
 holding case.yaml: the base case resolved with the point's values by `tubebed check`, so it is
 validated, self-contained and lists every key. OUT_DIR/points.csv lists the points.
 --local runs them here, N at a time, each on RANKS ranks (skipping points whose folder holds
-DONE: the sweep resumes where it stopped); --slurm submits one job array (one task a point)
+DONE: the sweep resumes where it stopped, and an interrupted coupled point continues from its
+checkpoint); --slurm submits one job array (one task a point)
 through jobs/slurm/run-case.sbatch. Without either, the cases are only written.
 TUBEBED_BIN names the executable (default build/bin/tubebed of this checkout).
 """
@@ -145,9 +146,12 @@ def run_local(out_dir, names, jobs, ranks):
         if os.path.exists(os.path.join(folder, "DONE")):
             return name, 0, 0.0, "skipped (DONE)"
         start = time.time()
-        with open(os.path.join(folder, "stdout.txt"), "w") as out:
+        with open(os.path.join(folder, "stdout.txt"), "a") as out:
+            # An interrupted coupled point continues from its checkpoint.
+            where = (["--restart", folder] if os.path.exists(os.path.join(folder, "checkpoint.h5"))
+                     else ["-o", folder])
             code = subprocess.call(["mpirun", "-n", str(ranks), tubebed_binary(), "run",
-                                    os.path.join(folder, "case.yaml"), "-o", folder],
+                                    os.path.join(folder, "case.yaml")] + where,
                                    stdout=out, stderr=subprocess.STDOUT, env=env)
         wall = time.time() - start
         if code == 0:

@@ -14,6 +14,7 @@ SUBCOMMANDS = (
     "inversion",
     "contacts",
     "snapshots",
+    "movie",
     "fields",
     "compare",
     "report",

@@ -15,6 +15,7 @@ HELP = {
     "inversion": "inversion time t_inv, its threshold sensitivity, A = t_inv Ū/h_mf",
     "contacts": "the contact-force network at given times",
     "snapshots": "side views of the bed at given times, in one strip",
+    "movie": "an animation of the whole run (MP4 with ffmpeg, else GIF)",
     "fields": "cross-section averages of ε, U_z, p; bed pressure drop against time",
     "compare": "bed heights of runs against the experiment (or another table)",
     "report": "all of the above, and RUN_DIR/post/report.md with the figures",

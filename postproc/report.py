@@ -9,8 +9,8 @@ import io
 import os
 import traceback
 
-from . import (common, compare, contacts, distances, fields, heights, inversion, profiles,
-               snapshots, trajectories)
+from . import (common, compare, contacts, distances, fields, heights, inversion, movie,
+               profiles, snapshots, trajectories)
 
 SECTIONS = (
     ("Bed heights", "heights", heights),
@@ -21,6 +21,7 @@ SECTIONS = (
     ("Distance travelled", "distances", distances),
     ("Trajectories", "trajectories", trajectories),
     ("Fluid fields", "fields", fields),
+    ("Animation", "movie", movie),
 )
 
 
@@ -81,6 +82,9 @@ def main(args):
             parts += [result["markdown"], ""]
         for figure in result.get("figures", []):
             parts += [f"![{name}]({os.path.relpath(figure, out)})", ""]
+        for clip in result.get("movies", []):
+            link = os.path.relpath(clip, out)
+            parts += [f"![{name}]({link})" if clip.endswith(".gif") else f"[{link}]({link})", ""]
         for table in result.get("tables", []):
             parts += [f"Table: [{os.path.basename(table)}]({os.path.relpath(table, out)})", ""]
     path = os.path.join(out, "report.md")

@@ -25,6 +25,25 @@ def shaded(kind, depth):
     return tuple(base + (1.0 - base) * 0.55 * depth)
 
 
+def draw_side_view(ax, position, radius, species, radius_tube, panel_width, height):
+    """The bed seen from −y into `ax`: spheres to scale (mm), far ones paler and drawn first,
+    the tube walls as lines. Particles without a position (NaN) are left out."""
+    present = np.isfinite(position[:, 2])
+    order = np.argsort(-position[present, 1])  # far (large y) first
+    rows = np.flatnonzero(present)[order]
+    depth = (position[rows, 1] + radius_tube) / (2 * radius_tube)
+    patches = [Circle((position[r, 0] * 1000, position[r, 2] * 1000), radius[r] * 1000)
+               for r in rows]
+    colours = [shaded(species[r], float(np.clip(d, 0, 1))) for r, d in zip(rows, depth)]
+    ax.add_collection(PatchCollection(patches, facecolors=colours, edgecolors="0.15",
+                                      linewidths=0.15))
+    for side in (-1, 1):
+        ax.axvline(side * radius_tube * 1000, color="0.2", lw=1.0)
+    ax.set_xlim(-panel_width / 2 * 1000, panel_width / 2 * 1000)
+    ax.set_ylim(0, height * 1000)
+    ax.set_aspect("equal")
+
+
 def main(args):
     ctx = common.Context(args)
     particles = ctx.particles()
@@ -39,22 +58,8 @@ def main(args):
     width = min(style.DOUBLE_COLUMN, 0.25 + count * 3.0 / aspect + 0.1 * count)
     fig, axes = plt.subplots(1, count, figsize=(width, 3.2), sharey=True, squeeze=False)
     for ax, i in zip(axes[0], indices):
-        position = particles.position[i]
-        present = np.isfinite(position[:, 2])
-        order = np.argsort(-position[present, 1])  # far (large y) first
-        rows = np.flatnonzero(present)[order]
-        depth = (position[rows, 1] + radius_tube) / (2 * radius_tube)
-        patches = [Circle((position[r, 0] * 1000, position[r, 2] * 1000), particles.radius[r] * 1000)
-                   for r in rows]
-        colours = [shaded(particles.species[r], float(np.clip(d, 0, 1)))
-                   for r, d in zip(rows, depth)]
-        ax.add_collection(PatchCollection(patches, facecolors=colours, edgecolors="0.15",
-                                          linewidths=0.15))
-        for side in (-1, 1):
-            ax.axvline(side * radius_tube * 1000, color="0.2", lw=1.0)
-        ax.set_xlim(-panel_width / 2 * 1000, panel_width / 2 * 1000)
-        ax.set_ylim(0, height * 1000)
-        ax.set_aspect("equal")
+        draw_side_view(ax, particles.position[i], particles.radius, particles.species,
+                       radius_tube, panel_width, height)
         ax.set_title(f"{common.seconds(particles.times[i] - ctx.flow_start)} s", fontsize="small")
         ax.set_xticks([-radius_tube * 1000, radius_tube * 1000])  # "0" between them crowds narrow panels
         ax.set_xticklabels(["$-R$", "$R$"])

@@ -7,8 +7,10 @@
 #SBATCH --ntasks=2
 #SBATCH --time=02:00:00
 #SBATCH --output=tubebed-%j.out
-# Ask for SIGTERM 5 minutes before the limit, so that the run can stop cleanly.
-#SBATCH --signal=TERM@300
+# Ask for SIGUSR1 5 minutes before the limit (to the tasks): the run writes a checkpoint and
+# stops cleanly; requeued or resubmitted with the same RUN_DIR, it continues from there.
+#SBATCH --signal=USR1@300
+#SBATCH --requeue
 set -euo pipefail
 
 # ---- cluster modules (edit for your site) ----
@@ -27,4 +29,9 @@ command -v srun >/dev/null 2>&1 && [[ -n "${SLURM_JOB_ID:-}" ]] && launcher=(sru
 
 mkdir -p "$run_dir"
 echo "tubebed: case $case_file, run folder $run_dir, ${SLURM_NTASKS:-2} ranks"
-"${launcher[@]}" "$tubebed" run "$case_file" -o "$run_dir"
+if [[ -f "$run_dir/checkpoint.h5" ]]; then
+  echo "tubebed: continuing from $run_dir/checkpoint.h5"
+  "${launcher[@]}" "$tubebed" run "$case_file" --restart "$run_dir"
+else
+  "${launcher[@]}" "$tubebed" run "$case_file" -o "$run_dir"
+fi

@@ -147,13 +147,11 @@ int runCommand(const CommandLine& line, const parallel::Communicator& comm) {
         runSelfTest(simulation_case, domain, comm);
         return 0;
     }
-    if (!line.restart_dir.empty())
-        throw InputError("--restart " + line.restart_dir +
-                         ": this version writes no checkpoints yet, so there is nothing to "
-                         "restart from");
-    const std::string run_dir =
-        line.run_dir.empty() ? defaultRunDir(simulation_case) : line.run_dir;
-    Simulation simulation(simulation_case, comm, run_dir);
+    // A restart continues in the run's own folder.
+    const std::string run_dir = !line.restart_dir.empty() ? line.restart_dir
+                                : line.run_dir.empty()    ? defaultRunDir(simulation_case)
+                                                          : line.run_dir;
+    Simulation simulation(simulation_case, comm, run_dir, line.restart_dir);
     simulation.run();
     return 0;
 }

@@ -17,9 +17,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <csignal>
 #include <cstdio>
+#include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <sstream>
 
 namespace tubebed::app {
@@ -132,10 +136,15 @@ int subStepsFor(const config::Case& c) {
 // Monitor rows, written by rank 0 only.
 class MonitorFile {
 public:
-    MonitorFile(const parallel::Communicator& comm, const std::string& run_dir) {
+    MonitorFile(const parallel::Communicator& comm, const std::string& run_dir,
+                bool append = false) {
         if (comm.rank() != 0 || run_dir.empty())
             return;
-        out_.open((std::filesystem::path(run_dir) / "coupling.csv").string());
+        const std::string path = (std::filesystem::path(run_dir) / "coupling.csv").string();
+        const bool keep = append && std::filesystem::exists(path);
+        out_.open(path, keep ? std::ios::app : std::ios::trunc);
+        if (keep)
+            return;
         out_ << "step,time,inlet_velocity,pressure_iterations,mass_imbalance,max_courant,"
                 "inlet_pressure,momentum_imbalance,min_eps,void_fraction_defect,particles,"
                 "mean_vz,mean_z\n";
@@ -214,7 +223,8 @@ std::string CouplingStepReport::format() const {
 }
 
 CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
-                         const parallel::Communicator& comm, particles::ParticleStore& store)
+                         const parallel::Communicator& comm, particles::ParticleStore& store,
+                         const io::CheckpointData* restart)
     : case_(c), domain_(domain), comm_(comm), store_(store) {
     if (c.dem.stand_in_drag || c.dem.buoyancy_reduced_gravity)
         throw InputError(c.source_path +
@@ -241,7 +251,9 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
     const dem::TubeWalls walls{tube_radius, domain.mesh.layerZ().front(), tube_length};
     dem_ = std::make_unique<dem::DemSystem>(dem_settings_, walls, store_);
     logInfo() << dem_->timeStepReport().format();
-    if (comm_.sum(static_cast<std::int64_t>(store_.numOwned())) == 0) {
+    if (restart != nullptr)
+        restoreParticles(*restart);
+    else if (comm_.sum(static_cast<std::int64_t>(store_.numOwned())) == 0) {
         ScopedTimer timer("dem.insert");
         if (comm_.rank() == 0)
             dem::DemSystem::insertParticles(store_, dem_settings_, walls, 0);
@@ -255,7 +267,10 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
     ghosts_ = std::make_unique<parallel::GhostPlan>(
         parallel::GhostPlan::build(comm_, store_, *regions_, range));
     dem_->rebuildNeighbours();
-    dem_->initialize();
+    // A restart keeps the forces of the checkpoint: computing them again would also advance
+    // the tangential springs a second time.
+    if (restart == nullptr)
+        dem_->initialize();
 
     // ---- void fraction, on a halo deep enough for its support
     coupling::VoidFractionSettings vf;
@@ -288,6 +303,10 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
     fluid_ = std::make_unique<fluid::FluidSolver>(*local_, fluid_settings);
     const auto local = idx(local_->numLocal());
     eps_.assign(local, 1.0);
+    if (restart != nullptr) {
+        restoreFluid(*restart);
+        return;
+    }
     fields::VectorField u0(local, Vec3::Zero());
     if (two_way_) {
         last_void_fraction_ = void_fraction_->compute(store_, eps_);
@@ -304,6 +323,167 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
 }
 
 CoupledLoop::~CoupledLoop() = default;
+
+namespace {
+
+// Every rank's values concatenated in rank order, for a column of `width` doubles per particle.
+std::vector<double> gatherReals(const parallel::Communicator& comm, const Real* data,
+                                std::size_t count) {
+    return comm.allgatherv(std::span<const double>(data, count));
+}
+
+std::vector<double> flatten(const std::vector<Vec3>& values, std::size_t count) {
+    std::vector<double> flat(3 * count);
+    for (std::size_t i = 0; i < count; ++i)
+        for (int k = 0; k < 3; ++k)
+            flat[3 * i + static_cast<std::size_t>(k)] = values[i][k];
+    return flat;
+}
+
+Vec3 vec3At(const std::vector<double>& flat, std::size_t i) {
+    return Vec3(flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]);
+}
+
+} // namespace
+
+io::CheckpointData CoupledLoop::checkpointData() const {
+    io::CheckpointData data;
+    data.case_yaml = config::resolvedYaml(case_);
+    const std::size_t n = store_.numOwned();
+    const auto cap = static_cast<std::size_t>(particles::history_capacity);
+    std::vector<std::int64_t> ids(store_.id.begin(),
+                                  store_.id.begin() + static_cast<std::ptrdiff_t>(n));
+    std::vector<std::int64_t> species(store_.species.begin(),
+                                      store_.species.begin() + static_cast<std::ptrdiff_t>(n));
+    data.integers["particle_id"] = comm_.allgatherv(std::span<const std::int64_t>(ids));
+    data.integers["particle_species"] = comm_.allgatherv(std::span<const std::int64_t>(species));
+    data.integers["particle_history_partner"] =
+        comm_.allgatherv(std::span<const std::int64_t>(store_.history_partner.data(), n * cap));
+    data.reals["particle_radius"] = gatherReals(comm_, store_.radius.data(), n);
+    data.reals["particle_mass"] = gatherReals(comm_, store_.mass.data(), n);
+    data.reals["particle_inertia"] = gatherReals(comm_, store_.inertia.data(), n);
+    const std::pair<const char*, const std::vector<Vec3>*> vectors[] = {
+        {"particle_position", &store_.position},
+        {"particle_velocity", &store_.velocity},
+        {"particle_omega", &store_.omega},
+        {"particle_force", &store_.force},
+        {"particle_torque", &store_.torque},
+        {"particle_external_force", &store_.external_force}};
+    for (const auto& [name, column] : vectors)
+        data.reals[name] = comm_.allgatherv(std::span<const double>(flatten(*column, n)));
+    data.reals["particle_history_displacement"] =
+        comm_.allgatherv(std::span<const double>(flatten(store_.history_displacement, n * cap)));
+
+    // Fluid: zero-filled global arrays, each entry written by one rank, summed.
+    const mesh::Mesh& mesh = domain_.mesh;
+    const auto cells = static_cast<std::size_t>(mesh.numCells());
+    fluid::FluidSolver::State state;
+    state.velocity.assign(cells, Vec3::Zero());
+    state.pressure.assign(cells, 0.0);
+    state.eps.assign(cells, 0.0);
+    state.face_flux.assign(static_cast<std::size_t>(mesh.numFaces()), 0.0);
+    fluid_->exportState(state);
+    std::vector<Vec3> previous(cells, Vec3::Zero());
+    for (std::size_t c = 0; c < idx(local_->numOwned()); ++c)
+        previous[idx(local_->cell_global[c])] = previous_velocity_[c];
+    std::vector<double> velocity = flatten(state.velocity, cells);
+    std::vector<double> before = flatten(previous, cells);
+    for (std::vector<double>* values :
+         {&velocity, &before, &state.pressure, &state.eps, &state.face_flux})
+        comm_.sumInPlace(std::span<double>(*values));
+    data.reals["fluid_velocity"] = std::move(velocity);
+    data.reals["fluid_previous_velocity"] = std::move(before);
+    data.reals["fluid_pressure"] = std::move(state.pressure);
+    data.reals["fluid_eps"] = std::move(state.eps);
+    data.reals["fluid_face_flux"] = std::move(state.face_flux);
+    data.attributes["time"] = state.time;
+    data.attributes["step"] = static_cast<double>(state.step);
+    data.attributes["inlet_velocity"] = state.inlet_velocity;
+    data.attributes["cells"] = static_cast<double>(cells);
+    data.attributes["particles"] = static_cast<double>(data.integers["particle_id"].size());
+    return data;
+}
+
+void CoupledLoop::rebuildAsRestarted() {
+    migrateToOwners();
+    const Real range = dem_->interactionRange();
+    *ghosts_ = parallel::GhostPlan::build(comm_, store_, *regions_, range);
+    dem_->rebuildNeighbours();
+    fluid_->requestPressureRebuild();
+}
+
+void CoupledLoop::restoreParticles(const io::CheckpointData& data) {
+    const std::string where = "checkpoint.h5";
+    const auto& ids = data.integer("particle_id", where);
+    const auto& species = data.integer("particle_species", where);
+    const auto& partners = data.integer("particle_history_partner", where);
+    const auto& radius = data.real("particle_radius", where);
+    const auto& mass = data.real("particle_mass", where);
+    const auto& inertia = data.real("particle_inertia", where);
+    const auto& position = data.real("particle_position", where);
+    const auto& velocity = data.real("particle_velocity", where);
+    const auto& omega = data.real("particle_omega", where);
+    const auto& force = data.real("particle_force", where);
+    const auto& torque = data.real("particle_torque", where);
+    const auto& external = data.real("particle_external_force", where);
+    const auto& displacement = data.real("particle_history_displacement", where);
+    const auto cap = static_cast<std::size_t>(particles::history_capacity);
+    if (store_.size() != 0)
+        throw InternalError("restart: the particle store must start empty");
+    for (std::size_t p = 0; p < ids.size(); ++p) {
+        const Vec3 x = vec3At(position, p);
+        if (domain_.ownerOf(x) != comm_.rank())
+            continue;
+        particles::NewParticle particle;
+        particle.id = ids[p];
+        particle.species = static_cast<std::int32_t>(species[p]);
+        particle.radius = radius[p];
+        particle.mass = mass[p];
+        particle.inertia = inertia[p];
+        particle.position = x;
+        particle.velocity = vec3At(velocity, p);
+        particle.omega = vec3At(omega, p);
+        const auto i = static_cast<std::size_t>(store_.addOwned(particle));
+        store_.force[i] = vec3At(force, p);
+        store_.torque[i] = vec3At(torque, p);
+        store_.external_force[i] = vec3At(external, p);
+        for (std::size_t k = 0; k < cap; ++k) {
+            store_.history_partner[i * cap + k] = partners[p * cap + k];
+            store_.history_displacement[i * cap + k] = vec3At(displacement, p * cap + k);
+        }
+    }
+    logInfo() << "restart: " << comm_.sum(static_cast<std::int64_t>(store_.numOwned()))
+              << " particles from the checkpoint";
+}
+
+void CoupledLoop::restoreFluid(const io::CheckpointData& data) {
+    const std::string where = "checkpoint.h5";
+    const auto cells = static_cast<std::size_t>(domain_.mesh.numCells());
+    if (static_cast<std::size_t>(data.attribute("cells", where)) != cells)
+        throw InputError(where + ": the checkpoint has " +
+                         std::to_string(static_cast<long long>(data.attribute("cells", where))) +
+                         " cells, the case's mesh " + std::to_string(cells));
+    fluid::FluidSolver::State state;
+    const auto& velocity = data.real("fluid_velocity", where);
+    state.velocity.resize(cells);
+    for (std::size_t c = 0; c < cells; ++c)
+        state.velocity[c] = vec3At(velocity, c);
+    state.pressure = data.real("fluid_pressure", where);
+    state.eps = data.real("fluid_eps", where);
+    state.face_flux = data.real("fluid_face_flux", where);
+    state.time = data.attribute("time", where);
+    state.step = std::lround(data.attribute("step", where));
+    state.inlet_velocity = data.attribute("inlet_velocity", where);
+    fluid_->importState(state);
+    inlet_velocity_ = state.inlet_velocity;
+    const auto& before = data.real("fluid_previous_velocity", where);
+    previous_velocity_.assign(idx(local_->numLocal()), Vec3::Zero());
+    for (std::size_t c = 0; c < previous_velocity_.size(); ++c) {
+        const auto g = idx(local_->cell_global[c]);
+        previous_velocity_[c] = vec3At(before, g);
+        eps_[c] = state.eps[g];
+    }
+}
 
 void CoupledLoop::setInletVelocity(Real superficial_velocity) {
     if (superficial_velocity == inlet_velocity_)
@@ -541,31 +721,67 @@ io::MonitorRow monitorRow(const parallel::Communicator& comm, const CouplingStep
 // each at its own whole number of fluid steps. Every call is collective.
 class CoupledOutput {
 public:
+    // resume_after_step ≥ 0: a restarted run, whose files keep their snapshots up to that step.
     CoupledOutput(const config::Case& c, const parallel::Communicator& comm,
                   const std::string& run_dir, const mesh::Mesh& mesh, std::int64_t total_steps,
-                  bool with_particles, double wall_start)
+                  bool with_particles, double wall_start, std::int64_t resume_after_step = -1)
         : comm_(comm), wall_start_(wall_start),
           particles_due_(outputCadence(c.output.particles_interval, c.time.fluid_dt, total_steps)),
           fields_due_(outputCadence(c.output.fields_interval, c.time.fluid_dt, total_steps)),
-          monitor_due_(outputCadence(c.output.monitor_interval, c.time.fluid_dt, total_steps)) {
+          monitor_due_(outputCadence(c.output.monitor_interval, c.time.fluid_dt, total_steps)),
+          contacts_interval_(c.output.contacts_interval) {
         ScopedTimer timer("output.open");
         const std::filesystem::path folder(run_dir);
         const std::string yaml = config::resolvedYaml(c);
+        const bool resume = resume_after_step >= 0;
+        const std::string particles_path = (folder / "particles.h5").string();
+        const std::string fields_path = (folder / "fields.h5").string();
         if (with_particles)
-            particles_ = std::make_unique<io::ParticleWriter>(
-                comm, (folder / "particles.h5").string(), yaml);
-        fields_ =
-            std::make_unique<io::FieldWriter>(comm, (folder / "fields.h5").string(), yaml, mesh);
-        monitor_ = std::make_unique<io::MonitorWriter>(comm, (folder / "monitor.csv").string());
+            particles_ = resume ? std::make_unique<io::ParticleWriter>(comm, particles_path, yaml,
+                                                                       resume_after_step)
+                                : std::make_unique<io::ParticleWriter>(comm, particles_path, yaml);
+        fields_ = resume ? std::make_unique<io::FieldWriter>(comm, fields_path, yaml, mesh,
+                                                             resume_after_step)
+                         : std::make_unique<io::FieldWriter>(comm, fields_path, yaml, mesh);
+        monitor_ = std::make_unique<io::MonitorWriter>(comm, (folder / "monitor.csv").string(),
+                                                       resume ? io::MonitorWriter::Mode::append
+                                                              : io::MonitorWriter::Mode::create);
+    }
+
+    // A restarted run: the next contact network falls due after `time`.
+    void resumeAt(Real time) {
+        while (contacts_interval_ > 0 && next_contacts_ <= time + 1e-9 * contacts_interval_)
+            next_contacts_ += contacts_interval_;
+    }
+
+    // Before a checkpoint: the sidecars list every snapshot written so far.
+    void updateSidecars() {
+        if (particles_)
+            particles_->updateSidecar();
+        fields_->updateSidecar();
     }
 
     bool particlesDue(std::int64_t step) const { return particles_ && particles_due_.due(step); }
     bool fieldsDue(std::int64_t step) const { return fields_due_.due(step); }
     bool monitorDue(std::int64_t step) const { return monitor_due_.due(step); }
 
-    void writeParticles(std::int64_t step, Real time, const particles::ParticleStore& store) {
+    // With the contact network when output.contacts_interval has passed since the last one.
+    void writeParticles(std::int64_t step, Real time, const particles::ParticleStore& store,
+                        const dem::DemSystem& dem) {
         ScopedTimer timer("output.particles");
-        particles_->write(step, time, store);
+        const bool with_contacts =
+            contacts_interval_ > 0 && time >= next_contacts_ - 1e-9 * contacts_interval_;
+        if (!with_contacts) {
+            particles_->write(step, time, store);
+            return;
+        }
+        std::vector<std::array<GlobalId, 2>> pairs;
+        std::vector<Real> force;
+        dem.contacts(pairs, force);
+        const io::ContactList list{pairs, force};
+        particles_->write(step, time, store, &list);
+        while (next_contacts_ <= time + 1e-9 * contacts_interval_)
+            next_contacts_ += contacts_interval_;
     }
 
     void writeFields(std::int64_t step, Real time, const fluid::FluidSolver& fluid) {
@@ -592,6 +808,7 @@ private:
     const parallel::Communicator& comm_;
     double wall_start_;
     OutputCadence particles_due_, fields_due_, monitor_due_;
+    Real contacts_interval_ = 0, next_contacts_ = 0; // s
     std::unique_ptr<io::ParticleWriter> particles_;
     std::unique_ptr<io::FieldWriter> fields_;
     std::unique_ptr<io::MonitorWriter> monitor_;
@@ -647,44 +864,126 @@ Real settle(const config::Case& c, CoupledLoop& loop, const parallel::Communicat
 
 } // namespace
 
+namespace {
+
+// Set by SIGTERM / SIGUSR1 (what batch systems send before the time limit); the loop checks it
+// once per step, agreed over the ranks, and stops after a checkpoint.
+volatile std::sig_atomic_t stop_requested = 0;
+
+extern "C" void requestStop(int) {
+    stop_requested = 1;
+}
+
+// Drops the rows of a CSV file (header kept) whose time (column `time_column`, from 0) is beyond
+// `time`: a restarted run writes them again. Rank 0 only.
+void truncateRowsAfter(const std::string& path, int time_column, Real time) {
+    std::ifstream in(path);
+    if (!in)
+        return;
+    std::string line, kept;
+    bool header = true;
+    while (std::getline(in, line)) {
+        const char* value = line.c_str();
+        for (int k = 0; k < time_column && value != nullptr; ++k) {
+            value = std::strchr(value, ',');
+            value = value != nullptr ? value + 1 : nullptr;
+        }
+        if (!header && value != nullptr && std::strtod(value, nullptr) > time * (1 + 1e-12))
+            break;
+        kept += line + "\n";
+        header = false;
+    }
+    in.close();
+    std::ofstream(path, std::ios::trunc) << kept;
+}
+
+} // namespace
+
 void runCoupled(const config::Case& c, const Domain& domain, const parallel::Communicator& comm,
-                particles::ParticleStore& store, const std::string& run_dir) {
+                particles::ParticleStore& store, const std::string& run_dir,
+                const std::string& restart_dir) {
     const double wall_start = wallSeconds();
-    CoupledLoop loop(c, domain, comm, store);
-    if (c.time.settle > 0) {
+    const std::filesystem::path folder(run_dir);
+    const std::string checkpoint_path = (folder / "checkpoint.h5").string();
+    std::optional<io::CheckpointData> restart;
+    if (!restart_dir.empty()) {
+        restart =
+            io::readCheckpoint((std::filesystem::path(restart_dir) / "checkpoint.h5").string());
+        logInfo() << "restart from " << restart_dir
+                  << "/checkpoint.h5 at t = " << restart->attribute("time", checkpoint_path)
+                  << " s";
+    }
+    CoupledLoop loop(c, domain, comm, store, restart ? &*restart : nullptr);
+    if (!restart && c.time.settle > 0) {
         settle(c, loop, comm, store, run_dir, wall_start);
         loop.restartClock();
     }
-    MonitorFile steps_file(comm, run_dir);
     const auto total_steps =
         static_cast<std::int64_t>(std::ceil(c.time.end / loop.fluidTimeStep() - 1e-9));
-    CoupledOutput output(c, comm, run_dir, domain.mesh, total_steps, true, wall_start);
-    // The bed before the inflow acts, at t = 0.
-    output.writeParticles(0, 0.0, store);
-    output.writeFields(0, 0.0, loop.fluid());
-    ProgressReporter progress(0.0, c.time.end);
-    for (std::int64_t step = 1; step <= total_steps; ++step) {
+    const std::int64_t first_step = restart ? loop.fluid().stepCount() + 1 : 1;
+    if (restart && comm.isRoot())
+        for (const auto& [name, column] :
+             {std::pair{"monitor.csv", 0}, std::pair{"coupling.csv", 1}})
+            truncateRowsAfter((folder / name).string(), column, loop.time());
+    MonitorFile steps_file(comm, run_dir, restart.has_value());
+    CoupledOutput output(c, comm, run_dir, domain.mesh, total_steps, true, wall_start,
+                         restart ? first_step - 1 : -1);
+    if (restart)
+        output.resumeAt(loop.time());
+    else {
+        // The bed before the inflow acts, at t = 0.
+        output.writeParticles(0, 0.0, store, loop.dem());
+        output.writeFields(0, 0.0, loop.fluid());
+    }
+    const auto checkpoint_every =
+        c.output.checkpoint_interval > 0
+            ? std::max<std::int64_t>(
+                  1, std::llround(c.output.checkpoint_interval / loop.fluidTimeStep()))
+            : std::int64_t{0};
+    const auto writeCheckpoint = [&](const char* why) {
+        ScopedTimer timer("output.checkpoint");
+        output.updateSidecars();
+        io::writeCheckpoint(comm, checkpoint_path, loop.checkpointData());
+        loop.rebuildAsRestarted();
+        logInfo() << "checkpoint at t = " << loop.time() << " s (" << why
+                  << "): " << checkpoint_path;
+    };
+    stop_requested = 0;
+    std::signal(SIGTERM, requestStop);
+    std::signal(SIGUSR1, requestStop);
+    ProgressReporter progress(loop.time(), c.time.end);
+    for (std::int64_t step = first_step; step <= total_steps; ++step) {
         loop.setInletVelocity(inletVelocityAt(c, loop.time() + loop.fluidTimeStep()));
         const CouplingStepReport report = loop.step();
         steps_file.write(report);
         logDebug() << report.format();
         if (output.particlesDue(step))
-            output.writeParticles(step, report.time, store);
+            output.writeParticles(step, report.time, store, loop.dem());
         if (output.fieldsDue(step))
             output.writeFields(step, report.time, loop.fluid());
-        if (!output.monitorDue(step))
-            continue;
-        output.writeMonitor(report, &loop.dem(), &store);
-        const std::string line =
-            progress.update(report.time, static_cast<long>(step), step == total_steps);
-        if (!line.empty())
-            logInfo() << line << ": pressure iterations " << report.fluid.pressureIterations()
-                      << ", max Courant " << report.fluid.max_courant << ", momentum imbalance "
-                      << report.balance.relative_imbalance << ", min eps "
-                      << report.void_fraction.min_eps << ", inlet p_rgh "
-                      << report.fluid.inlet_pressure << " Pa, mean particle height "
-                      << report.mean_particle_height << " m";
+        if (output.monitorDue(step)) {
+            output.writeMonitor(report, &loop.dem(), &store);
+            const std::string line =
+                progress.update(report.time, static_cast<long>(step), step == total_steps);
+            if (!line.empty())
+                logInfo() << line << ": pressure iterations " << report.fluid.pressureIterations()
+                          << ", max Courant " << report.fluid.max_courant << ", momentum imbalance "
+                          << report.balance.relative_imbalance << ", min eps "
+                          << report.void_fraction.min_eps << ", inlet p_rgh "
+                          << report.fluid.inlet_pressure << " Pa, mean particle height "
+                          << report.mean_particle_height << " m";
+        }
+        if (comm.max(static_cast<int>(stop_requested)) != 0) {
+            writeCheckpoint("stop requested by a signal");
+            logInfo() << "stopped at t = " << loop.time()
+                      << " s on request; continue with: tubebed run CASE --restart " << run_dir;
+            break;
+        }
+        if (checkpoint_every > 0 && step % checkpoint_every == 0 && step != total_steps)
+            writeCheckpoint("every output.checkpoint_interval");
     }
+    std::signal(SIGTERM, SIG_DFL);
+    std::signal(SIGUSR1, SIG_DFL);
 }
 
 void runFluid(const config::Case& c, const Domain& domain, const parallel::Communicator& comm,

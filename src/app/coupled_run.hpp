@@ -25,6 +25,7 @@
 #include "dem/dem_system.hpp"
 #include "fields/local_mesh.hpp"
 #include "fluid/fluid_solver.hpp"
+#include "io/checkpoint.hpp"
 #include "parallel/communicator.hpp"
 #include "parallel/ghosts.hpp"
 #include "parallel/halo.hpp"
@@ -61,14 +62,26 @@ public:
     // Builds the DEM, the fluid and the coupling on the domain. The store may already hold
     // particles (placed by the caller); if no rank holds any, the case's insertion fills it on
     // rank 0 and migrates them. Collective. The case, domain and store must outlive the loop.
+    // With `restart`, the particles, the fluid and the clock come from a checkpoint instead
+    // (the store must be empty): the run continues where checkpointData() was taken.
     CoupledLoop(const config::Case& simulation_case, const Domain& domain,
-                const parallel::Communicator& comm, particles::ParticleStore& store);
+                const parallel::Communicator& comm, particles::ParticleStore& store,
+                const io::CheckpointData* restart = nullptr);
     ~CoupledLoop();
     CoupledLoop(const CoupledLoop&) = delete;
     CoupledLoop& operator=(const CoupledLoop&) = delete;
 
     // One coupling step (fluid step Δt_f with its DEM sub-steps). Collective.
     CouplingStepReport step();
+
+    // Everything the next step reads of the past, whole on every rank (rank 0 writes it):
+    // every particle column with its contact history and held fluid force, the fluid's
+    // velocity, pressure, ε and face fluxes, the velocity of the step before (Du_f/Dt), the
+    // inflow and the clock. Collective.
+    io::CheckpointData checkpointData() const;
+    // After a checkpoint: rebuilds what a restart from it rebuilds (ghosts, neighbour lists, the
+    // pressure preconditioner), so that the run and its restart go on alike. Collective.
+    void rebuildAsRestarted();
 
     Real time() const { return fluid_->time(); }
     // The superficial inflow from the next step on (settling stage, ramp), m/s.
@@ -93,6 +106,8 @@ private:
     // Steps 2–4: ε, the particle forces (held from now on) and the fluid's sources.
     void couple(CouplingStepReport& report);
     void migrateToOwners();
+    void restoreParticles(const io::CheckpointData& data);
+    void restoreFluid(const io::CheckpointData& data);
     void sampleFluid(std::vector<coupling::FluidAtParticle>& fluid_at_particles);
 
     const config::Case& case_;
@@ -141,9 +156,13 @@ Real inletVelocityAt(const config::Case& simulation_case, Real time);
 // loop runs until time.end, writing particles.h5 (the settled bed is its first snapshot),
 // fields.h5, monitor.csv, every step's coupling figures in coupling.csv and a progress line with
 // an ETA per monitor interval.
+// restart_dir non-empty: continue the run in that folder from its checkpoint.h5 (the output
+// files keep what they held up to the checkpoint). A checkpoint is written every
+// output.checkpoint_interval and when SIGTERM or SIGUSR1 arrives (the run then stops cleanly
+// after the step in progress: batch systems send these before the time limit).
 void runCoupled(const config::Case& simulation_case, const Domain& domain,
                 const parallel::Communicator& comm, particles::ParticleStore& store,
-                const std::string& run_dir);
+                const std::string& run_dir, const std::string& restart_dir = "");
 
 // A fluid-only run (physics.particles: false): the PISO loop with ε = 1, monitors as above.
 void runFluid(const config::Case& simulation_case, const Domain& domain,

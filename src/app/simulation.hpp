@@ -33,8 +33,9 @@ OutputCadence outputCadence(Real interval, Real time_step, std::int64_t total_st
 
 class Simulation {
 public:
+    // restart_dir non-empty: continue that run (coupled runs), from its checkpoint.h5.
     Simulation(config::Case simulation_case, const parallel::Communicator& comm,
-               std::string run_dir);
+               std::string run_dir, std::string restart_dir = "");
     void run();
 
 private:
@@ -44,6 +45,7 @@ private:
     config::Case case_;
     const parallel::Communicator& comm_;
     std::string run_dir_;
+    std::string restart_dir_;
     particles::ParticleStore particles_;
 };
 

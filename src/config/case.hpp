@@ -143,7 +143,8 @@ struct OutputConfig {
     Real particles_interval = 0;
     Real fields_interval = 0;
     Real monitor_interval = 0;
-    Real contacts_interval = 0; // 0: never; written with the particle snapshot that falls due
+    Real contacts_interval = 0;   // 0: never; written with the particle snapshot that falls due
+    Real checkpoint_interval = 0; // s; 0: only on SIGTERM/SIGUSR1
     bool operator==(const OutputConfig&) const = default;
 };
 

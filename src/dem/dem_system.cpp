@@ -107,6 +107,28 @@ void DemSystem::initialize() {
     checkGuards();
 }
 
+void DemSystem::contacts(std::vector<std::array<GlobalId, 2>>& pairs,
+                         std::vector<Real>& force) const {
+    pairs.clear();
+    force.clear();
+    const std::size_t num_owned = store_.numOwned();
+    if (active_.size() != pairs_.size())
+        return; // the lists were rebuilt since the last force computation
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+        const auto a = static_cast<std::size_t>(pairs_[p].i);
+        if (!active_[p] || a >= num_owned)
+            continue; // a pair whose lower id is a ghost is its owner's to report
+        pairs.push_back({store_.id[a], store_.id[static_cast<std::size_t>(pairs_[p].j)]});
+        force.push_back(results_[p].force.norm());
+    }
+    for (std::size_t i = 0; i < num_owned && 3 * i + 2 < wall_force_.size(); ++i)
+        for (int w = 0; w < 3; ++w)
+            if (const Real f = wall_force_[3 * i + static_cast<std::size_t>(w)]; f > 0) {
+                pairs.push_back({store_.id[i], -1 - static_cast<GlobalId>(w)});
+                force.push_back(f);
+            }
+}
+
 void DemSystem::beginStep() {
     // v(t+½Δt) = v + ½Δt a(t); x(t+Δt) = x + Δt v(t+½Δt). The forces then see v(t+½Δt),
     // as in LIGGGHTS: the shear displacement grows by v_t Δt with the mid-step velocity, which
@@ -203,6 +225,7 @@ void DemSystem::updatePairConstants() {
                                             s.mass[a] * s.mass[b] / (s.mass[a] + s.mass[b]));
     }
     wall_constants_.resize(3 * s.numOwned());
+    wall_force_.assign(3 * s.numOwned(), 0.0);
     for (std::size_t i = 0; i < s.numOwned(); ++i)
         for (std::size_t w = 0; w < 3; ++w)
             wall_constants_[3 * i + w] = Contact::constants(
@@ -308,6 +331,7 @@ void DemSystem::computeForcesWith() {
                                        r - (walls_.top - x.z())};
         for (int w = 0; w < 3; ++w) {
             const Real overlap = wall_overlaps[w];
+            wall_force_[3 * i + static_cast<std::size_t>(w)] = 0;
             if (overlap <= -skin)
                 continue; // too far to have touched last step: no history to clear
             const GlobalId wall_id = -1 - w;
@@ -342,6 +366,7 @@ void DemSystem::computeForcesWith() {
             const PairConstants& c = wall_constants_[3 * i + static_cast<std::size_t>(w)];
             const ContactForce f = Contact::force(k, c, dt, shear);
             force += f.normal + f.tangential;
+            wall_force_[3 * i + static_cast<std::size_t>(w)] = (f.normal + f.tangential).norm();
             torque +=
                 -arm * normal.cross(f.tangential) + Rolling::torque(k, c, f.normal.dot(normal));
             largest_ratio = std::max(largest_ratio, overlap / r);

@@ -36,6 +36,7 @@
 #include "particles/neighbours.hpp"
 #include "particles/store.hpp"
 
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -99,6 +100,11 @@ public:
     // spring energy is left out (it is zero without friction).
     Real contactEnergy() const;
     Real gravitationalEnergy() const; // Σ m g_eff·(−x) with the effective gravity, J
+    // The contacts of the last force computation that this rank reports (each contact once over
+    // all ranks: a pair where its lower-id particle is owned, a wall contact of an owned
+    // particle): the two ids (a wall is tube_wall_id, bottom_wall_id or top_wall_id) and the
+    // magnitude of the contact force, N.
+    void contacts(std::vector<std::array<GlobalId, 2>>& pairs, std::vector<Real>& force) const;
 
 private:
     struct Pair {
@@ -159,6 +165,7 @@ private:
     std::vector<Real> inverse_inertia_;
     std::vector<PairConstants> wall_constants_; // 3 per owned particle: tube, bottom, top
     std::vector<std::int8_t> wall_slot_;        // their history slots, −1 none
+    std::vector<Real> wall_force_;              // |F| of the 3 wall contacts per owned particle
 };
 
 } // namespace tubebed::dem

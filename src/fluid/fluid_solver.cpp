@@ -195,6 +195,56 @@ void FluidSolver::setClock(Real time, long step) {
     step_ = step;
 }
 
+void FluidSolver::exportState(State& state) const {
+    for (std::size_t c = 0; c < n_owned_; ++c) {
+        const auto g = idx(mesh_.cell_global[c]);
+        state.velocity[g] = u_[c];
+        state.pressure[g] = p_[c];
+        state.eps[g] = eps_[c];
+    }
+    // A face between two ranks is written by the rank owning its mesh owner cell only, so that
+    // summing the ranks' arrays gives every value exactly once.
+    for (std::size_t f = 0; f < mesh_.numFaces(); ++f)
+        if (idx(mesh_.face_owner[f]) < n_owned_)
+            state.face_flux[idx(mesh_.face_global[f])] = flux_[f];
+    for (int p = 0; p < mesh::num_patches; ++p)
+        for (std::size_t b = 0; b < mesh_.patch[idx(p)].size(); ++b)
+            state.face_flux[idx(mesh_.patch[idx(p)].global[b])] = boundary_flux_[idx(p)][b];
+    state.time = time_;
+    state.step = step_;
+    state.inlet_velocity = settings_.inlet_velocity;
+}
+
+void FluidSolver::requestPressureRebuild() {
+    // A new solver rather than a rebuilt preconditioner: PETSc's setup draws random vectors
+    // (GAMG's eigenvalue estimates) from a stream that a long-lived solver has advanced.
+    pressure_solver_ = std::make_unique<linsolve::SparseSolver>(
+        mesh_.comm(), mesh_.first_row, mesh_.num_global_rows, pattern_start_, pattern_columns_,
+        "pressure_", linsolve::SolverDefaults{"cg", "gamg"});
+    pressure_solver_->setRebuildInterval(settings_.pressure_rebuild_interval);
+}
+
+void FluidSolver::importState(const State& state) {
+    for (std::size_t c = 0; c < n_local_; ++c) {
+        const auto g = idx(mesh_.cell_global[c]);
+        u_[c] = state.velocity[g];
+        p_[c] = state.pressure[g];
+        eps_[c] = state.eps[g];
+    }
+    u_old_ = u_;
+    eps_old_ = eps_;
+    settings_.inlet_velocity = state.inlet_velocity;
+    computeInletProfile();
+    for (std::size_t f = 0; f < mesh_.numFaces(); ++f)
+        flux_[f] = state.face_flux[idx(mesh_.face_global[f])];
+    for (int p = 0; p < mesh::num_patches; ++p)
+        for (std::size_t b = 0; b < mesh_.patch[idx(p)].size(); ++b)
+            boundary_flux_[idx(p)][b] = state.face_flux[idx(mesh_.patch[idx(p)].global[b])];
+    fluxes_initialised_ = true;
+    time_ = state.time;
+    step_ = state.step;
+}
+
 void FluidSolver::setVelocity(const fields::VectorField& velocity) {
     TUBEBED_ASSERT(velocity.size() >= n_owned_);
     std::copy(velocity.begin(), velocity.begin() + static_cast<std::ptrdiff_t>(n_owned_),

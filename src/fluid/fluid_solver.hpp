@@ -96,6 +96,25 @@ public:
     // Restarts the clock (time and step count), e.g. at the end of a settling stage.
     void setClock(Real time, long step);
 
+    // ---- checkpoint state: everything the next step reads of the past, in global numbering
+    // (cells by global id, face fluxes by mesh face index), so that a run restarts on any
+    // partition. exportState fills this rank's part (owned cells, the faces whose mesh owner
+    // cell it owns; the other entries untouched, so zero-filled arrays summed over the ranks are
+    // whole); importState takes the whole arrays (every rank reads all).
+    struct State {
+        std::vector<Vec3> velocity;  // per cell
+        std::vector<Real> pressure;  // kinematic p_rgh per cell
+        std::vector<Real> eps;       // per cell, the ε the last step ended with
+        std::vector<Real> face_flux; // per mesh face (internal and boundary)
+        Real time = 0;
+        long step = 0;
+        Real inlet_velocity = 0;
+    };
+    void exportState(State& state) const;
+    void importState(const State& state);
+    // A fresh pressure solver, as a restarted run starts with. Collective.
+    void requestPressureRebuild();
+
     // ---- state
     const fields::VectorField& velocity() const { return u_; } // interstitial, m/s
     fields::ScalarField modifiedPressure() const;              // p_rgh, Pa

@@ -7,7 +7,7 @@ else()
 endif()
 tubebed_module(io
   SOURCES mesh_file.cpp hdf5_support.cpp xdmf.cpp particle_writer.cpp field_writer.cpp monitor.cpp
-          bed_heights.cpp case_mesh.cpp
+          bed_heights.cpp case_mesh.cpp checkpoint.cpp
   DEPENDS mesh parallel particles config
   LIBS ${TUBEBED_HDF5_LIBS} MPI::MPI_C)
 if(NOT TARGET hdf5::hdf5)

@@ -66,6 +66,31 @@ FieldWriter::FieldWriter(const parallel::Communicator& comm, std::string path,
         s.sidecar.emplace(xdmfPath(), "fields");
 }
 
+FieldWriter::FieldWriter(const parallel::Communicator& comm, std::string path,
+                         const std::string& case_yaml, const mesh::Mesh& mesh,
+                         std::int64_t resume_after_step)
+    : state_(std::make_unique<State>(comm, path)) {
+    if (comm.max(std::filesystem::exists(path) ? 0 : 1) != 0) {
+        state_ = FieldWriter(comm, std::move(path), case_yaml, mesh).state_;
+        return;
+    }
+    const hdf5::SilenceErrors quiet;
+    State& s = *state_;
+    s.num_points = static_cast<std::int64_t>(mesh.points().size());
+    s.num_cells = static_cast<std::int64_t>(mesh.numCells());
+    s.file = hdf5::openParallelFile(comm, s.path);
+    s.transfer = hdf5::collectiveTransfer(s.path);
+    const auto kept = hdf5::pruneSnapshots(s.file.get(), resume_after_step, s.path);
+    if (comm.isRoot())
+        s.sidecar.emplace(xdmfPath(), "fields");
+    for (const auto& [step, time] : kept) {
+        s.steps.push_back({step, time});
+        if (s.sidecar)
+            s.sidecar->add(fieldGridXdmf(s.h5Name(), s.num_points, s.num_cells, s.steps.back()));
+    }
+    hdf5::flush(s.file.get(), s.path);
+}
+
 FieldWriter::~FieldWriter() = default;
 
 const std::string& FieldWriter::path() const {

@@ -36,6 +36,10 @@ public:
     FieldWriter(const parallel::Communicator& comm, std::string path, const std::string& case_yaml,
                 const mesh::Mesh& mesh)
         : FieldWriter(comm, std::move(path), case_yaml, mesh.points(), mesh.cellVertices()) {}
+    // A restarted run: opens the existing file and keeps its complete snapshots up to
+    // resume_after_step, dropping later ones; creates it if it is missing.
+    FieldWriter(const parallel::Communicator& comm, std::string path, const std::string& case_yaml,
+                const mesh::Mesh& mesh, std::int64_t resume_after_step);
     ~FieldWriter();
     FieldWriter(const FieldWriter&) = delete;
     FieldWriter& operator=(const FieldWriter&) = delete;

@@ -5,6 +5,7 @@
 
 #include "core/error.hpp"
 
+#include <algorithm>
 #include <cstdio>
 
 namespace tubebed::io::hdf5 {
@@ -35,6 +36,51 @@ Handle createParallelFile(const parallel::Communicator& comm, const std::string&
         throw InputError("cannot create output file '" + path +
                          "' (does the run folder exist and is it writable?)");
     return file;
+}
+
+Handle openParallelFile(const parallel::Communicator& comm, const std::string& path) {
+    Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
+    if (!access.valid() || H5Pset_fapl_mpio(access.get(), comm.raw(), MPI_INFO_NULL) < 0)
+        fail(path, "cannot set up MPI-IO file access");
+    Handle file(H5Fopen(path.c_str(), H5F_ACC_RDWR, access.get()), H5Fclose);
+    if (!file.valid())
+        throw InputError("cannot open the output file '" + path + "' to continue it");
+    return file;
+}
+
+namespace {
+herr_t collectLink(hid_t, const char* name, const H5L_info_t*, void* names) {
+    static_cast<std::vector<std::string>*>(names)->emplace_back(name);
+    return 0;
+}
+} // namespace
+
+std::vector<std::pair<std::int64_t, double>> pruneSnapshots(hid_t file, std::int64_t keep_through,
+                                                            const std::string& path) {
+    std::vector<std::string> names;
+    if (H5Literate(file, H5_INDEX_NAME, H5_ITER_INC, nullptr, collectLink, &names) < 0)
+        fail(path, "cannot list the snapshots");
+    std::vector<std::pair<std::int64_t, double>> kept;
+    for (const std::string& name : names) {
+        if (name.rfind("step_", 0) != 0)
+            continue;
+        const std::int64_t step = std::stoll(name.substr(5));
+        bool complete = false;
+        double time = 0;
+        {
+            Handle group(H5Gopen2(file, name.c_str(), H5P_DEFAULT), H5Gclose);
+            if (group.valid() && H5Aexists(group.get(), "time") > 0) {
+                Handle attribute(H5Aopen(group.get(), "time", H5P_DEFAULT), H5Aclose);
+                complete = H5Aread(attribute.get(), H5T_NATIVE_DOUBLE, &time) >= 0;
+            }
+        }
+        if (complete && step <= keep_through)
+            kept.emplace_back(step, time);
+        else if (H5Ldelete(file, name.c_str(), H5P_DEFAULT) < 0)
+            fail(path, "cannot remove snapshot " + name);
+    }
+    std::sort(kept.begin(), kept.end());
+    return kept;
 }
 
 Handle collectiveTransfer(const std::string& path) {

@@ -67,6 +67,16 @@ private:
 // Creates (truncating) a file for collective parallel access on `comm`.
 Handle createParallelFile(const parallel::Communicator& comm, const std::string& path);
 
+// Opens an existing file for collective parallel read-write access (InputError if it cannot).
+Handle openParallelFile(const parallel::Communicator& comm, const std::string& path);
+
+// A restarted run's snapshot file: keeps the root's snapshot groups (step_NNNNNNNN) with a step
+// ≤ keep_through and a `time` attribute (complete), deletes every other one (written after the
+// checkpoint, or in flight when the run was killed). Collective: every rank deletes the same
+// links. Returns the kept (step, time) in increasing step order.
+std::vector<std::pair<std::int64_t, double>> pruneSnapshots(hid_t file, std::int64_t keep_through,
+                                                            const std::string& path);
+
 // A dataset transfer property list asking for collective MPI-IO.
 Handle collectiveTransfer(const std::string& path);
 

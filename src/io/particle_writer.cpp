@@ -80,6 +80,34 @@ ParticleWriter::ParticleWriter(const parallel::Communicator& comm, std::string p
         state_->sidecar.emplace(xdmfPath(), "particles");
 }
 
+ParticleWriter::ParticleWriter(const parallel::Communicator& comm, std::string path,
+                               const std::string& case_yaml, std::int64_t resume_after_step)
+    : state_(std::make_unique<State>(comm, path)) {
+    if (comm.max(std::filesystem::exists(path) ? 0 : 1) != 0) {
+        state_ = ParticleWriter(comm, std::move(path), case_yaml).state_;
+        return;
+    }
+    const hdf5::SilenceErrors quiet;
+    State& s = *state_;
+    s.file = hdf5::openParallelFile(comm, s.path);
+    s.transfer = hdf5::collectiveTransfer(s.path);
+    const auto kept = hdf5::pruneSnapshots(s.file.get(), resume_after_step, s.path);
+    if (comm.isRoot())
+        s.sidecar.emplace(xdmfPath(), "particles");
+    for (const auto& [step, time] : kept) {
+        const std::string name = hdf5::stepGroupName(step) + "/id";
+        hdf5::Handle set(H5Dopen2(s.file.get(), name.c_str(), H5P_DEFAULT), H5Dclose);
+        hdf5::Handle space(H5Dget_space(set.get()), H5Sclose);
+        const auto count = static_cast<std::int64_t>(H5Sget_simple_extent_npoints(space.get()));
+        s.steps.push_back({step, time, count});
+        s.polyvertex_counts.insert(count);
+        if (s.sidecar)
+            s.sidecar->add(particleGridXdmf(std::filesystem::path(s.path).filename().string(),
+                                            s.steps.back()));
+    }
+    hdf5::flush(s.file.get(), s.path);
+}
+
 ParticleWriter::~ParticleWriter() = default;
 
 const std::string& ParticleWriter::path() const {

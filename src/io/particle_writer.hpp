@@ -52,6 +52,10 @@ public:
     // be created.
     ParticleWriter(const parallel::Communicator& comm, std::string path,
                    const std::string& case_yaml);
+    // A restarted run: opens the existing file and keeps its complete snapshots up to
+    // resume_after_step (the checkpoint's), dropping later ones; creates it if it is missing.
+    ParticleWriter(const parallel::Communicator& comm, std::string path,
+                   const std::string& case_yaml, std::int64_t resume_after_step);
     ~ParticleWriter();
     ParticleWriter(const ParticleWriter&) = delete;
     ParticleWriter& operator=(const ParticleWriter&) = delete;

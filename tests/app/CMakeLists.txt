@@ -103,3 +103,12 @@ add_test(NAME app_coupled_partition_check
          COMMAND ${TUBEBED_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_partition.py ${partition_dirs})
 set_tests_properties(app_coupled_partition_check PROPERTIES
   LABELS "app;coupling" FIXTURES_REQUIRED coupled_partition ENVIRONMENT "${postproc_env}")
+
+# Checkpoint and restart of a coupled run: bitwise on the same rank count, across rank counts,
+# SIGTERM and SIGKILL (restart_test.sh says what each checks).
+add_test(NAME app_coupled_restart
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/restart_test.sh $<TARGET_FILE:tubebed>
+                 ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/restart ${TUBEBED_PYTHON})
+set_tests_properties(app_coupled_restart PROPERTIES
+  LABELS "app;mpi;restart" PROCESSORS 2 TIMEOUT 900 ENVIRONMENT "${postproc_env}"
+  FAIL_REGULAR_EXPRESSION "FAIL:")

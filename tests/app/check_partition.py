@@ -1,13 +1,15 @@
 """Partition independence of a coupled run: the same case on 1 rank, 2 slab ranks and 2 METIS
 ranks (tests/app/CMakeLists.txt). Usage: check_partition.py REFERENCE_DIR OTHER_DIR...
 
-- First 20 coupling steps (coupling.csv): the particles' mean height agrees to 1e-9 relative
-  and their mean vertical velocity to 1e-6 m/s, the inlet pressure to 1e-4 relative. Not to
+- First 20 coupling steps (coupling.csv): the particles' mean height agrees to 1e-8 relative
+  (coupling.csv prints 9 significant digits: 1e-9 is its resolution) and their mean vertical
+  velocity to 1e-6 m/s, the inlet pressure to 1e-4 relative. Not to
   the last bit: the pressure solver stops at its tolerance (1e-6 absolute, 1e-2 relative on
   the first corrector) and its iterates depend on the partition through the preconditioner
   and the reduction order, so the pressure differs at that level; every other sum is the
   same up to reduction order. The bounds are those tolerances carried through one step's
-  forces, with a factor 10 of room (measured: see the printout).
+  forces, with a factor 10 of room (measured: mean z 1.2e-9, mean v_z 5e-10 m/s, inlet
+  p_rgh 1.4e-6 and 2.1e-6 for slab and METIS).
 - The whole run (monitor.csv, last 0.1 s): the mean z_top and z_int agree within 2 % (the
   issue's bound): by then the DEM's chaos has amplified those differences into a different
   but statistically equal bed.
@@ -35,7 +37,7 @@ def main(reference, others):
                     np.maximum(np.abs(ref_steps["inlet_pressure"]), 1.0))
         print(f"{other}: first 20 steps: mean z {dz:.2e} (relative), mean v_z {dv:.2e} m/s, "
               f"inlet p_rgh {dp:.2e} (relative)")
-        if not (dz < 1e-9 and dv < 1e-6 and dp < 1e-4):
+        if not (dz < 1e-8 and dv < 1e-6 and dp < 1e-4):
             failures.append(f"{other}: the first 20 steps differ beyond the solver tolerance")
         monitor = read(f"{other}/monitor.csv")
         late = monitor["time"] >= monitor["time"][-1] - 0.1

@@ -7,6 +7,8 @@ mesh:
 species:
   - {youngs_modulus: 3.0e+8}
   - {youngs_modulus: 7.1e+7}
+dem:
+  insertion_solid_fraction: 0.4
 time:
   settle: 0
   end: 0.5

@@ -270,7 +270,21 @@ def test_every_subcommand_and_the_report(inversion_run, tmp_path):
     for name in ("heights", "inversion", "profiles", "snapshots", "contacts", "distances",
                  "trajectories", "fields"):
         assert f"]({name}.png)" in report, name
+    assert "](movie.gif)" in report or "(movie.mp4)" in report
     # 40 + 60 beads are none of the paper's beds: compare has no reference row, and says so.
     assert "report:" in out
     run_cli("trajectories", run_dir, "--ids", "5,8")
     run_cli("snapshots", run_dir, "--times", "0,2")
+
+
+def test_movie_has_a_frame_per_snapshot(tmp_path):
+    # 76 snapshots (t = -0.5..7 s every 0.1 s): all of them, or every 2nd and the last (39)
+    # under --max-frames 40; GIF frames counted by Pillow (matplotlib's own dependency).
+    from PIL import Image
+    run_dir = str(tmp_path / "movie-run")
+    synthetic.inversion_run(run_dir, ramp=4.0, end=7.0, dt=0.1, counts=(10, 10))
+    for max_frames, expected in ((100, 76), (40, 39)):
+        out = run_cli("movie", run_dir, "--format", "gif", "--max-frames", str(max_frames))
+        assert f"{expected} frames of 76 snapshots" in out
+        with Image.open(os.path.join(run_dir, "post", "movie.gif")) as gif:
+            assert gif.n_frames == expected

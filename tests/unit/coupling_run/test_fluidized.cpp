@@ -12,8 +12,8 @@
 //    uncapped law that the runs use (as CFDEM) puts v_t at 0.925 and 0.601 m/s, 38 % and 27 %
 //    above the paper's measured 0.671 and 0.473 m/s, and with that v_t the reference misses by
 //    9–19 %; the bed never sees that C_d (its drag is Gidaspow's Ergun branch, ε < 0.8), so it
-//    is the reference, not the bed, that is off. The uncapped v_t, the paper's v_t and Garside &
-//    Al-Dibouni (1977) are printed alongside.
+//    is the reference, not the bed, that is off. The uncapped v_t, the paper's v_t and the
+//    reference without the wall correction are printed alongside.
 // Moduli are softened 1000× so that a 12.5 µs DEM step resolves the contacts (the step check
 // confirms it) and the test stays short; neither balance depends on the contact stiffness.
 
@@ -55,20 +55,6 @@ coupling: {two_way: true, inlet_ramp_time: 0.1}
                   bed.velocity, bed.species, bed.diameter, bed.density, bed.youngs_modulus,
                   bed.poisson_ratio, bead_count);
     return text;
-}
-
-// Garside & Al-Dibouni (1977): (Re/Re_t − A)/(B − Re/Re_t) = 0.06 Re_t, A = ε^4.14,
-// B = 0.8 ε^1.28 (ε ≤ 0.85) or ε^2.65; solved for ε by bisection.
-Real garsideAlDibouni(Real velocity_ratio, Real reynolds_terminal) {
-    Real lo = 0.2, hi = 1.0;
-    for (int i = 0; i < 100; ++i) {
-        const Real eps = 0.5 * (lo + hi);
-        const Real a = std::pow(eps, 4.14);
-        const Real b = eps <= 0.85 ? 0.8 * std::pow(eps, 1.28) : std::pow(eps, 2.65);
-        const Real ratio = (a + 0.06 * reynolds_terminal * b) / (1 + 0.06 * reynolds_terminal);
-        (ratio < velocity_ratio ? lo : hi) = eps;
-    }
-    return 0.5 * (lo + hi);
 }
 
 class CouplingFluidized : public ::testing::TestWithParam<Bed> {};
@@ -119,7 +105,6 @@ TEST_P(CouplingFluidized, PressureDropAndExpansion) {
     const Real n = 2.4, wall = std::pow(10.0, -bed.diameter / 0.0254);
     const auto richardsonZaki = [&](Real v_i) { return std::pow(bed.velocity / v_i, 1 / n); };
     const Real eps_rz = richardsonZaki(v_t * wall);
-    const Real eps_ga = garsideAlDibouni(bed.velocity / v_t, 1000 * v_t * bed.diameter / 1e-3);
     std::printf("%d %s beads at U = %.3f m/s: mean Delta p_rgh over %.1f-%.1f s = %.2f Pa, "
                 "buoyant weight / area = %.2f Pa (%+.2f %%); beads touching the distributor "
                 "%.2f on average; max momentum imbalance %.2e\n",
@@ -129,12 +114,12 @@ TEST_P(CouplingFluidized, PressureDropAndExpansion) {
     std::printf("  bed height %.4f m, voidage %.4f; Richardson-Zaki (n = 2.4, v_i = v_t "
                 "10^(-d/D)) with v_t %.4f m/s (capped): %.4f (%+.1f %%); with the uncapped v_t "
                 "%.4f: %.4f (%+.1f %%); with the paper's v_t %.3f: %.4f (%+.1f %%); without the "
-                "wall correction (capped v_t): %.4f; Garside-Al-Dibouni: %.4f\n",
+                "wall correction (capped v_t): %.4f\n",
                 bed_height, eps, v_t, eps_rz, 100 * (eps / eps_rz - 1), v_t_uncapped,
                 richardsonZaki(v_t_uncapped * wall),
                 100 * (eps / richardsonZaki(v_t_uncapped * wall) - 1), v_t_paper,
                 richardsonZaki(v_t_paper * wall),
-                100 * (eps / richardsonZaki(v_t_paper * wall) - 1), richardsonZaki(v_t), eps_ga);
+                100 * (eps / richardsonZaki(v_t_paper * wall) - 1), richardsonZaki(v_t));
     EXPECT_NEAR(drop, weight, 0.02 * weight);
     EXPECT_NEAR(eps, eps_rz, 0.10 * eps_rz);
     // Deposit and sample are transposes: the exchange balances to round-off.

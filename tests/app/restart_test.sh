@@ -1,0 +1,120 @@
+#!/usr/bin/env bash
+# Checkpoint and restart of a coupled run (tests/cases/restart-small.yaml):
+#  1. a run restarted from its halfway checkpoint ends bitwise identical to the uninterrupted
+#     run on the same rank count (1 and 2 ranks): the last particle snapshot and every row of
+#     coupling.csv; the output files hold each snapshot once;
+#  2. the same checkpoint restarted on another rank count (2 -> 1) agrees in its first step to
+#     the pressure solver's tolerance (its iterates depend on the partition);
+#  3. SIGTERM (a lone process) or SIGUSR1 (through mpirun) during the flow stage leaves a fresh
+#     checkpoint and a clean exit (status 0), and the restart finishes the run;
+#  4. SIGKILL while checkpointing every step (tried until it lands inside a checkpoint write,
+#     4 times at most): the restart starts from the last complete checkpoint and finishes.
+# Usage: restart_test.sh TUBEBED SOURCE_DIR WORK_DIR PYTHON
+set -euo pipefail
+tubebed=$1 source=$2 work=$3 python=$4
+case_file=$source/tests/cases/restart-small.yaml
+export OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 OMPI_MCA_rmaps_base_oversubscribe=1
+rm -rf "$work" && mkdir -p "$work"
+failures=0
+fail() { echo "FAIL: $*"; failures=$((failures + 1)); }
+run() { local ranks=$1; shift; mpirun -n "$ranks" "$tubebed" run "$case_file" "$@"; }
+
+compare() { # compare.py DIR_A DIR_B MODE
+  "$python" - "$@" <<'PY'
+import sys, h5py, numpy as np
+a, b, mode = sys.argv[1:4]
+def snapshots(path):
+    with h5py.File(path, "r") as f:
+        steps = sorted(k for k in f if k.startswith("step_"))
+        g = f[steps[-1]]
+        order = np.argsort(g["id"][()])
+        return steps, g["position"][()][order], g["velocity"][()][order]
+sa, pa, va = snapshots(f"{a}/particles.h5")
+sb, pb, vb = snapshots(f"{b}/particles.h5")
+ok = sa == sb
+print(f"snapshots {len(sa)} and {len(sb)}, same steps: {ok}")
+ca = np.genfromtxt(f"{a}/coupling.csv", delimiter=",", names=True)
+cb = np.genfromtxt(f"{b}/coupling.csv", delimiter=",", names=True)
+if mode == "bitwise":
+    same = np.array_equal(pa, pb) and np.array_equal(va, vb)
+    rows = open(f"{a}/coupling.csv").read() == open(f"{b}/coupling.csv").read()
+    print(f"last snapshot bitwise equal: {same}; coupling.csv identical: {rows}")
+    ok = ok and same and rows
+else:  # first step after the restart, to the pressure tolerance
+    k = int(mode)
+    dp = abs(ca["inlet_pressure"][k] / cb["inlet_pressure"][k] - 1)
+    dv = abs(ca["mean_vz"][k] - cb["mean_vz"][k])
+    print(f"first step after the restart: inlet p_rgh {dp:.2e} (relative), mean v_z {dv:.2e} m/s")
+    ok = ok and dp < 1e-5 and dv < 1e-8
+sys.exit(0 if ok else 1)
+PY
+}
+
+# 1. bitwise restart on 1 and 2 ranks
+for ranks in 1 2; do
+  run "$ranks" -o "$work/full-$ranks" >"$work/full-$ranks.out" 2>&1 || fail "full run on $ranks ranks"
+  cp -r "$work/full-$ranks" "$work/restart-$ranks"
+  run "$ranks" --restart "$work/restart-$ranks" >"$work/restart-$ranks.out" 2>&1 ||
+    fail "restart on $ranks ranks"
+  grep -q "restart from" "$work/restart-$ranks/log.txt" || fail "no restart in the log ($ranks ranks)"
+  compare "$work/full-$ranks" "$work/restart-$ranks" bitwise || fail "restart on $ranks ranks differs"
+done
+
+# 2. a 2-rank checkpoint continued on 1 rank (row 101 of coupling.csv: step 101)
+cp -r "$work/full-2" "$work/other-count"
+run 1 --restart "$work/other-count" >"$work/other-count.out" 2>&1 || fail "restart 2 -> 1 ranks"
+compare "$work/full-2" "$work/other-count" 100 || fail "restart 2 -> 1 ranks: first step differs"
+
+# 3. SIGTERM to a lone process, and SIGUSR1 to mpirun (which forwards SIGUSR1 to the ranks;
+#    on SIGTERM it kills them itself), in the flow stage
+stop_test() { # stop_test NAME SIGNAL COMMAND...
+  local name=$1 signal=$2 status=0 pid
+  shift 2
+  "$@" -o "$work/$name" --set time.end=5 >"$work/$name.out" 2>&1 &
+  pid=$!
+  for _ in $(seq 1 600); do
+    grep -q "^[0-9]" "$work/$name/monitor.csv" 2>/dev/null && break
+    sleep 0.1
+  done
+  kill "-$signal" "$pid"
+  wait "$pid" || status=$?
+  [[ $status -eq 0 ]] || fail "$signal: exit status $status"
+  grep -q "stopped at t = " "$work/$name/log.txt" || fail "$signal: no clean stop in the log"
+  [[ -f "$work/$name/checkpoint.h5" ]] || fail "$signal: no checkpoint"
+  run 2 --restart "$work/$name" --set time.end=0.4 >"$work/$name-restart.out" 2>&1 ||
+    fail "$signal: the restart failed"
+  grep -q "100.0 %" "$work/$name-restart.out" || fail "$signal: the restart did not finish"
+}
+stop_test term TERM "$tubebed" run "$case_file"
+stop_test usr1 USR1 mpirun -n 2 "$tubebed" run "$case_file"
+
+# 4. SIGKILL while checkpointing every step: up to 4 tries to land inside a write (a .tmp
+#    left behind); either way the restart must work.
+for attempt in 1 2 3 4; do
+  rm -rf "$work/kill"
+  # The process itself, not mpirun: SIGKILL to mpirun would leave its rank running.
+  "$tubebed" run "$case_file" -o "$work/kill" --set output.checkpoint_interval=5.0e-4 \
+    --set time.end=5 >"$work/kill.out" 2>&1 &
+  pid=$!
+  for _ in $(seq 1 600); do
+    [[ -f "$work/kill/checkpoint.h5" ]] && break
+    sleep 0.1
+  done
+  sleep "0.$((RANDOM % 10))"
+  kill -KILL "$pid" || true
+  wait "$pid" 2>/dev/null || true
+  if [[ -f "$work/kill/checkpoint.h5.tmp" ]]; then
+    echo "try $attempt: killed inside a checkpoint write (a .tmp was left)"
+    break
+  fi
+  echo "try $attempt: killed between checkpoint writes"
+done
+# What a kill inside a write leaves, for certain: a torn checkpoint.h5.tmp (the write goes there
+# and is renamed only when complete), next to the previous checkpoint.
+[[ -f "$work/kill/checkpoint.h5.tmp" ]] || head -c 3000 "$work/kill/checkpoint.h5" >"$work/kill/checkpoint.h5.tmp"
+run 1 --restart "$work/kill" --set time.end=0.6 --set output.checkpoint_interval=0.05 \
+  >"$work/kill-restart.out" 2>&1 || fail "SIGKILL: the restart failed"
+grep -q "restart from" "$work/kill/log.txt" || fail "SIGKILL: no restart in the log"
+
+echo "restart tests: $failures failure(s)"
+exit $((failures > 0))
