@@ -23,7 +23,7 @@ constexpr const char* main_help =
     R"(tubebed - CFD-DEM simulator for liquid-fluidized beds in narrow tubes
 
 usage:
-  tubebed run CASE.yaml [-o RUN_DIR] [--restart RUN_DIR] [--set KEY=VALUE ...]
+  tubebed run CASE.yaml [-o RUN_DIR] [--restart RUN_DIR | --from RUN_DIR] [--set KEY=VALUE ...]
   tubebed check CASE.yaml [--set KEY=VALUE ...]   validate, print the resolved case
   tubebed check --schema                          print every case key (Markdown)
   tubebed selftest CASE.yaml [--set KEY=VALUE ...]
@@ -41,6 +41,8 @@ constexpr const char* run_help = R"(usage: tubebed run CASE.yaml [options]
 options:
   -o, --output RUN_DIR   run folder (default: output.directory of the case, else runs/<name>)
   --restart RUN_DIR      continue the run in RUN_DIR from its checkpoint
+  --from RUN_DIR         start the flow from the settled bed of another run (its settled.h5),
+                         without a settling stage of its own
   --set KEY=VALUE        override one case key, e.g. --set parallel.partitioner=metis
                          (repeatable; the value is YAML, validated like the file)
   -h, --help             this text
@@ -64,6 +66,7 @@ struct CommandLine {
     std::string case_path;
     std::string run_dir;
     std::string restart_dir;
+    std::string from_dir;
     std::vector<std::string> overrides;
     bool help = false;
     bool schema = false;
@@ -100,6 +103,8 @@ CommandLine parseCommandLine(int argc, char** argv) {
             line.run_dir = value_of(arg);
         else if (line.command == "run" && arg == "--restart")
             line.restart_dir = value_of(arg);
+        else if (line.command == "run" && arg == "--from")
+            line.from_dir = value_of(arg);
         else if (arg == "--set") {
             const std::string assignment = value_of(arg);
             if (assignment.find('=') == std::string::npos)
@@ -151,7 +156,9 @@ int runCommand(const CommandLine& line, const parallel::Communicator& comm) {
     const std::string run_dir = !line.restart_dir.empty() ? line.restart_dir
                                 : line.run_dir.empty()    ? defaultRunDir(simulation_case)
                                                           : line.run_dir;
-    Simulation simulation(simulation_case, comm, run_dir, line.restart_dir);
+    if (!line.restart_dir.empty() && !line.from_dir.empty())
+        throw UsageError{"--restart and --from exclude each other"};
+    Simulation simulation(simulation_case, comm, run_dir, line.restart_dir, line.from_dir);
     simulation.run();
     return 0;
 }

@@ -452,8 +452,13 @@ void CoupledLoop::restoreParticles(const io::CheckpointData& data) {
             store_.history_displacement[i * cap + k] = vec3At(displacement, p * cap + k);
         }
     }
-    logInfo() << "restart: " << comm_.sum(static_cast<std::int64_t>(store_.numOwned()))
-              << " particles from the checkpoint";
+    const std::int64_t restored = comm_.sum(static_cast<std::int64_t>(store_.numOwned()));
+    if (restored != static_cast<std::int64_t>(ids.size()))
+        throw InputError(where + ": " +
+                         std::to_string(ids.size() - static_cast<std::size_t>(restored)) +
+                         " of its " + std::to_string(ids.size()) +
+                         " particles lie outside this case's tube (a different mesh?)");
+    logInfo() << "restart: " << restored << " particles from the checkpoint";
 }
 
 void CoupledLoop::restoreFluid(const io::CheckpointData& data) {
@@ -901,20 +906,24 @@ void truncateRowsAfter(const std::string& path, int time_column, Real time) {
 
 void runCoupled(const config::Case& c, const Domain& domain, const parallel::Communicator& comm,
                 particles::ParticleStore& store, const std::string& run_dir,
-                const std::string& restart_dir) {
+                const std::string& restart_dir, const std::string& from_dir) {
     const double wall_start = wallSeconds();
     const std::filesystem::path folder(run_dir);
     const std::string checkpoint_path = (folder / "checkpoint.h5").string();
-    std::optional<io::CheckpointData> restart;
+    std::optional<io::CheckpointData> start;
     if (!restart_dir.empty()) {
-        restart =
-            io::readCheckpoint((std::filesystem::path(restart_dir) / "checkpoint.h5").string());
+        start = io::readCheckpoint((std::filesystem::path(restart_dir) / "checkpoint.h5").string());
         logInfo() << "restart from " << restart_dir
-                  << "/checkpoint.h5 at t = " << restart->attribute("time", checkpoint_path)
-                  << " s";
+                  << "/checkpoint.h5 at t = " << start->attribute("time", checkpoint_path) << " s";
+    } else if (!from_dir.empty()) {
+        start = io::readCheckpoint((std::filesystem::path(from_dir) / "settled.h5").string());
+        logInfo() << "flow stage from the settled bed of " << from_dir << "/settled.h5";
     }
-    CoupledLoop loop(c, domain, comm, store, restart ? &*restart : nullptr);
-    if (!restart && c.time.settle > 0) {
+    // A restart continues the run's files; --from starts new ones from the settled bed.
+    const bool restart = start.has_value() && from_dir.empty();
+    CoupledLoop loop(c, domain, comm, store, start ? &*start : nullptr);
+    const bool settled_here = !start && c.time.settle > 0;
+    if (settled_here) {
         settle(c, loop, comm, store, run_dir, wall_start);
         loop.restartClock();
     }
@@ -925,7 +934,7 @@ void runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
         for (const auto& [name, column] :
              {std::pair{"monitor.csv", 0}, std::pair{"coupling.csv", 1}})
             truncateRowsAfter((folder / name).string(), column, loop.time());
-    MonitorFile steps_file(comm, run_dir, restart.has_value());
+    MonitorFile steps_file(comm, run_dir, restart);
     CoupledOutput output(c, comm, run_dir, domain.mesh, total_steps, true, wall_start,
                          restart ? first_step - 1 : -1);
     if (restart)
@@ -934,6 +943,12 @@ void runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
         // The bed before the inflow acts, at t = 0.
         output.writeParticles(0, 0.0, store, loop.dem());
         output.writeFields(0, 0.0, loop.fluid());
+    }
+    if (settled_here) {
+        // The settled bed for runs started --from this one (after the t = 0 snapshot, whose
+        // contact network needs the pair list of the last force computation).
+        io::writeCheckpoint(comm, (folder / "settled.h5").string(), loop.checkpointData());
+        loop.rebuildAsRestarted(); // as a run started --from this file does
     }
     const auto checkpoint_every =
         c.output.checkpoint_interval > 0

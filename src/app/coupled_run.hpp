@@ -157,12 +157,15 @@ Real inletVelocityAt(const config::Case& simulation_case, Real time);
 // fields.h5, monitor.csv, every step's coupling figures in coupling.csv and a progress line with
 // an ETA per monitor interval.
 // restart_dir non-empty: continue the run in that folder from its checkpoint.h5 (the output
-// files keep what they held up to the checkpoint). A checkpoint is written every
-// output.checkpoint_interval and when SIGTERM or SIGUSR1 arrives (the run then stops cleanly
+// files keep what they held up to the checkpoint). A settling stage ends by writing settled.h5
+// (a checkpoint of the settled bed at t = 0); from_dir non-empty: start from that file of
+// another run instead of settling (one settled bed for several flow rates). A checkpoint is written
+// every output.checkpoint_interval and when SIGTERM or SIGUSR1 arrives (the run then stops cleanly
 // after the step in progress: batch systems send these before the time limit).
 void runCoupled(const config::Case& simulation_case, const Domain& domain,
                 const parallel::Communicator& comm, particles::ParticleStore& store,
-                const std::string& run_dir, const std::string& restart_dir = "");
+                const std::string& run_dir, const std::string& restart_dir = "",
+                const std::string& from_dir = "");
 
 // A fluid-only run (physics.particles: false): the PISO loop with ε = 1, monitors as above.
 void runFluid(const config::Case& simulation_case, const Domain& domain,

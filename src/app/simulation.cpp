@@ -94,9 +94,9 @@ OutputCadence outputCadence(Real interval, Real time_step, std::int64_t total_st
 }
 
 Simulation::Simulation(config::Case simulation_case, const parallel::Communicator& comm,
-                       std::string run_dir, std::string restart_dir)
+                       std::string run_dir, std::string restart_dir, std::string from_dir)
     : case_(std::move(simulation_case)), comm_(comm), run_dir_(std::move(run_dir)),
-      restart_dir_(std::move(restart_dir)) {}
+      restart_dir_(std::move(restart_dir)), from_dir_(std::move(from_dir)) {}
 
 void Simulation::prepareRunDir() {
     std::error_code error;
@@ -121,8 +121,9 @@ void Simulation::run() {
     if (!case_.physics.particles && !case_.physics.fluid)
         throw InputError(case_.source_path +
                          ": physics.fluid and physics.particles are both false: nothing to run");
-    if (!restart_dir_.empty() && !(case_.physics.fluid && case_.physics.particles))
-        throw InputError(case_.source_path + ": --restart continues coupled runs only (" +
+    if ((!restart_dir_.empty() || !from_dir_.empty()) &&
+        !(case_.physics.fluid && case_.physics.particles))
+        throw InputError(case_.source_path + ": --restart and --from are for coupled runs only (" +
                          std::string(case_.physics.fluid ? "fluid-only" : "DEM-only") +
                          " runs write no checkpoints yet)");
     prepareRunDir();
@@ -132,7 +133,7 @@ void Simulation::run() {
     const Domain domain = buildDomain(case_, comm_);
     // A half that the scene switches off is not built.
     if (case_.physics.fluid && case_.physics.particles)
-        runCoupled(case_, domain, comm_, particles_, run_dir_, restart_dir_);
+        runCoupled(case_, domain, comm_, particles_, run_dir_, restart_dir_, from_dir_);
     else if (case_.physics.fluid)
         runFluid(case_, domain, comm_, run_dir_);
     else

@@ -33,9 +33,10 @@ OutputCadence outputCadence(Real interval, Real time_step, std::int64_t total_st
 
 class Simulation {
 public:
-    // restart_dir non-empty: continue that run (coupled runs), from its checkpoint.h5.
+    // restart_dir non-empty: continue that run (coupled runs), from its checkpoint.h5;
+    // from_dir non-empty: start the flow stage from that run's settled bed (settled.h5).
     Simulation(config::Case simulation_case, const parallel::Communicator& comm,
-               std::string run_dir, std::string restart_dir = "");
+               std::string run_dir, std::string restart_dir = "", std::string from_dir = "");
     void run();
 
 private:
@@ -46,6 +47,7 @@ private:
     const parallel::Communicator& comm_;
     std::string run_dir_;
     std::string restart_dir_;
+    std::string from_dir_;
     particles::ParticleStore particles_;
 };
 

@@ -56,9 +56,11 @@ struct DiffusionSmoother::Separable {
     std::size_t cells_per_layer = 0;
     int layers = 0;
     Eigen::MatrixXd deposit_xy; // D_xy = exp(−τ A_xy M_xy⁻¹), columns sum to 1
+    Eigen::MatrixXd sample_xy;  // its transpose, stored for a plain product
     Eigen::MatrixXd deposit_z;  // D_z, entries below 1e-13 of the largest dropped
     int band = 0;               // D_z(i, j) = 0 for |i − j| > band
     int first_active = 0, last_active = -1;
+    int local_first_layer = 0, local_last_layer = -1; // layers holding this rank's local cells
     mutable std::vector<Real> gathered, scratch;
 };
 
@@ -225,6 +227,16 @@ DiffusionSmoother::DiffusionSmoother(const CouplingCells& cells,
     }
     if (settings.separable && settings.scheme == DiffusionScheme::heat_kernel && tau_ > 0)
         separable_ = makeSeparable(mesh, tau_);
+    if (separable_) {
+        separable_->sample_xy = separable_->deposit_xy.transpose();
+        const auto cpl = separable_->cells_per_layer;
+        separable_->local_first_layer = separable_->layers;
+        for (LocalIndex l = 0; l < cells.numLocal(); ++l) {
+            const auto layer = static_cast<int>(static_cast<std::size_t>(cells.globalOf(l)) / cpl);
+            separable_->local_first_layer = std::min(separable_->local_first_layer, layer);
+            separable_->local_last_layer = std::max(separable_->local_last_layer, layer);
+        }
+    }
 }
 
 DiffusionSmoother::~DiffusionSmoother() = default;
@@ -446,41 +458,34 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
     const auto kIndex = static_cast<Eigen::Index>(k);
     std::vector<Real>& out = s.scratch;
     out.assign(out_layers * layer_size, 0.0);
-    if (deposit) {
-        // xy on each input layer (in place), then z from the input layers to the output ones.
+    // The two factors commute, and the dense cross-section product is the cost: it runs either
+    // on the input layers before z (a deposit whose active layers are fewer than this rank's
+    // output layers: one rank) or on this rank's output layers after z (a sample, or a deposit
+    // on a slab of a few ranks). Deposit applies D_z ⊗ D_xy, sample its transpose.
+    const int row_lo = std::max(out_lo, s.local_first_layer);
+    const int row_hi = std::min(out_hi, s.local_last_layer);
+    const bool xy_first = deposit && static_cast<int>(in_layers) < row_hi - row_lo + 1;
+    if (xy_first)
         for (std::size_t L = 0; L < in_layers; ++L) {
             LayerMap layer(in.data() + L * layer_size, cplIndex, kIndex);
             const LayerMatrix smoothed = s.deposit_xy * layer;
             layer = smoothed;
         }
-        for (std::size_t O = 0; O < out_layers; ++O) {
-            const int row = out_lo + static_cast<int>(O);
-            LayerMap target(out.data() + O * layer_size, cplIndex, kIndex);
-            for (int col = std::max(in_lo, row - s.band); col <= std::min(in_hi, row + s.band);
-                 ++col) {
-                const Real weight = s.deposit_z(row, col);
-                if (weight != 0)
-                    target += weight * LayerMap(in.data() + static_cast<std::size_t>(col - in_lo) *
-                                                                layer_size,
-                                                cplIndex, kIndex);
-            }
+    for (int row = row_lo; row <= row_hi; ++row) {
+        LayerMap target(out.data() + static_cast<std::size_t>(row - out_lo) * layer_size, cplIndex,
+                        kIndex);
+        for (int col = std::max(in_lo, row - s.band); col <= std::min(in_hi, row + s.band); ++col) {
+            const Real weight = deposit ? s.deposit_z(row, col) : s.deposit_z(col, row);
+            if (weight != 0)
+                target += weight *
+                          LayerMap(in.data() + static_cast<std::size_t>(col - in_lo) * layer_size,
+                                   cplIndex, kIndex);
         }
-    } else {
-        // z (Eᵀ: E_z(row, col) = D_z(col, row)) to the output layers, then xy (E_xy = D_xyᵀ).
-        for (std::size_t O = 0; O < out_layers; ++O) {
-            const int row = out_lo + static_cast<int>(O);
-            LayerMap target(out.data() + O * layer_size, cplIndex, kIndex);
-            for (int col = std::max(in_lo, row - s.band); col <= std::min(in_hi, row + s.band);
-                 ++col) {
-                const Real weight = s.deposit_z(col, row);
-                if (weight != 0)
-                    target += weight * LayerMap(in.data() + static_cast<std::size_t>(col - in_lo) *
-                                                                layer_size,
-                                                cplIndex, kIndex);
-            }
-            const LayerMatrix smoothed = s.deposit_xy.transpose() * target;
-            target = smoothed;
-        }
+        if (xy_first)
+            continue;
+        const LayerMatrix smoothed =
+            deposit ? LayerMatrix(s.deposit_xy * target) : LayerMatrix(s.sample_xy * target);
+        target = smoothed;
     }
     for (std::size_t l = 0; l < local; ++l) {
         const int layer = layerOf(l);

@@ -187,9 +187,12 @@ void ParticleWriter::write(std::int64_t step, double time, const ParticleColumns
         const hdf5::Handle memory_type = contactRowType(true);
         hdf5::Handle dataset =
             hdf5::createDataset(group.get(), "contacts", file_type.get(), contact_total, 0, path);
-        hdf5::writeRows(dataset.get(), memory_type.get(), contact_first,
-                        static_cast<hsize_t>(contact_count), 0, contact_rows.data(), transfer,
-                        path);
+        // An empty network (no bead touching another or a wall) is an empty dataset: HDF5
+        // refuses a collective write to a dataset of no rows.
+        if (contact_total > 0)
+            hdf5::writeRows(dataset.get(), memory_type.get(), contact_first,
+                            static_cast<hsize_t>(contact_count), 0, contact_rows.data(), transfer,
+                            path);
     }
 
     // The vertex cells for the sidecar, once per particle count (usually once per run).

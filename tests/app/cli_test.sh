@@ -49,6 +49,13 @@ expect_status 0 "DEM-only run" "$tubebed" run "$source/tests/cases/pour-small.ya
 expect_status 2 "too long a DEM step" "$tubebed" run "$source/tests/cases/pour-small.yaml" -o "$work/run-dt" --set time.dem_dt=5e-5
 grep -q "largest allowed step" "$work/err" || fail "too long a DEM step: no limit given: $(cat "$work/err")"
 
+# --restart needs a checkpoint, and only coupled runs write one.
+mkdir -p "$work/no-checkpoint"
+expect_status 2 "restart without a checkpoint" "$tubebed" run "$source/cases/demo.yaml" --restart "$work/no-checkpoint"
+grep -q "no checkpoint there" "$work/err" || fail "restart without a checkpoint: $(cat "$work/err")"
+expect_status 2 "restart of a DEM-only run" "$tubebed" run "$source/tests/cases/pour-small.yaml" --restart "$work/run-dem"
+grep -q "coupled runs only" "$work/err" || fail "restart of a DEM-only run: $(cat "$work/err")"
+
 if [[ $failures -gt 0 ]]; then
   echo "$failures check(s) failed"
   exit 1

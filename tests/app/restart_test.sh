@@ -8,7 +8,9 @@
 #  3. SIGTERM (a lone process) or SIGUSR1 (through mpirun) during the flow stage leaves a fresh
 #     checkpoint and a clean exit (status 0), and the restart finishes the run;
 #  4. SIGKILL while checkpointing every step (tried until it lands inside a checkpoint write,
-#     4 times at most): the restart starts from the last complete checkpoint and finishes.
+#     4 times at most): the restart starts from the last complete checkpoint and finishes;
+#  5. --from another run's settled bed: bitwise that run with the same case, the same t = 0 bed
+#     with another inflow.
 # Usage: restart_test.sh TUBEBED SOURCE_DIR WORK_DIR PYTHON
 set -euo pipefail
 tubebed=$1 source=$2 work=$3 python=$4
@@ -115,6 +117,27 @@ done
 run 1 --restart "$work/kill" --set time.end=0.6 --set output.checkpoint_interval=0.05 \
   >"$work/kill-restart.out" 2>&1 || fail "SIGKILL: the restart failed"
 grep -q "restart from" "$work/kill/log.txt" || fail "SIGKILL: no restart in the log"
+
+# 5. --from: the flow stage started from another run's settled bed (settled.h5). With the same
+#    case it is bitwise the run itself; with another inflow its t = 0 snapshot is the same bed.
+[[ -f "$work/full-1/settled.h5" ]] || fail "--from: the settling stage wrote no settled.h5"
+run 1 -o "$work/from-same" --from "$work/full-1" >"$work/from-same.out" 2>&1 || fail "--from (same case)"
+grep -q "settling stage" "$work/from-same/log.txt" && fail "--from: the run settled again"
+cmp -s "$work/full-1/coupling.csv" "$work/from-same/coupling.csv" ||
+  fail "--from with the same case: coupling.csv differs from the run it started from"
+run 2 -o "$work/from-other" --from "$work/full-1" --set fluid.inlet_velocity=0.137 \
+  >"$work/from-other.out" 2>&1 || fail "--from (another inflow, 2 ranks)"
+"$python" - "$work/full-1" "$work/from-other" <<'PY' || fail "--from: the t = 0 bed differs"
+import sys, h5py, numpy as np
+def first(path):
+    with h5py.File(f"{path}/particles.h5", "r") as f:
+        g = f["step_00000000"]
+        order = np.argsort(g["id"][()])
+        return g["position"][()][order]
+same = np.array_equal(first(sys.argv[1]), first(sys.argv[2]))
+print(f"--from: t = 0 bed bitwise equal to the settled bed: {same}")
+sys.exit(0 if same else 1)
+PY
 
 echo "restart tests: $failures failure(s)"
 exit $((failures > 0))
