@@ -12,6 +12,8 @@
 #   --set K=V     passed to every run (e.g. --set time.end=5 for a short campaign)
 # Resumable: a run whose folder holds DONE is skipped; an unfinished one continues from its
 # checkpoint.h5 (written every output.checkpoint_interval), or starts again if it has none.
+# A bed settles once: a run at 0.164 m/s starts --from the settled bed of its 0.137 m/s sibling
+# when that one has settled (settling does not see the inflow, so the beds are the same).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
@@ -55,10 +57,14 @@ run_one() {
     return 0
   fi
   mkdir -p "$dir"
-  local start=$SECONDS where=(-o "$dir")
+  local start=$SECONDS where=(-o "$dir") sibling="$out/${1%-0.164}-0.137"
   if [[ -f "$dir/checkpoint.h5" ]]; then
     echo "paper.sh: $name continues from its checkpoint"
     where=(--restart "$dir")
+  elif [[ "$name" == *-0.164 && -f "$sibling/settled.h5" ]]; then
+    # The same bed settles the same way whatever the later inflow: reuse it.
+    echo "paper.sh: $name starts from the settled bed of $(basename "$sibling")"
+    where=(-o "$dir" --from "$sibling")
   fi
   if mpirun -n "$ranks" "$tubebed" run "cases/paper/$name.yaml" "${where[@]}" \
       "${overrides[@]}" >>"$dir/stdout.txt" 2>&1; then
