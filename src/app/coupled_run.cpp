@@ -326,12 +326,6 @@ CoupledLoop::~CoupledLoop() = default;
 
 namespace {
 
-// Every rank's values concatenated in rank order, for a column of `width` doubles per particle.
-std::vector<double> gatherReals(const parallel::Communicator& comm, const Real* data,
-                                std::size_t count) {
-    return comm.allgatherv(std::span<const double>(data, count));
-}
-
 std::vector<double> flatten(const std::vector<Vec3>& values, std::size_t count) {
     std::vector<double> flat(3 * count);
     for (std::size_t i = 0; i < count; ++i)
@@ -359,9 +353,11 @@ io::CheckpointData CoupledLoop::checkpointData() const {
     data.integers["particle_species"] = comm_.allgatherv(std::span<const std::int64_t>(species));
     data.integers["particle_history_partner"] =
         comm_.allgatherv(std::span<const std::int64_t>(store_.history_partner.data(), n * cap));
-    data.reals["particle_radius"] = gatherReals(comm_, store_.radius.data(), n);
-    data.reals["particle_mass"] = gatherReals(comm_, store_.mass.data(), n);
-    data.reals["particle_inertia"] = gatherReals(comm_, store_.inertia.data(), n);
+    data.reals["particle_radius"] =
+        comm_.allgatherv(std::span<const double>(store_.radius.data(), n));
+    data.reals["particle_mass"] = comm_.allgatherv(std::span<const double>(store_.mass.data(), n));
+    data.reals["particle_inertia"] =
+        comm_.allgatherv(std::span<const double>(store_.inertia.data(), n));
     const std::pair<const char*, const std::vector<Vec3>*> vectors[] = {
         {"particle_position", &store_.position},
         {"particle_velocity", &store_.velocity},
@@ -409,7 +405,7 @@ void CoupledLoop::rebuildAsRestarted() {
     const Real range = dem_->interactionRange();
     *ghosts_ = parallel::GhostPlan::build(comm_, store_, *regions_, range);
     dem_->rebuildNeighbours();
-    fluid_->requestPressureRebuild();
+    fluid_->resetPressureSolver();
 }
 
 void CoupledLoop::restoreParticles(const io::CheckpointData& data) {

@@ -127,10 +127,7 @@ FluidSolver::FluidSolver(const fields::LocalMesh& mesh, const FluidSettings& set
     matrix_values_.assign(pattern_columns_.size(), 0.0);
     rhs_.assign(n_owned_, 0.0);
     solution_.assign(n_owned_, 0.0);
-    pressure_solver_ = std::make_unique<linsolve::SparseSolver>(
-        mesh.comm(), mesh.first_row, mesh.num_global_rows, pattern_start_, pattern_columns_,
-        "pressure_", linsolve::SolverDefaults{"cg", "gamg"});
-    pressure_solver_->setRebuildInterval(settings_.pressure_rebuild_interval);
+    resetPressureSolver();
     if (settings_.momentum_solver == MomentumSolver::petsc) {
         momentum_solver_ = std::make_unique<linsolve::SparseSolver>(
             mesh.comm(), mesh.first_row, mesh.num_global_rows, pattern_start_, pattern_columns_,
@@ -215,7 +212,7 @@ void FluidSolver::exportState(State& state) const {
     state.inlet_velocity = settings_.inlet_velocity;
 }
 
-void FluidSolver::requestPressureRebuild() {
+void FluidSolver::resetPressureSolver() {
     // A new solver rather than a rebuilt preconditioner: PETSc's setup draws random vectors
     // (GAMG's eigenvalue estimates) from a stream that a long-lived solver has advanced.
     pressure_solver_ = std::make_unique<linsolve::SparseSolver>(

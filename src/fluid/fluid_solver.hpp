@@ -113,7 +113,7 @@ public:
     void exportState(State& state) const;
     void importState(const State& state);
     // A fresh pressure solver, as a restarted run starts with. Collective.
-    void requestPressureRebuild();
+    void resetPressureSolver();
 
     // ---- state
     const fields::VectorField& velocity() const { return u_; } // interstitial, m/s
