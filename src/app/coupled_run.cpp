@@ -238,8 +238,22 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
         throw InputError(c.source_path + ": coupling.void_fraction_rate = '" +
                          c.coupling.void_fraction_rate + "' (valid: flux, difference)");
     flux_rate_ = c.coupling.void_fraction_rate == "flux";
-    implicit_added_mass_ = force_settings_.virtual_mass &&
-                           force_settings_.virtual_mass_form == coupling::VirtualMassForm::code;
+    const std::string& vm_treatment = c.coupling.virtual_mass_treatment;
+    if (vm_treatment != "auto" && vm_treatment != "implicit" && vm_treatment != "explicit")
+        throw InputError(c.source_path + ": coupling.virtual_mass_treatment = '" + vm_treatment +
+                         "' (valid: auto, implicit, explicit)");
+    const bool code_form = force_settings_.virtual_mass_form == coupling::VirtualMassForm::code;
+    if (vm_treatment == "implicit" && !code_form)
+        throw InputError(
+            c.source_path +
+            ": coupling.virtual_mass_treatment = 'implicit' needs "
+            "coupling.virtual_mass_form = 'code' (the paper form's added mass "
+            "C (1 - eps) rho_f V_p changes with eps at every particle; it is explicit)");
+    implicit_added_mass_ = force_settings_.virtual_mass && vm_treatment != "explicit" && code_form;
+    if (c.coupling.drag_treatment != "explicit" && c.coupling.drag_treatment != "semi_implicit")
+        throw InputError(c.source_path + ": coupling.drag_treatment = '" +
+                         c.coupling.drag_treatment + "' (valid: explicit, semi_implicit)");
+    semi_implicit_drag_ = c.coupling.drag_treatment == "semi_implicit";
 
     // ---- DEM
     const Real tube_radius = domain.mesh.wallRadius();
@@ -367,6 +381,8 @@ io::CheckpointData CoupledLoop::checkpointData() const {
         {"particle_external_force", &store_.external_force}};
     for (const auto& [name, column] : vectors)
         data.reals[name] = comm_.allgatherv(std::span<const double>(flatten(*column, n)));
+    data.reals["particle_drag_coefficient"] =
+        comm_.allgatherv(std::span<const double>(store_.drag_coefficient.data(), n));
     data.reals["particle_history_displacement"] =
         comm_.allgatherv(std::span<const double>(flatten(store_.history_displacement, n * cap)));
 
@@ -423,6 +439,10 @@ void CoupledLoop::restoreParticles(const io::CheckpointData& data) {
     const auto& torque = data.real("particle_torque", where);
     const auto& external = data.real("particle_external_force", where);
     const auto& displacement = data.real("particle_history_displacement", where);
+    // Checkpoints written before the semi-implicit drag existed hold no β: the drag was explicit.
+    const auto drag_found = data.reals.find("particle_drag_coefficient");
+    const std::vector<double>* drag =
+        drag_found == data.reals.end() ? nullptr : &drag_found->second;
     const auto cap = static_cast<std::size_t>(particles::history_capacity);
     if (store_.size() != 0)
         throw InternalError("restart: the particle store must start empty");
@@ -443,6 +463,7 @@ void CoupledLoop::restoreParticles(const io::CheckpointData& data) {
         store_.force[i] = vec3At(force, p);
         store_.torque[i] = vec3At(torque, p);
         store_.external_force[i] = vec3At(external, p);
+        store_.drag_coefficient[i] = drag != nullptr ? (*drag)[p] : 0.0;
         for (std::size_t k = 0; k < cap; ++k) {
             store_.history_partner[i * cap + k] = partners[p * cap + k];
             store_.history_displacement[i * cap + k] = vec3At(displacement, p * cap + k);
@@ -646,9 +667,14 @@ void CoupledLoop::couple(CouplingStepReport& report) {
     }
     forces_.resize(n);
     coupling::fluidForces(force_settings_, at, states_, forces_);
+    checkExplicitStability();
     for (std::size_t i = 0; i < n; ++i) {
         store_.external_force[i] = forces_[i].held();
-        // The paper form's added mass depends on ε: explicit, with the last step's dv/dt.
+        // Semi-implicit: the integrator takes −β v_p itself, so β v_p0 comes back out of the drag.
+        store_.drag_coefficient[i] = semi_implicit_drag_ ? forces_[i].drag_coefficient : 0.0;
+        if (semi_implicit_drag_)
+            store_.external_force[i] += forces_[i].drag_coefficient * states_[i].velocity;
+        // Explicit added mass (the paper form's depends on ε): with the last step's dv/dt.
         if (!implicit_added_mass_)
             store_.external_force[i] -= forces_[i].added_mass * states_[i].acceleration;
     }
@@ -665,6 +691,43 @@ void CoupledLoop::couple(CouplingStepReport& report) {
                                                   fluid_->velocity());
         report.balance = last_balance_;
     }
+}
+
+void CoupledLoop::checkExplicitStability() const {
+    // Linearised, a held force makes each fluid step an explicit Euler step of the particle's
+    // response: the drag's amplification is |1 − β Δt_f/m| (unstable past 2), and a lagged added
+    // mass feeds −m_a/m of the last acceleration back (unstable past 1). Either stops the run
+    // here, before the oscillation grows, naming the particle.
+    const std::size_t n = store_.numOwned();
+    std::string failure;
+    for (std::size_t i = 0; i < n && failure.empty(); ++i) {
+        // The integrator's mass: with an implicit added mass, m + m_a.
+        const Real mass = store_.mass[i] + (implicit_added_mass_ ? forces_[i].added_mass : 0.0);
+        std::ostringstream why;
+        why.precision(4);
+        const Real drag_ratio = forces_[i].drag_coefficient * fluid_dt_ / mass;
+        const Real mass_ratio = forces_[i].added_mass / store_.mass[i];
+        if (!semi_implicit_drag_ && drag_ratio >= 2) {
+            why << "explicit drag unstable at particle " << store_.id[i] << " (species "
+                << store_.species[i] << ", at " << store_.position[i].transpose()
+                << " m): beta dt_f / m = " << drag_ratio
+                << " >= 2 (response time m/beta = " << mass / forces_[i].drag_coefficient
+                << " s, fluid step " << fluid_dt_
+                << " s); use coupling.drag_treatment: semi_implicit or time.fluid_dt < "
+                << 2 * mass / forces_[i].drag_coefficient << " s";
+            failure = why.str();
+        } else if (!implicit_added_mass_ && force_settings_.virtual_mass && mass_ratio >= 1) {
+            why << "explicit virtual mass unstable at particle " << store_.id[i] << " (species "
+                << store_.species[i] << "): added mass / particle mass = " << mass_ratio
+                << " >= 1; use coupling.virtual_mass_treatment: implicit (form code)";
+            failure = why.str();
+        }
+    }
+    // Every rank stops together, with the message of the lowest rank that found a failure.
+    const std::vector<int> failed = comm_.allgather(failure.empty() ? 0 : 1);
+    const auto first = std::find(failed.begin(), failed.end(), 1);
+    if (first != failed.end())
+        throw Fault(comm_.broadcast(failure, static_cast<int>(first - failed.begin())));
 }
 
 CouplingStepReport CoupledLoop::step() {

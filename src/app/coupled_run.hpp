@@ -105,6 +105,8 @@ private:
     void demSubSteps();
     // Steps 2–4: ε, the particle forces (held from now on) and the fluid's sources.
     void couple(CouplingStepReport& report);
+    // Throws Fault (on every rank) when an explicit drag or added mass would be unstable.
+    void checkExplicitStability() const;
     void migrateToOwners();
     void restoreParticles(const io::CheckpointData& data);
     void restoreFluid(const io::CheckpointData& data);
@@ -130,6 +132,7 @@ private:
     bool two_way_ = true;
     bool flux_rate_ = true; // ∂ε/∂t as the divergence of the solid flux (else ε differences)
     std::vector<Vec3> solid_velocity_; // deposited solid superficial velocity per local cell
+    bool semi_implicit_drag_ = false;  // −β v_p implicit in every DEM sub-step
     bool implicit_added_mass_ = true;  // false: the paper form, added mass explicit (lagged)
     Real fluid_dt_ = 0;
     Real inlet_velocity_ = 0;

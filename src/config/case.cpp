@@ -383,6 +383,17 @@ const Schema<Case>& caseSchema() {
         s.text("coupling.virtual_mass_form", TUBEBED_MEMBER(coupling.virtual_mass_form), "code",
                "code: C_vm without an eps factor, added mass implicit in the DEM (as CFDEM); "
                "paper: C_vm (1 - eps), added mass from the previous step's acceleration.");
+        s.text("coupling.virtual_mass_treatment", TUBEBED_MEMBER(coupling.virtual_mass_treatment),
+               "auto",
+               "auto, implicit or explicit: how the added mass -C rho_f V_p dv/dt enters. "
+               "implicit: in the DEM integrator's mass (form code only); explicit: from the "
+               "previous fluid step's dv/dt, unstable when the added mass reaches the particle "
+               "mass (the run stops). auto: implicit for form code, explicit for form paper.");
+        s.text("coupling.drag_treatment", TUBEBED_MEMBER(coupling.drag_treatment), "explicit",
+               "explicit: the drag beta (u_f - v_p) at the start of the fluid step is held over "
+               "its DEM sub-steps (as CFDEM); unstable when beta dt_f / m >= 2, which stops the "
+               "run. semi_implicit: beta and u_f are held and -beta v_p is taken implicitly at "
+               "every sub-step (stable for any response time).");
         s.real("coupling.inlet_ramp_time", TUBEBED_MEMBER(coupling.inlet_ramp_time), 0.0,
                atLeast(0), "s",
                "Linear ramp of the inflow from 0 at t = 0 to fluid.inlet_velocity at this time; 0: "

@@ -127,7 +127,9 @@ struct CouplingConfig {
     bool virtual_mass = true;
     Real virtual_mass_coefficient = 0;
     std::string virtual_mass_form;
-    Real inlet_ramp_time = 0; // s
+    std::string virtual_mass_treatment; // auto, implicit or explicit
+    std::string drag_treatment;         // explicit or semi_implicit
+    Real inlet_ramp_time = 0;           // s
     bool operator==(const CouplingConfig&) const = default;
 };
 

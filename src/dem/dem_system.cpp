@@ -180,6 +180,7 @@ Real DemSystem::kick() {
     const Real* __restrict f = store_.force.data()->data();
     const Real* __restrict fe = store_.external_force.data()->data();
     const Real* __restrict t = store_.torque.data()->data();
+    const Real* __restrict beta = store_.drag_coefficient.data();
     const Real* __restrict im = inverse_mass_.data();
     const Real* __restrict ii = inverse_inertia_.data();
     // Any NaN or infinity in the forces or velocities makes the checksum non-finite; three
@@ -188,9 +189,12 @@ Real DemSystem::kick() {
     for (std::size_t i = 0; i < n; ++i) {
         const Real a = half_dt * im[i];
         const Real b = half_dt * ii[i];
+        // A semi-implicit drag −β v taken at the end of the half kick: stable for any β dt/m
+        // (the explicit, held drag needs β Δt_f/m < 2); β = 0 leaves the kick as it was.
+        const Real damping = 1 / (1 + a * beta[i]);
         for (std::size_t d = 0; d < 3; ++d) {
             const std::size_t k = 3 * i + d;
-            v[k] += a * (f[k] + fe[k]);
+            v[k] = (v[k] + a * (f[k] + fe[k])) * damping;
             w[k] += b * t[k];
             if constexpr (with_checksum)
                 checksum[d] += v[k] + w[k];

@@ -28,6 +28,7 @@ void forEachColumn(Store& s, F&& f) {
     f(s.force, 1);
     f(s.torque, 1);
     f(s.external_force, 1);
+    f(s.drag_coefficient, 1);
     f(s.history_partner, history_capacity);
     f(s.history_displacement, history_capacity);
 }
@@ -210,6 +211,8 @@ ColumnBytes ParticleStore::columnBytes(Column column) {
         return bytesOf(torque, 1);
     case Column::external_force:
         return bytesOf(external_force, 1);
+    case Column::drag_coefficient:
+        return bytesOf(drag_coefficient, 1);
     case Column::history_partner:
         return bytesOf(history_partner, history_capacity);
     case Column::history_displacement:
@@ -255,6 +258,8 @@ const char* columnName(Column column) {
         return "torque";
     case Column::external_force:
         return "external_force";
+    case Column::drag_coefficient:
+        return "drag_coefficient";
     case Column::history_partner:
         return "history_partner";
     case Column::history_displacement:

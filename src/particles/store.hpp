@@ -34,6 +34,7 @@ enum class Column {
     force,
     torque,
     external_force,
+    drag_coefficient,
     history_partner,
     history_displacement,
 };
@@ -51,6 +52,7 @@ inline constexpr std::array migrating_columns = {
     Column::force,
     Column::torque,
     Column::external_force,
+    Column::drag_coefficient,
     Column::history_partner,
     Column::history_displacement,
 };
@@ -103,6 +105,9 @@ public:
     std::vector<Vec3> force;
     std::vector<Vec3> torque;
     std::vector<Vec3> external_force;
+    // β of a semi-implicit drag, kg/s: the integrator adds −β v implicitly (external_force then
+    // holds β u_f); 0 when the drag is explicit, inside external_force.
+    std::vector<Real> drag_coefficient;
     // history_capacity slots per particle: slot s of particle i is at i*history_capacity + s.
     std::vector<GlobalId> history_partner;
     std::vector<Vec3> history_displacement;

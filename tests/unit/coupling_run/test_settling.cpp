@@ -9,6 +9,7 @@
 #include "app/domain.hpp"
 #include "app/simulation.hpp"
 #include "config/case.hpp"
+#include "core/error.hpp"
 #include "coupling/drag.hpp"
 #include "coupling/forces.hpp"
 #include "dem/dem_system.hpp"
@@ -40,22 +41,30 @@ struct MeshChoice {
     Real length;
 };
 
-std::string caseText(const Bead& bead, bool two_way, const MeshChoice& m, Real t_end) {
+// The fluid and coupling settings a test may change; the defaults are water and the paper's.
+struct Options {
+    Real viscosity = 1.0e-3;
+    Real fluid_dt = 5.0e-4;
+    const char* coupling = ""; // extra keys of the coupling map, e.g. "drag_treatment: ..."
+};
+
+std::string caseText(const Bead& bead, bool two_way, const MeshChoice& m, Real t_end,
+                     const Options& o = {}) {
     char text[2048];
     std::snprintf(text, sizeof(text),
                   "name: settling\n"
                   "mesh:\n  spec: {diameter: 0.064, length: %g, core_cells: %d, radial_cells: %d, "
                   "axial_layers: %d}\n"
-                  "fluid: {density: 1000, viscosity: 1.0e-3, inlet_velocity: 0}\n"
+                  "fluid: {density: 1000, viscosity: %g, inlet_velocity: 0}\n"
                   "species:\n  - {name: %s, diameter: %g, density: %g, youngs_modulus: %g, "
                   "poisson_ratio: %g, count: 0}\n"
-                  "time: {end: %g, fluid_dt: 5.0e-4, dem_dt: 1.0e-4}\n"
+                  "time: {end: %g, fluid_dt: %g, dem_dt: 1.0e-4}\n"
                   // A lone sphere never touches anything: the Hertz step limit does not apply.
                   "dem: {accept_long_time_step: true}\n"
-                  "coupling: {two_way: %s}\n",
-                  m.length, m.core_cells, m.radial_cells, m.axial_layers, bead.name, bead.diameter,
-                  bead.density, bead.youngs_modulus, bead.poisson_ratio, t_end,
-                  two_way ? "true" : "false");
+                  "coupling: {two_way: %s%s%s}\n",
+                  m.length, m.core_cells, m.radial_cells, m.axial_layers, o.viscosity, bead.name,
+                  bead.diameter, bead.density, bead.youngs_modulus, bead.poisson_ratio, t_end,
+                  o.fluid_dt, two_way ? "true" : "false", *o.coupling != 0 ? ", " : "", o.coupling);
     return text;
 }
 
@@ -67,9 +76,11 @@ struct Settling {
     Real max_mass_imbalance = 0;
 };
 
-Settling settle(const Bead& bead, bool two_way, const MeshChoice& m, Real t_end, Real z0) {
+Settling settle(const Bead& bead, bool two_way, const MeshChoice& m, Real t_end, Real z0,
+                const Options& options = {}) {
     const parallel::Communicator world;
-    const config::Case c = config::parseCase(caseText(bead, two_way, m, t_end), "settling.yaml");
+    const config::Case c =
+        config::parseCase(caseText(bead, two_way, m, t_end, options), "settling.yaml");
     const app::Domain domain = app::buildDomain(c, world);
     particles::ParticleStore store;
     if (world.rank() == 0) {
@@ -96,9 +107,9 @@ Settling settle(const Bead& bead, bool two_way, const MeshChoice& m, Real t_end,
     return result;
 }
 
-Real terminal(const Bead& bead) {
+Real terminal(const Bead& bead, Real viscosity = 1e-3) {
     return coupling::terminalVelocity(coupling::makeDragLaw({}), bead.diameter, bead.density, 1000,
-                                      1e-3, 9.81, 1.0);
+                                      viscosity, 9.81, 1.0);
 }
 
 Real addedMassAcceleration(const Bead& bead) {
@@ -141,6 +152,56 @@ TEST(CouplingSettling, TwoWayTerminalVelocity) {
     EXPECT_NEAR(s.final_velocity, vt_one_way, 0.10 * vt_one_way);
     // Deposit and sample are transposes: the exchange balances to round-off.
     EXPECT_LT(s.max_momentum_imbalance, 1e-10);
+}
+
+// A 0.5 mm bead in a liquid 100 times as viscous as water: Stokes response time
+// m (1 + C ρ_f/ρ_p) / (3π μ d) = 0.45 ms, so a fluid step of 2 ms is 4.4 response times.
+constexpr Bead fine_bead{"fine", 0.0005, 2760, 71e9, 0.34};
+constexpr Real syrup = 0.1;
+
+TEST(CouplingSettling, ExplicitDragStopsPastItsLimitSemiImplicitSettles) {
+    const MeshChoice coarse{2, 2, 20, 0.8};
+    const Real vt = terminal(fine_bead, syrup);
+    // Held over 2 ms the explicit drag overshoots (|1 − β Δt_f/m| = 3.4): the run must stop
+    // before the first sub-step, naming the criterion.
+    try {
+        settle(fine_bead, false, coarse, 0.01, 0.75, {syrup, 2e-3, "drag_treatment: explicit"});
+        ADD_FAILURE() << "the explicit drag at 4.4 response times per step did not stop";
+    } catch (const Fault& fault) {
+        EXPECT_NE(std::string(fault.what()).find("explicit drag unstable"), std::string::npos)
+            << fault.what();
+    }
+    // Semi-implicit, the same step reaches the drag law's terminal velocity: at steady state the
+    // implicit update's fixed point is β v = (ρ_p − ρ_f) V_p g exactly, so 0.1 % is round-off
+    // plus the residual decay after 50 steps of the 4.4-fold step.
+    const Settling semi =
+        settle(fine_bead, false, coarse, 0.1, 0.75, {syrup, 2e-3, "drag_treatment: semi_implicit"});
+    std::printf("fine bead semi-implicit at 4.4 response times per step: v_t %.6f m/s (drag law "
+                "%.6f, %+.4f %%)\n",
+                semi.final_velocity, vt, 100 * (semi.final_velocity / vt - 1));
+    EXPECT_NEAR(semi.final_velocity, vt, 1e-3 * vt);
+    // Explicit under its limit (1.1 response times per step) settles to the same value.
+    const Settling below = settle(fine_bead, false, coarse, 0.1, 0.75, {syrup, 5e-4, ""});
+    EXPECT_NEAR(below.final_velocity, vt, 1e-3 * vt);
+}
+
+TEST(CouplingSettling, ExplicitAddedMassStopsWhenItOutweighsTheParticle) {
+    const MeshChoice coarse{2, 2, 20, 0.8};
+    // A bead of 400 kg/m³ rising in water: its added mass 0.5 ρ_f V_p is 1.25 times its own, so
+    // the lagged (explicit) added mass feeds back more than it damps.
+    const Bead light{"light", 0.006, 400, 1e9, 0.3};
+    try {
+        settle(light, false, coarse, 0.01, 0.3, {1e-3, 5e-4, "virtual_mass_treatment: explicit"});
+        ADD_FAILURE() << "the explicit added mass at m_a/m = 1.25 did not stop";
+    } catch (const Fault& fault) {
+        EXPECT_NE(std::string(fault.what()).find("explicit virtual mass unstable"),
+                  std::string::npos)
+            << fault.what();
+    }
+    // Implicit, the same bead rises with (ρ_f − ρ_p) g / (ρ_p + C ρ_f) at first.
+    const Settling rising = settle(light, false, coarse, 0.01, 0.3, {});
+    const Real a0 = (1000.0 - light.density) * 9.81 / (light.density + 0.5 * 1000);
+    EXPECT_NEAR(-rising.first_acceleration, a0, 0.02 * a0);
 }
 
 // Counts the data rows of run_dir/coupling.csv.
