@@ -45,7 +45,7 @@ for case_file in cases/paper/*.yaml; do
   [[ "$name" == base ]] && continue
   # shellcheck disable=SC2053 # PAT is a pattern on purpose
   [[ "$name" == $only ]] || continue
-  "$tubebed" check "$case_file" "${overrides[@]}" >/dev/null
+  "$tubebed" check --no-cost "$case_file" "${overrides[@]}" >/dev/null
   runs+=("$name")
 done
 echo "paper.sh: ${#runs[@]} runs, $ranks ranks each, $jobs at a time"

@@ -118,7 +118,7 @@ def write_cases(base_case, grid, out_dir, one_at_a_time):
     for name, point in zip(names, points):
         folder = os.path.join(out_dir, name)
         os.makedirs(folder, exist_ok=True)
-        command = [tubebed_binary(), "check", base_case]
+        command = [tubebed_binary(), "check", "--no-cost", base_case]
         for key, value in point:
             command += ["--set", f"{key}={value}"]
         command += ["--set", f"name={name}"]

@@ -8,7 +8,8 @@
 # The stretch starts at the insertion (no settling stage), so the beads are falling in still
 # water plus the inflow: the contact count is lower than in the settled bed.
 # Environment: BUILD_DIR (default build), SIM_TIME (simulated seconds, default 0.05), JOBS,
-# CASE (default cases/paper/II-0.137.yaml), EXTRA (more --set options, e.g. for softened E).
+# CASE (default cases/paper/II-0.137.yaml), EXTRA (more --set options, e.g. for softened E),
+# FROM (a run folder with settled.h5: start from that settled bed).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 cd "$root"
@@ -24,20 +25,41 @@ trap 'rm -rf "$work"' EXIT
 
 echo "== tubebed coupled benchmark, $(date -u '+%Y-%m-%d %H:%M UTC'), $(getconf _NPROCESSORS_ONLN) cores =="
 echo "case $case_file, $sim_time s of flow; load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
+# Each configuration: "ranks balance". The 2-rank runs compare equal-cell slabs with the
+# measured load balance (parallel.balance: measured).
+configs=("1 cells" "2 cells" "2 measured")
 declare -A per_second
-for ranks in 1 2; do
+from_args=()
+if [[ -n "${FROM:-}" ]]; then
+    # The flow stage from a settled bed (a run folder holding settled.h5): the bed's contacts
+    # as in the paper runs, instead of beads falling from their insertion.
+    from_args=(--from "$FROM")
+    echo "starting from the settled bed of $FROM"
+fi
+for config in "${configs[@]}"; do
+    read -r ranks balance <<<"$config"
+    tag="$ranks-$balance"
     echo
-    echo "== $ranks rank(s) =="
+    echo "== $ranks rank(s), balance $balance =="
     # shellcheck disable=SC2086
-    mpiexec -n "$ranks" "$root/$build/bin/tubebed" run "$case_file" -o "$work/run-$ranks" \
-        --set time.settle=0 --set "time.end=$sim_time" --set output.particles_interval=0.01 \
-        --set output.fields_interval=0.1 ${EXTRA:-} >"$work/out-$ranks.txt" 2>&1
-    sed -n '/^timers/,$p' "$work/out-$ranks.txt"
-    wall=$(sed -n 's/^wall time \([0-9.]*\) s$/\1/p' "$work/out-$ranks.txt")
-    per_second[$ranks]=$(awk -v w="$wall" -v t="$sim_time" 'BEGIN { printf "%.0f", w / t }')
+    mpiexec -n "$ranks" "$root/$build/bin/tubebed" run "$case_file" -o "$work/run-$tag" \
+        "${from_args[@]}" --set time.settle=0 --set "time.end=$sim_time" \
+        --set output.particles_interval=0.01 --set output.fields_interval=0.1 \
+        --set "parallel.balance=$balance" ${EXTRA:-} >"$work/out-$tag.txt" 2>&1
+    sed -n '/^timers/,$p' "$work/out-$tag.txt"
+    grep -E '^balance at' "$work/out-$tag.txt" || true
+    # Wall time of the stepping from monitor.csv (set-up excluded): last row against the first.
+    per_second[$tag]=$(awk -F, 'NR == 1 { for (k = 1; k <= NF; ++k) col[$k] = k; next }
+        NR == 2 { t0 = $col["time"]; w0 = $col["wall_time"] }
+        { t = $col["time"]; w = $col["wall_time"] }
+        END { printf "%.0f", (w - w0) / (t - t0) }' "$work/run-$tag/monitor.csv")
 done
 echo
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
-for ranks in 1 2; do
-    echo "case II: ${per_second[$ranks]} wall seconds per simulated second ($ranks ranks)"
+for config in "${configs[@]}"; do
+    read -r ranks balance <<<"$config"
+    echo "case II: ${per_second[$ranks-$balance]} wall seconds per simulated second ($ranks ranks, balance $balance)"
 done
+awk -v one="${per_second[1-cells]}" -v cells="${per_second[2-cells]}" \
+    -v measured="${per_second[2-measured]}" \
+    'BEGIN { printf "2-rank speed-up: %.2fx (equal cells), %.2fx (measured balance)\n", one / cells, one / measured }'

@@ -1,6 +1,7 @@
 #include "app/cli.hpp"
 
 #include "app/domain.hpp"
+#include "app/physics_report.hpp"
 #include "app/selftest.hpp"
 #include "app/simulation.hpp"
 #include "config/case.hpp"
@@ -24,7 +25,9 @@ constexpr const char* main_help =
 
 usage:
   tubebed run CASE.yaml [-o RUN_DIR] [--restart RUN_DIR | --from RUN_DIR] [--set KEY=VALUE ...]
-  tubebed check CASE.yaml [--set KEY=VALUE ...]   validate, print the resolved case
+  tubebed check CASE.yaml [--no-cost] [--set KEY=VALUE ...]
+                                  validate, print the resolved case, the physics it
+                                  switches on and their measured cost per step
   tubebed check --schema                          print every case key (Markdown)
   tubebed selftest CASE.yaml [--set KEY=VALUE ...]
                                   check every communication path on the case's mesh and
@@ -50,11 +53,16 @@ options:
 The run folder receives case.yaml (the resolved case) and log.txt.
 )";
 
-constexpr const char* check_help = R"(usage: tubebed check CASE.yaml [--set KEY=VALUE ...]
+constexpr const char* check_help =
+    R"(usage: tubebed check CASE.yaml [--no-cost] [--set KEY=VALUE ...]
        tubebed check --schema
 
-Validates the case file and prints it resolved (every default filled in). Exit status 2 and
-a one-line message naming the key, value and allowed range on bad input.
+Validates the case file and prints it resolved (every default filled in), followed by comment
+lines listing the physics the scene switches on (fluid, particles, each fluid force, rotation
+and contact history), warnings about models it enables but cannot need, and what each part
+costs per step, measured by a short calibration run of the scene on the ranks given (a few
+seconds; --no-cost skips it). Exit status 2 and a one-line message naming the key, value and
+allowed range on bad input.
 )";
 
 struct UsageError {
@@ -70,6 +78,7 @@ struct CommandLine {
     std::vector<std::string> overrides;
     bool help = false;
     bool schema = false;
+    bool measure_cost = true; // check: the calibration run
 };
 
 CommandLine parseCommandLine(int argc, char** argv) {
@@ -112,6 +121,8 @@ CommandLine parseCommandLine(int argc, char** argv) {
             line.overrides.push_back(assignment);
         } else if (line.command == "check" && arg == "--schema")
             line.schema = true;
+        else if (line.command == "check" && arg == "--no-cost")
+            line.measure_cost = false;
         else if (!arg.empty() && arg[0] == '-')
             throw UsageError{"unknown option '" + arg + "' for '" + line.command + "'"};
         else if (line.case_path.empty())
@@ -144,7 +155,10 @@ int runCommand(const CommandLine& line, const parallel::Communicator& comm) {
     const config::Case simulation_case = config::loadCase(line.case_path, line.overrides);
     if (line.command == "check") {
         if (comm.rank() == 0)
-            std::cout << config::resolvedYaml(simulation_case);
+            std::cout << config::resolvedYaml(simulation_case) << std::flush;
+        const std::string report = physicsReport(simulation_case, comm, line.measure_cost);
+        if (comm.rank() == 0)
+            std::cout << report;
         return 0;
     }
     if (line.command == "selftest") {

@@ -2,6 +2,7 @@
 
 #include "app/coupled_run.hpp"
 
+#include "app/load_balance.hpp"
 #include "app/simulation.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -64,9 +65,9 @@ void gaussGradient(const fields::LocalMesh& mesh, std::span<const Real> phi, boo
 // Per owned cell: ∂u/∂t + (u·∇)u (m/s², the fluid's material acceleration) and μ∇²u (N/m³, the
 // divergence of the viscous stress of an incompressible fluid; orthogonal part, walls as
 // no-slip unless slip, inlet and outlet zero gradient).
-void fluidDerivatives(const fields::LocalMesh& mesh, const fields::VectorField& u,
-                      const fields::VectorField& u_old, Real dt, Real viscosity, bool slip_wall,
-                      fields::VectorField& material, fields::VectorField& stress_divergence) {
+void materialAcceleration(const fields::LocalMesh& mesh, const fields::VectorField& u,
+                          const fields::VectorField& u_old, Real dt,
+                          fields::VectorField& material) {
     const auto owned = idx(mesh.numOwned()), local = idx(mesh.numLocal());
     std::vector<Real> component(local);
     std::array<std::vector<Vec3>, 3> gradient; // gradient[j] = ∇u_j
@@ -75,14 +76,18 @@ void fluidDerivatives(const fields::LocalMesh& mesh, const fields::VectorField& 
             component[c] = u[c][j];
         gaussGradient(mesh, component, false, gradient[static_cast<std::size_t>(j)]);
     }
-    material.assign(local, Vec3::Zero());
-    stress_divergence.assign(local, Vec3::Zero());
     for (std::size_t c = 0; c < owned; ++c) {
         Vec3 convection;
         for (int j = 0; j < 3; ++j)
             convection[j] = u[c].dot(gradient[static_cast<std::size_t>(j)][c]);
         material[c] = (u[c] - u_old[c]) / dt + convection;
     }
+}
+
+void viscousStressDivergence(const fields::LocalMesh& mesh, const fields::VectorField& u,
+                             Real viscosity, bool slip_wall,
+                             fields::VectorField& stress_divergence) {
+    const auto owned = idx(mesh.numOwned());
     for (std::size_t f = 0; f < mesh.numFaces(); ++f) {
         const auto o = idx(mesh.face_owner[f]), n = idx(mesh.face_neighbour[f]);
         const Vec3 flux = viscosity * mesh.face_delta[f] * (u[n] - u[o]);
@@ -100,6 +105,21 @@ void fluidDerivatives(const fields::LocalMesh& mesh, const fields::VectorField& 
     }
     for (std::size_t c = 0; c < owned; ++c)
         stress_divergence[c] /= mesh.volume[c];
+}
+
+// Either may be skipped (a scene without virtual mass or viscous force needs neither).
+void fluidDerivatives(const fields::LocalMesh& mesh, const fields::VectorField& u,
+                      const fields::VectorField& u_old, Real dt, Real viscosity, bool slip_wall,
+                      bool with_material, bool with_stress, fields::VectorField& material,
+                      fields::VectorField& stress_divergence) {
+    const auto local = idx(mesh.numLocal());
+    material.assign(local, Vec3::Zero());
+    stress_divergence.assign(local, Vec3::Zero());
+    if (with_material)
+        materialAcceleration(mesh, u, u_old, dt, material);
+    if (!with_stress)
+        return;
+    viscousStressDivergence(mesh, u, viscosity, slip_wall, stress_divergence);
 }
 
 // ∂ε/∂t = ∇·J per owned cell from the solid superficial velocity J (m/s, per local cell, halo
@@ -121,16 +141,6 @@ void solidFluxDivergence(const fields::LocalMesh& mesh, std::span<const Vec3> so
     }
     for (std::size_t c = 0; c < owned; ++c)
         rate[c] /= mesh.volume[c];
-}
-
-int subStepsFor(const config::Case& c) {
-    const Real ratio = c.time.fluid_dt / c.time.dem_dt;
-    const long n = std::lround(ratio);
-    if (n < 1 || std::abs(ratio - static_cast<Real>(n)) > 1e-6 * ratio)
-        throw InputError(c.source_path + ": time.fluid_dt = " + std::to_string(c.time.fluid_dt) +
-                         " s must be a whole multiple of time.dem_dt = " +
-                         std::to_string(c.time.dem_dt) + " s (the DEM sub-steps of a fluid step)");
-    return static_cast<int>(n);
 }
 
 // Monitor rows, written by rank 0 only.
@@ -168,6 +178,16 @@ private:
 };
 
 } // namespace
+
+int subStepsFor(const config::Case& c) {
+    const Real ratio = c.time.fluid_dt / c.time.dem_dt;
+    const long n = std::lround(ratio);
+    if (n < 1 || std::abs(ratio - static_cast<Real>(n)) > 1e-6 * ratio)
+        throw InputError(c.source_path + ": time.fluid_dt = " + std::to_string(c.time.fluid_dt) +
+                         " s must be a whole multiple of time.dem_dt = " +
+                         std::to_string(c.time.dem_dt) + " s (the DEM sub-steps of a fluid step)");
+    return static_cast<int>(n);
+}
 
 fluid::FluidSettings fluidSettingsFor(const config::Case& c) {
     fluid::FluidSettings s;
@@ -595,30 +615,50 @@ void CoupledLoop::sampleFluid(std::vector<coupling::FluidAtParticle>& at) {
     if (two_way_)
         void_fraction_->sampleUnfiltered(eps_, eps_p);
     std::vector<Vec3> gradient;
-    gaussGradient(*local_, fluid_->modifiedPressure(), true, gradient);
     fields::VectorField material, stress;
-    fluidDerivatives(*local_, u, previous_velocity_, fluid_dt_, case_.fluid.viscosity,
-                     case_.fluid.slip_wall, material, stress);
-    // u, ∇p_rgh, ∇·τ and Du_f/Dt interleaved: one pass of the filter samples all four.
-    constexpr int components = 12;
+    {
+        ScopedTimer timer("coupling.fluid_derivatives"); // per cell: the load balance's model
+        if (force_settings_.pressure_gradient)
+            gaussGradient(*local_, fluid_->modifiedPressure(), true, gradient);
+        else
+            gradient.assign(local, Vec3::Zero());
+        fluidDerivatives(*local_, u, previous_velocity_, fluid_dt_, case_.fluid.viscosity,
+                         case_.fluid.slip_wall, force_settings_.virtual_mass,
+                         force_settings_.viscous, material, stress);
+    }
+    // u and those of ∇p_rgh, ∇·τ and Du_f/Dt that the forces use, interleaved: one pass of the
+    // filter samples them all, and a scene without a force pays neither its derivative nor its
+    // sampling.
+    std::vector<const fields::VectorField*> fields{&u};
+    std::vector<Vec3 coupling::FluidAtParticle::*> targets{&coupling::FluidAtParticle::velocity};
+    if (force_settings_.pressure_gradient) {
+        fields.push_back(&gradient);
+        targets.push_back(&coupling::FluidAtParticle::pressure_gradient);
+    }
+    if (force_settings_.viscous) {
+        fields.push_back(&stress);
+        targets.push_back(&coupling::FluidAtParticle::stress_divergence);
+    }
+    if (force_settings_.virtual_mass) {
+        fields.push_back(&material);
+        targets.push_back(&coupling::FluidAtParticle::material_acceleration);
+    }
+    const std::size_t components = 3 * fields.size();
     std::vector<Real> cells(local * components, 0.0), sampled(n * components);
-    for (std::size_t c = 0; c < owned; ++c)
-        for (int k = 0; k < 3; ++k) {
-            Real* row = cells.data() + c * components;
-            row[k] = u[c][k];
-            row[3 + k] = gradient[c][k];
-            row[6 + k] = stress[c][k];
-            row[9 + k] = material[c][k];
-        }
-    void_fraction_->sampleInterleaved(cells, sampled, components, true);
+    for (std::size_t c = 0; c < owned; ++c) {
+        Real* row = cells.data() + c * components;
+        for (std::size_t f = 0; f < fields.size(); ++f)
+            for (int k = 0; k < 3; ++k)
+                row[3 * f + static_cast<std::size_t>(k)] = (*fields[f])[c][k];
+    }
+    void_fraction_->sampleInterleaved(cells, sampled, static_cast<int>(components), true);
     at.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         const Real* row = sampled.data() + i * components;
+        at[i] = coupling::FluidAtParticle{};
         at[i].eps = eps_p[i];
-        at[i].velocity = Vec3(row[0], row[1], row[2]);
-        at[i].pressure_gradient = Vec3(row[3], row[4], row[5]);
-        at[i].stress_divergence = Vec3(row[6], row[7], row[8]);
-        at[i].material_acceleration = Vec3(row[9], row[10], row[11]);
+        for (std::size_t f = 0; f < fields.size(); ++f)
+            at[i].*targets[f] = Vec3(row[3 * f], row[3 * f + 1], row[3 * f + 2]);
         at[i].density = case_.fluid.density;
         at[i].viscosity = case_.fluid.viscosity;
     }
@@ -890,7 +930,8 @@ Real rmsSpeed(const parallel::Communicator& comm, const particles::ParticleStore
 // The settling stage: still water until the rms particle speed falls below
 // time.rest_velocity (after a first 0.1 s, so that the insertion's free fall counts) or
 // time.settle has passed; its monitors in settling.csv. Returns the stage's duration.
-Real settle(const config::Case& c, CoupledLoop& loop, const parallel::Communicator& comm,
+Real settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
+            LoadBalancer& balancer, const parallel::Communicator& comm,
             particles::ParticleStore& store, const std::string& run_dir, double wall_start) {
     constexpr Real earliest_rest = 0.1; // s
     const auto max_steps =
@@ -902,7 +943,11 @@ Real settle(const config::Case& c, CoupledLoop& loop, const parallel::Communicat
               << " s, until the rms particle speed is below " << c.time.rest_velocity << " m/s";
     ProgressReporter progress(0.0, c.time.settle);
     for (std::int64_t step = 1; step <= max_steps; ++step) {
-        const CouplingStepReport report = loop.step();
+        // Between steps, after the last one's output (a rebuilt loop has no contact forces yet).
+        if (step > 1)
+            balancer.afterStep(loop_holder, store);
+        const CouplingStepReport report = loop_holder->step();
+        const CoupledLoop& loop = *loop_holder;
         if (step % check_every != 0 && step != max_steps)
             continue;
         const Real speed = rmsSpeed(comm, store);
@@ -923,7 +968,7 @@ Real settle(const config::Case& c, CoupledLoop& loop, const parallel::Communicat
     logWarning() << "settling stage: not at rest after time.settle = " << c.time.settle
                  << " s (rms particle speed " << rmsSpeed(comm, store)
                  << " m/s); the flow starts anyway";
-    return loop.time();
+    return loop_holder->time();
 }
 
 } // namespace
@@ -980,63 +1025,69 @@ void runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
     }
     // A restart continues the run's files; --from starts new ones from the settled bed.
     const bool restart = start.has_value() && from_dir.empty();
-    CoupledLoop loop(c, domain, comm, store, start ? &*start : nullptr);
+    LoadBalancer balancer(c, comm, domain);
+    auto loop_holder =
+        std::make_unique<CoupledLoop>(c, domain, comm, store, start ? &*start : nullptr);
     const bool settled_here = !start && c.time.settle > 0;
     if (settled_here) {
-        settle(c, loop, comm, store, run_dir, wall_start);
-        loop.restartClock();
+        settle(c, loop_holder, balancer, comm, store, run_dir, wall_start);
+        loop_holder->restartClock();
     }
+    // The loop of the moment: a rebalance replaces it.
+    const auto loop = [&loop_holder]() -> CoupledLoop& { return *loop_holder; };
     const auto total_steps =
-        static_cast<std::int64_t>(std::ceil(c.time.end / loop.fluidTimeStep() - 1e-9));
-    const std::int64_t first_step = restart ? loop.fluid().stepCount() + 1 : 1;
+        static_cast<std::int64_t>(std::ceil(c.time.end / loop().fluidTimeStep() - 1e-9));
+    const std::int64_t first_step = restart ? loop().fluid().stepCount() + 1 : 1;
     if (restart && comm.isRoot())
         for (const auto& [name, column] :
              {std::pair{"monitor.csv", 0}, std::pair{"coupling.csv", 1}})
-            truncateRowsAfter((folder / name).string(), column, loop.time());
+            truncateRowsAfter((folder / name).string(), column, loop().time());
     MonitorFile steps_file(comm, run_dir, restart);
     CoupledOutput output(c, comm, run_dir, domain.mesh, total_steps, true, wall_start,
                          restart ? first_step - 1 : -1);
     if (restart)
-        output.resumeAt(loop.time());
+        output.resumeAt(loop().time());
     else {
         // The bed before the inflow acts, at t = 0.
-        output.writeParticles(0, 0.0, store, loop.dem());
-        output.writeFields(0, 0.0, loop.fluid());
+        output.writeParticles(0, 0.0, store, loop().dem());
+        output.writeFields(0, 0.0, loop().fluid());
     }
     if (settled_here) {
         // The settled bed for runs started --from this one (after the t = 0 snapshot, whose
         // contact network needs the pair list of the last force computation).
-        io::writeCheckpoint(comm, (folder / "settled.h5").string(), loop.checkpointData());
-        loop.rebuildAsRestarted(); // as a run started --from this file does
+        io::writeCheckpoint(comm, (folder / "settled.h5").string(), loop().checkpointData());
+        loop().rebuildAsRestarted(); // as a run started --from this file does
     }
     const auto checkpoint_every =
         c.output.checkpoint_interval > 0
             ? std::max<std::int64_t>(
-                  1, std::llround(c.output.checkpoint_interval / loop.fluidTimeStep()))
+                  1, std::llround(c.output.checkpoint_interval / loop().fluidTimeStep()))
             : std::int64_t{0};
     const auto writeCheckpoint = [&](const char* why) {
         ScopedTimer timer("output.checkpoint");
         output.updateSidecars();
-        io::writeCheckpoint(comm, checkpoint_path, loop.checkpointData());
-        loop.rebuildAsRestarted();
-        logInfo() << "checkpoint at t = " << loop.time() << " s (" << why
+        io::writeCheckpoint(comm, checkpoint_path, loop().checkpointData());
+        loop().rebuildAsRestarted();
+        logInfo() << "checkpoint at t = " << loop().time() << " s (" << why
                   << "): " << checkpoint_path;
     };
     stop_requested = 0;
     std::signal(SIGTERM, requestStop);
     std::signal(SIGUSR1, requestStop);
-    ProgressReporter progress(loop.time(), c.time.end);
+    ProgressReporter progress(loop().time(), c.time.end);
     for (std::int64_t step = first_step; step <= total_steps; ++step) {
-        loop.setInletVelocity(inletVelocityAt(c, loop.time() + loop.fluidTimeStep()));
-        const CouplingStepReport report = loop.step();
+        if (step > first_step)
+            balancer.afterStep(loop_holder, store);
+        loop().setInletVelocity(inletVelocityAt(c, loop().time() + loop().fluidTimeStep()));
+        const CouplingStepReport report = loop().step();
         steps_file.write(report);
         logDebug() << report.format();
         if (output.particlesDue(step))
-            output.writeParticles(step, report.time, store, loop.dem());
+            output.writeParticles(step, report.time, store, loop().dem());
         if (output.fieldsDue(step))
-            output.writeFields(step, report.time, loop.fluid());
+            output.writeFields(step, report.time, loop().fluid());
         if (output.monitorDue(step)) {
-            output.writeMonitor(report, &loop.dem(), &store);
+            output.writeMonitor(report, &loop().dem(), &store);
             const std::string line =
                 progress.update(report.time, static_cast<long>(step), step == total_steps);
             if (!line.empty())
@@ -1049,7 +1100,7 @@ void runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
         }
         if (comm.max(static_cast<int>(stop_requested)) != 0) {
             writeCheckpoint("stop requested by a signal");
-            logInfo() << "stopped at t = " << loop.time()
+            logInfo() << "stopped at t = " << loop().time()
                       << " s on request; continue with: tubebed run CASE --restart " << run_dir;
             break;
         }

@@ -40,6 +40,9 @@ namespace tubebed::app {
 
 // The fluid settings a case asks for.
 fluid::FluidSettings fluidSettingsFor(const config::Case& simulation_case);
+// DEM sub-steps per fluid step; throws InputError unless time.fluid_dt is a whole multiple of
+// time.dem_dt.
+int subStepsFor(const config::Case& simulation_case);
 // The particle-force settings a case asks for (model names checked: InputError).
 coupling::ForceSettings forceSettingsFor(const config::Case& simulation_case);
 

@@ -65,4 +65,19 @@ Domain buildDomain(const config::Case& simulation_case, const parallel::Communic
     return domain;
 }
 
+Domain repartitionedDomain(const Domain& from, const config::Case& simulation_case,
+                           const parallel::Communicator& comm, std::span<const double> layer_cost) {
+    if (simulation_case.parallel.partitioner != config::Partitioner::slab)
+        throw InternalError("repartitionedDomain: slab partitions only");
+    Domain domain{from.mesh, from.graph, {}, {}, from.cell_boxes};
+    domain.partition = parallel::partitionSlabs(domain.mesh.numLayers(),
+                                                static_cast<int>(domain.mesh.cellsPerLayer()),
+                                                layer_cost, comm.size());
+    parallel::checkSameOnAllRanks(comm, domain.partition);
+    ScopedTimer timer("setup.halo");
+    domain.halo = parallel::HaloPlan::build(comm, domain.graph, domain.partition,
+                                            simulation_case.parallel.halo_depth);
+    return domain;
+}
+
 } // namespace tubebed::app

@@ -10,6 +10,7 @@
 #include "parallel/halo.hpp"
 #include "parallel/partition.hpp"
 
+#include <span>
 #include <vector>
 
 namespace tubebed::app {
@@ -28,5 +29,10 @@ struct Domain {
 // Builds (or reads) the mesh, partitions it and builds the halo plan; logs the mesh quality and
 // the partition report. Collective.
 Domain buildDomain(const config::Case& simulation_case, const parallel::Communicator& comm);
+
+// The same mesh cut into slabs of equal cost (layer_cost: one entry per axial layer), with its
+// halo plan: what a rebalance of a slab run rebuilds. Collective.
+Domain repartitionedDomain(const Domain& from, const config::Case& simulation_case,
+                           const parallel::Communicator& comm, std::span<const double> layer_cost);
 
 } // namespace tubebed::app

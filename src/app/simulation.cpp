@@ -143,8 +143,6 @@ void Simulation::run() {
     log().closeFile();
 }
 
-namespace {
-
 // Hands every owned particle to the rank owning its cell; a particle outside the tube is a fault.
 void migrateToOwners(const Domain& domain, const parallel::Communicator& comm,
                      particles::ParticleStore& store) {
@@ -162,6 +160,8 @@ void migrateToOwners(const Domain& domain, const parallel::Communicator& comm,
     }
     parallel::migrate(comm, store, destination);
 }
+
+namespace {
 
 // Logs where an output interval had to be rounded to whole time steps.
 void reportRounding(const char* key, Real interval, Real time_step, const OutputCadence& cadence) {

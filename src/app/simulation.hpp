@@ -2,9 +2,9 @@
 // The Simulation object: builds the modules from the case and owns the time loop. It is the one
 // place that decides when to communicate (STYLE.md b1); the modules it drives never call MPI.
 //
-// This version runs DEM-only scenes (physics.fluid: false): insertion, the DEM with migration
-// and ghosts across ranks, particles.h5 snapshots, monitor.csv and progress. The fluid and the
-// coupling join the same loop.
+// DEM-only scenes (physics.fluid: false) run here: insertion, the DEM with migration and ghosts
+// across ranks, particles.h5 snapshots, monitor.csv and progress; fluid-only and coupled scenes
+// run in coupled_run.
 
 #include "app/domain.hpp"
 #include "config/case.hpp"
@@ -20,6 +20,11 @@ namespace tubebed::app {
 // The DEM settings a case asks for (the walls are the mesh's tube).
 dem::DemSettings demSettingsFor(const config::Case& simulation_case, Real tube_radius,
                                 Real tube_length);
+
+// Hands every owned particle to the rank owning its cell; a particle outside the tube is a fault.
+// Collective.
+void migrateToOwners(const Domain& domain, const parallel::Communicator& comm,
+                     particles::ParticleStore& store);
 
 // How often output falls due, in whole time steps (decided once, so the loop only compares
 // integers): a snapshot at step 0, every `every` steps and at the last step. An interval that

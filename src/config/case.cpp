@@ -406,6 +406,19 @@ const Schema<Case>& caseSchema() {
                "m",
                "Reach of ghost particles beyond a rank's cells; 0: the largest particle "
                "diameter.");
+        s.text("parallel.balance", TUBEBED_MEMBER(parallel.balance), "cells",
+               "Slab cuts (partitioner slab, coupled runs): cells, equal numbers of cells "
+               "(deterministic); measured, equal measured cost (fluid cells and particles, timed "
+               "by the run itself), moved when the bed changes. Results then depend on the "
+               "partition at the solver tolerance, not bitwise reproducible.");
+        s.real("parallel.rebalance_interval", TUBEBED_MEMBER(parallel.rebalance_interval), 0.25,
+               greaterThan(0), "s",
+               "balance measured: simulated time between checks of the measured balance (the "
+               "first check comes after 20 fluid steps).");
+        s.real("parallel.rebalance_threshold", TUBEBED_MEMBER(parallel.rebalance_threshold), 1.1,
+               greaterThan(1), "-",
+               "balance measured: the cuts move when the busiest rank's predicted cost exceeds "
+               "the mean by this factor and new cuts would cut it by 5 % or more.");
         s.text("output.directory", TUBEBED_MEMBER(output.directory), "",
                "Run folder; empty: runs/<name> in the working directory.");
         s.real("output.particles_interval", TUBEBED_MEMBER(output.particles_interval), 0.01,

@@ -136,7 +136,10 @@ struct CouplingConfig {
 struct ParallelConfig {
     Partitioner partitioner = Partitioner::slab;
     int halo_depth = 0;
-    Real ghost_distance = 0; // 0: the largest particle diameter
+    Real ghost_distance = 0;     // 0: the largest particle diameter
+    std::string balance;         // cells or measured
+    Real rebalance_interval = 0; // s
+    Real rebalance_threshold = 0;
     bool operator==(const ParallelConfig&) const = default;
 };
 

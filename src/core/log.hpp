@@ -18,6 +18,7 @@ class Logger {
 public:
     void setRank(int rank, int size);
     void setLevel(LogLevel level) { level_ = level; }
+    LogLevel level() const { return level_; }
     void openFile(const std::string& path); // rank 0 only; appends
     void closeFile();
 

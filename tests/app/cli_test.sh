@@ -23,6 +23,13 @@ expect_status 1 "unknown command" "$tubebed" frobnicate
 
 expect_status 0 "check demo" "$tubebed" check "$source/cases/demo.yaml"
 grep -q "inlet_velocity" "$work/out" || fail "check does not print the resolved case"
+grep -q "^# virtual mass: on" "$work/out" || fail "check does not list the physics"
+grep -q "^# fluid step: [0-9.]* ms" "$work/out" || fail "check does not print the measured cost"
+expect_status 0 "check --no-cost" "$tubebed" check --no-cost "$source/cases/demo.yaml" \
+    --set physics.particles=false
+grep -q "cost per step" "$work/out" && fail "check --no-cost measured anyway"
+grep -q "^# warning: physics.particles is false" "$work/out" ||
+    fail "check does not warn about the species of a fluid-only scene"
 
 printf 'fluid:\n  densty: 1000\n' >"$work/typo.yaml"
 expect_status 2 "unknown key" "$tubebed" check "$work/typo.yaml"

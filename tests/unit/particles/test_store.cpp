@@ -193,8 +193,8 @@ TEST(ParticleStore, ColumnListsAreComplete) {
                                        Column::position, Column::velocity, Column::omega}));
     for (Column c : ghost_refresh_columns)
         EXPECT_TRUE(ghost.count(c)) << columnName(c);
-    // id 8, species 4, three scalars 24, six vectors 144, history 16 × (8 + 24).
-    EXPECT_EQ(bytesPerParticle(migrating_columns), 8u + 4u + 24u + 144u + 16u * 32u);
+    // id 8, species 4, four scalars 32, six vectors 144, history 16 × (8 + 24).
+    EXPECT_EQ(bytesPerParticle(migrating_columns), 8u + 4u + 32u + 144u + 16u * 32u);
     ParticleStore s = fiveParticles();
     for (Column c : migrating_columns) {
         const auto bytes = s.columnBytes(c);

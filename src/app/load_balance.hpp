@@ -1,0 +1,61 @@
+#pragma once
+// Measured load balance of a coupled slab run (parallel.balance: measured). The cost of a rank
+// is modelled as c_cell · (its fluid cells) + c_particle · (its particles), the two rates
+// measured from the run's own phase timers; at each check the slab cuts that would equalise
+// the modelled cost are computed from the particles' layer histogram, and when the busiest
+// rank's predicted cost exceeds the mean by parallel.rebalance_threshold (and the new cuts
+// would relieve it by 5 % or more), the run is rebalanced: the loop's whole state is taken as
+// for a checkpoint, and the domain (halo plans, PETSc matrices) and the loop are rebuilt on
+// the new partition from it, as a restart would. Only at those events, never per step.
+
+#include "app/coupled_run.hpp"
+#include "app/domain.hpp"
+#include "config/case.hpp"
+#include "parallel/communicator.hpp"
+#include "particles/store.hpp"
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+namespace tubebed::app {
+
+class LoadBalancer {
+public:
+    // `initial` must outlive the balancer (the first loop is built on it). Inactive unless the
+    // case asks for parallel.balance: measured on a slab partition of several ranks.
+    LoadBalancer(const config::Case& simulation_case, const parallel::Communicator& comm,
+                 const Domain& initial);
+
+    bool active() const { return active_; }
+    // The domain the current loop runs on.
+    const Domain& domain() const { return current_ ? *current_ : *initial_; }
+
+    // After every fluid step: at a check, measures the cost since the last one and rebalances
+    // when it pays (rebuilding `loop` on the new domain, the store refilled from its state).
+    // Collective. Returns true when it rebalanced.
+    bool afterStep(std::unique_ptr<CoupledLoop>& loop, particles::ParticleStore& store);
+
+    int events() const { return events_; }
+
+private:
+    struct Sample {
+        double cell_seconds = 0;     // this rank: fluid step and the coupling's cell derivatives
+        double particle_seconds = 0; // this rank: DEM, void fraction, forces
+    };
+    static Sample timerSample();
+    void startWindow();
+
+    const config::Case& case_;
+    parallel::Communicator comm_;
+    const Domain* initial_;
+    std::unique_ptr<Domain> current_;
+    bool active_ = false;
+    std::int64_t check_every_ = 0;
+    std::int64_t steps_ = 0;        // since the window's start
+    std::int64_t window_start_ = 0; // steps of warm-up left before the window opens
+    Sample window_;
+    int events_ = 0;
+};
+
+} // namespace tubebed::app
