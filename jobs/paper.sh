@@ -66,10 +66,16 @@ run_one() {
     echo "paper.sh: $name starts from the settled bed of $(basename "$sibling")"
     where=(-o "$dir" --from "$sibling")
   fi
-  if mpirun -n "$ranks" "$tubebed" run "cases/paper/$name.yaml" "${where[@]}" \
-      "${overrides[@]}" >>"$dir/stdout.txt" 2>&1; then
+  local status=0
+  mpirun -n "$ranks" "$tubebed" run "cases/paper/$name.yaml" "${where[@]}" \
+    "${overrides[@]}" >>"$dir/stdout.txt" 2>&1 || status=$?
+  if [[ $status -eq 0 ]]; then
     echo "$((SECONDS - start))" >"$dir/DONE"
     echo "paper.sh: $name finished in $((SECONDS - start)) s"
+  elif [[ $status -eq 4 ]]; then
+    # Stopped on request (SIGTERM/SIGUSR1) after a checkpoint: the next call continues it.
+    echo "paper.sh: $name stopped after $((SECONDS - start)) s; run paper.sh again to continue"
+    return 1
   else
     echo "paper.sh: $name FAILED after $((SECONDS - start)) s (see $dir/log.txt)" >&2
     return 1

@@ -157,7 +157,10 @@ def run_local(out_dir, names, jobs, ranks):
         if code == 0:
             with open(os.path.join(folder, "DONE"), "w") as f:
                 f.write(f"{wall:.1f}\n")
-        return name, code, wall, "finished" if code == 0 else f"FAILED (exit {code})"
+        # Exit status 4: stopped on request after a checkpoint; the next call continues it.
+        status = ("finished" if code == 0 else "stopped, continues on the next call" if code == 4
+                  else f"FAILED (exit {code})")
+        return name, code, wall, status
 
     failed = 0
     with concurrent.futures.ThreadPoolExecutor(max_workers=jobs) as pool:

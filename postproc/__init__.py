@@ -2,8 +2,9 @@
 
 Run as ``python3 -m postproc SUBCOMMAND RUN_DIR [options]`` from the repository root; every
 subcommand writes PNG figures and CSV tables into ``RUN_DIR/post/`` and prints a short
-summary. The file layout it reads is documented in docs/output.md; the definitions of what it
-measures in postproc/README.md.
+summary (``stability`` reads the folder of a stability study instead, see
+tests/stability/STABILITY.md). The file layout it reads is documented in docs/output.md; the
+definitions of what it measures in postproc/README.md.
 """
 
 SUBCOMMANDS = (
@@ -18,4 +19,5 @@ SUBCOMMANDS = (
     "fields",
     "compare",
     "report",
+    "stability",
 )

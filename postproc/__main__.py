@@ -19,6 +19,7 @@ HELP = {
     "fields": "cross-section averages of ε, U_z, p; bed pressure drop against time",
     "compare": "bed heights of runs against the experiment (or another table)",
     "report": "all of the above, and RUN_DIR/post/report.md with the figures",
+    "stability": "the map of a stability study (DIR/results.csv): outcome and error per point",
 }
 
 

@@ -40,6 +40,7 @@ foreach(dir IN LISTS test_dirs)
 endforeach()
 add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/postproc)
 add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/jobs)
+add_subdirectory(${CMAKE_CURRENT_SOURCE_DIR}/stability)
 
 # Every C++ file must be as .clang-format says; skipped (with a message) where clang-format is absent.
 find_program(CLANG_FORMAT clang-format)

@@ -29,6 +29,7 @@ command -v srun >/dev/null 2>&1 && [[ -n "${SLURM_JOB_ID:-}" ]] && launcher=(sru
 
 mkdir -p "$run_dir"
 echo "tubebed: case $case_file, run folder $run_dir, ${SLURM_NTASKS:-2} ranks"
+# Exit status 4: stopped by the USR1 before the limit, with a checkpoint; submit again to go on.
 if [[ -f "$run_dir/checkpoint.h5" ]]; then
   echo "tubebed: continuing from $run_dir/checkpoint.h5"
   "${launcher[@]}" "$tubebed" run "$case_file" --restart "$run_dir"

@@ -35,7 +35,8 @@ usage:
   tubebed --help | --version
 
 Run under MPI for several ranks: mpirun -n 4 tubebed run CASE.yaml
-Exit status: 0 success, 1 usage error, 2 input error, 3 run fault.
+Exit status: 0 success, 1 usage error, 2 input error, 3 run fault, 4 stopped on request
+(SIGTERM/SIGUSR1) after a checkpoint: continue with --restart.
 'tubebed run --help' lists the run options.
 )";
 
@@ -173,8 +174,7 @@ int runCommand(const CommandLine& line, const parallel::Communicator& comm) {
     if (!line.restart_dir.empty() && !line.from_dir.empty())
         throw UsageError{"--restart and --from exclude each other"};
     Simulation simulation(simulation_case, comm, run_dir, line.restart_dir, line.from_dir);
-    simulation.run();
-    return 0;
+    return simulation.run() ? 0 : exit_stopped;
 }
 
 } // namespace

@@ -24,6 +24,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <optional>
 #include <sstream>
 
@@ -157,19 +158,22 @@ public:
             return;
         out_ << "step,time,inlet_velocity,pressure_iterations,mass_imbalance,max_courant,"
                 "inlet_pressure,momentum_imbalance,min_eps,void_fraction_defect,particles,"
-                "mean_vz,mean_z\n";
+                "mean_vz,mean_z,clipped_volume_fraction\n";
     }
     void write(const CouplingStepReport& r) {
         if (!out_.is_open())
             return;
         char line[512];
         std::snprintf(line, sizeof(line),
-                      "%ld,%.9g,%.9g,%d,%.6e,%.6g,%.9g,%.6e,%.9g,%.6e,%lld,%.9g,%.9g\n", r.step,
-                      r.time, r.inlet_velocity, r.fluid.pressureIterations(),
+                      "%ld,%.9g,%.9g,%d,%.6e,%.6g,%.9g,%.6e,%.9g,%.6e,%lld,%.9g,%.9g,%.6e\n",
+                      r.step, r.time, r.inlet_velocity, r.fluid.pressureIterations(),
                       r.fluid.mass_imbalance, r.fluid.max_courant, r.fluid.inlet_pressure,
                       r.balance.relative_imbalance, r.void_fraction.min_eps,
                       r.void_fraction.relativeDefect(), static_cast<long long>(r.particles),
-                      r.mean_particle_velocity.z(), r.mean_particle_height);
+                      r.mean_particle_velocity.z(), r.mean_particle_height,
+                      r.void_fraction.particle_volume > 0
+                          ? r.void_fraction.clipped_volume / r.void_fraction.particle_volume
+                          : 0.0);
         out_ << line;
     }
 
@@ -316,6 +320,39 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
     vf.big_particle.porosity = c.coupling.big_particle_porosity;
     vf.big_particle.alpha_min = c.coupling.big_particle_alpha_min;
     vf.diffusion.bandwidth_diameters = c.coupling.bandwidth;
+    if (vf.model == coupling::VoidFractionModelKind::big_particle) {
+        // Each particle shares its volume among the cells whose centres its enlarged sphere
+        // holds (and its own): when a cell's half-diagonal exceeds that sphere, a particle may
+        // reach no centre but its own cell's, and ε jumps as it crosses a face (measured: a
+        // fluidized bed's pressure drop 2.8 times its weight on such a mesh, tests/stability).
+        Real smallest_radius = std::numeric_limits<Real>::max();
+        for (const config::Species& species : c.species)
+            smallest_radius = std::min(smallest_radius, species.diameter / 2);
+        const Real search = smallest_radius * std::cbrt(c.coupling.big_particle_porosity);
+        // The cube of the largest cell's volume (bounding boxes would overstate the curved and
+        // slanted cells of the O-grid's ring).
+        Real largest_volume = 0;
+        for (const Real volume : domain.mesh.cellVolumes())
+            largest_volume = std::max(largest_volume, volume);
+        const Real half_diagonal = 0.5 * std::sqrt(3.0) * std::cbrt(largest_volume);
+        if (search < half_diagonal)
+            throw InputError(
+                c.source_path +
+                ": coupling.void_fraction = 'big_particle' needs cells no larger "
+                "than the particles' enlarged spheres: the smallest particle's radius times "
+                "big_particle_porosity^(1/3) is " +
+                std::to_string(search) + " m, the largest cell's half-diagonal " +
+                std::to_string(half_diagonal) +
+                " m (allowed: at most the former); refine the mesh, raise "
+                "coupling.big_particle_porosity, or use the diffusion model");
+    }
+    // Measured (tests/stability): with 5 cells per cross-section every void fraction model put
+    // the pressure drop of a fluidized bed at 1.4–2.8 times its weight.
+    constexpr GlobalId fewest_section_cells = 20;
+    if (domain.mesh.cellsPerLayer() < fewest_section_cells)
+        logWarning() << "the mesh has " << domain.mesh.cellsPerLayer()
+                     << " cells per cross-section: a coupled bed needs more (with 5, the "
+                        "pressure drop of a fluidized bed came out 1.4-2.8 times its weight)";
     const int depth = std::max(domain.halo.depth(), coupling::requiredHaloDepth(domain.mesh, vf));
     {
         ScopedTimer timer("setup.halo");
@@ -735,9 +772,12 @@ void CoupledLoop::couple(CouplingStepReport& report) {
 
 void CoupledLoop::checkExplicitStability() const {
     // Linearised, a held force makes each fluid step an explicit Euler step of the particle's
-    // response: the drag's amplification is |1 − β Δt_f/m| (unstable past 2), and a lagged added
-    // mass feeds −m_a/m of the last acceleration back (unstable past 1). Either stops the run
-    // here, before the oscillation grows, naming the particle.
+    // response: the drag's amplification is |1 − β' Δt_f/m| with β' = dF/d(slip) the tangent
+    // coefficient, which lies between β and 2β for drag laws between linear and quadratic in the
+    // slip; β Δt_f/m < 1 keeps it stable for all of them (at 1.9, ρ_p/ρ_f = 1.1, the speed still
+    // flipped between 0.05 and 1.9 times the terminal value after 40 steps: tests/stability). A
+    // lagged added mass feeds −m_a/m of the last acceleration back (unstable past 1). Either
+    // stops the run here, before the oscillation grows, naming the particle.
     const std::size_t n = store_.numOwned();
     std::string failure;
     for (std::size_t i = 0; i < n && failure.empty(); ++i) {
@@ -747,14 +787,14 @@ void CoupledLoop::checkExplicitStability() const {
         why.precision(4);
         const Real drag_ratio = forces_[i].drag_coefficient * fluid_dt_ / mass;
         const Real mass_ratio = forces_[i].added_mass / store_.mass[i];
-        if (!semi_implicit_drag_ && drag_ratio >= 2) {
+        if (!semi_implicit_drag_ && drag_ratio >= 1) {
             why << "explicit drag unstable at particle " << store_.id[i] << " (species "
                 << store_.species[i] << ", at " << store_.position[i].transpose()
                 << " m): beta dt_f / m = " << drag_ratio
-                << " >= 2 (response time m/beta = " << mass / forces_[i].drag_coefficient
+                << " >= 1 (response time m/beta = " << mass / forces_[i].drag_coefficient
                 << " s, fluid step " << fluid_dt_
                 << " s); use coupling.drag_treatment: semi_implicit or time.fluid_dt < "
-                << 2 * mass / forces_[i].drag_coefficient << " s";
+                << mass / forces_[i].drag_coefficient << " s";
             failure = why.str();
         } else if (!implicit_added_mass_ && force_settings_.virtual_mass && mass_ratio >= 1) {
             why << "explicit virtual mass unstable at particle " << store_.id[i] << " (species "
@@ -1008,7 +1048,7 @@ void truncateRowsAfter(const std::string& path, int time_column, Real time) {
 
 } // namespace
 
-void runCoupled(const config::Case& c, const Domain& domain, const parallel::Communicator& comm,
+bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Communicator& comm,
                 particles::ParticleStore& store, const std::string& run_dir,
                 const std::string& restart_dir, const std::string& from_dir) {
     const double wall_start = wallSeconds();
@@ -1075,6 +1115,7 @@ void runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
     std::signal(SIGTERM, requestStop);
     std::signal(SIGUSR1, requestStop);
     ProgressReporter progress(loop().time(), c.time.end);
+    bool completed = true;
     for (std::int64_t step = first_step; step <= total_steps; ++step) {
         if (step > first_step)
             balancer.afterStep(loop_holder, store);
@@ -1102,6 +1143,7 @@ void runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
             writeCheckpoint("stop requested by a signal");
             logInfo() << "stopped at t = " << loop().time()
                       << " s on request; continue with: tubebed run CASE --restart " << run_dir;
+            completed = false;
             break;
         }
         if (checkpoint_every > 0 && step % checkpoint_every == 0 && step != total_steps)
@@ -1109,6 +1151,7 @@ void runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
     }
     std::signal(SIGTERM, SIG_DFL);
     std::signal(SIGUSR1, SIG_DFL);
+    return completed;
 }
 
 void runFluid(const config::Case& c, const Domain& domain, const parallel::Communicator& comm,

@@ -5,6 +5,8 @@
 #include "core/timer.hpp"
 #include "io/case_mesh.hpp"
 
+#include <utility>
+
 namespace tubebed::app {
 
 int Domain::ownerOf(const Vec3& position) const {
@@ -66,13 +68,10 @@ Domain buildDomain(const config::Case& simulation_case, const parallel::Communic
 }
 
 Domain repartitionedDomain(const Domain& from, const config::Case& simulation_case,
-                           const parallel::Communicator& comm, std::span<const double> layer_cost) {
+                           const parallel::Communicator& comm, parallel::Partition partition) {
     if (simulation_case.parallel.partitioner != config::Partitioner::slab)
         throw InternalError("repartitionedDomain: slab partitions only");
-    Domain domain{from.mesh, from.graph, {}, {}, from.cell_boxes};
-    domain.partition = parallel::partitionSlabs(domain.mesh.numLayers(),
-                                                static_cast<int>(domain.mesh.cellsPerLayer()),
-                                                layer_cost, comm.size());
+    Domain domain{from.mesh, from.graph, std::move(partition), {}, from.cell_boxes};
     parallel::checkSameOnAllRanks(comm, domain.partition);
     ScopedTimer timer("setup.halo");
     domain.halo = parallel::HaloPlan::build(comm, domain.graph, domain.partition,

@@ -10,7 +10,6 @@
 #include "parallel/halo.hpp"
 #include "parallel/partition.hpp"
 
-#include <span>
 #include <vector>
 
 namespace tubebed::app {
@@ -30,9 +29,9 @@ struct Domain {
 // the partition report. Collective.
 Domain buildDomain(const config::Case& simulation_case, const parallel::Communicator& comm);
 
-// The same mesh cut into slabs of equal cost (layer_cost: one entry per axial layer), with its
-// halo plan: what a rebalance of a slab run rebuilds. Collective.
+// The same mesh on another slab partition, with its halo plan: what a rebalance of a slab run
+// rebuilds. Collective.
 Domain repartitionedDomain(const Domain& from, const config::Case& simulation_case,
-                           const parallel::Communicator& comm, std::span<const double> layer_cost);
+                           const parallel::Communicator& comm, parallel::Partition partition);
 
 } // namespace tubebed::app

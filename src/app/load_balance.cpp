@@ -81,24 +81,45 @@ void LoadBalancer::startWindow() {
     window_start_ = warmup_steps;
 }
 
+void LoadBalancer::rebuild(std::unique_ptr<CoupledLoop>& loop, particles::ParticleStore& store,
+                           parallel::Partition partition) {
+    ScopedTimer timer("balance.rebuild");
+    const io::CheckpointData state = loop->checkpointData();
+    auto next =
+        std::make_unique<Domain>(repartitionedDomain(domain(), case_, comm_, std::move(partition)));
+    loop.reset(); // before its domain goes
+    store = particles::ParticleStore();
+    current_ = std::move(next);
+    loop = std::make_unique<CoupledLoop>(case_, *current_, comm_, store, &state);
+    startWindow();
+}
+
 bool LoadBalancer::afterStep(std::unique_ptr<CoupledLoop>& loop, particles::ParticleStore& store) {
     if (!active_)
         return false;
     if (window_start_ > 0) {
-        if (--window_start_ == 0)
+        if (--window_start_ == 0) {
             window_ = timerSample();
+            window_wall_ = comm_.max(wallSeconds());
+        }
         return false;
     }
     ++steps_;
+    // The first window (and a trial's) is short: an equal-cell start can be far off, and a
+    // trial should be judged soon; later ones every parallel.rebalance_interval.
     const std::int64_t due =
-        events_ == 0 && steps_ <= first_check_steps ? first_check_steps : check_every_;
+        events_ == 0 || on_trial_ ? std::min(first_check_steps, check_every_) : check_every_;
     if (steps_ % due != 0)
         return false;
 
     // Rates from the busiest rank of each kind: the others' timers include waiting for it.
     const Sample now = timerSample();
+    const double wall_now = comm_.max(wallSeconds());
+    const auto window_steps = static_cast<double>(steps_);
+    const double step_wall = (wall_now - window_wall_) / window_steps;
     const Domain& domain = this->domain();
     const int cells_per_layer = static_cast<int>(domain.mesh.cellsPerLayer());
+    const int layers = domain.mesh.numLayers();
     const auto owned_cells = static_cast<double>(
         std::count(domain.partition.owner.begin(), domain.partition.owner.end(), comm_.rank()));
     const double cell_seconds = comm_.max(now.cell_seconds - window_.cell_seconds);
@@ -106,31 +127,61 @@ bool LoadBalancer::afterStep(std::unique_ptr<CoupledLoop>& loop, particles::Part
     const double max_cells = comm_.max(owned_cells);
     const double max_particles = comm_.max(static_cast<double>(store.numOwned()));
     // Per step, so that the log reads as the cost of one fluid step (the cuts need only the ratio).
-    const auto window_steps = static_cast<double>(steps_);
     const double per_cell = max_cells > 0 ? cell_seconds / max_cells / window_steps : 0.0;
     const double per_particle =
         max_particles > 0 ? particle_seconds / max_particles / window_steps : 0.0;
     window_ = now;
+    window_wall_ = wall_now;
     steps_ = 0;
+    std::ostringstream line;
+    line.precision(3);
+    line << "balance at t = " << loop->time() << " s: " << step_wall * 1e3
+         << " ms per fluid step over the last " << window_steps << " steps on slabs "
+         << describeCuts(domain.partition, cells_per_layer);
+
+    if (on_trial_) {
+        on_trial_ = false;
+        // Within a percent the two are the machine's noise: keep the new cuts only if faster.
+        constexpr double noise = 0.01;
+        if (step_wall > (1 - noise) * before_trial_step_wall_) {
+            line << ", against " << before_trial_step_wall_ * 1e3 << " ms before: reverted to "
+                 << describeCuts(before_trial_, cells_per_layer);
+            const double start = wallSeconds();
+            rebuild(loop, store, std::move(before_trial_));
+            ++events_;
+            hold_checks_ = 4;
+            logInfo() << line.str() << " (" << wallSeconds() - start << " s)";
+            return true;
+        }
+        logInfo() << line.str() << ", against " << before_trial_step_wall_ * 1e3
+                  << " ms before: kept";
+        return false;
+    }
+    if (hold_checks_ > 0) {
+        --hold_checks_;
+        logInfo() << line.str() << " (no new cuts for " << hold_checks_ + 1
+                  << " more checks after a revert)";
+        return false;
+    }
 
     // Particles per layer, over all ranks.
     const std::vector<Real>& z = domain.mesh.layerZ();
-    const auto layers = static_cast<std::size_t>(domain.mesh.numLayers());
-    std::vector<double> histogram(layers, 0.0);
+    const auto num_layers = static_cast<std::size_t>(layers);
+    std::vector<double> histogram(num_layers, 0.0);
     for (std::size_t i = 0; i < store.numOwned(); ++i) {
         const auto above = std::upper_bound(z.begin(), z.end(), store.position[i].z());
         const auto layer = std::clamp<std::ptrdiff_t>(above - z.begin() - 1, 0,
-                                                      static_cast<std::ptrdiff_t>(layers) - 1);
+                                                      static_cast<std::ptrdiff_t>(num_layers) - 1);
         histogram[static_cast<std::size_t>(layer)] += 1;
     }
     comm_.sumInPlace(std::span<double>(histogram));
-    std::vector<double> layer_cost(layers);
-    for (std::size_t l = 0; l < layers; ++l)
+    std::vector<double> layer_cost(num_layers);
+    for (std::size_t l = 0; l < num_layers; ++l)
         layer_cost[l] = cells_per_layer * per_cell + histogram[l] * per_particle;
 
     const std::vector<double> cost_now = perRankCost(domain.partition, cells_per_layer, layer_cost);
-    const parallel::Partition proposal = parallel::partitionSlabs(
-        domain.mesh.numLayers(), cells_per_layer, layer_cost, comm_.size());
+    parallel::Partition proposal =
+        parallel::partitionSlabs(layers, cells_per_layer, layer_cost, comm_.size());
     const std::vector<double> cost_new = perRankCost(proposal, cells_per_layer, layer_cost);
     double total = 0;
     for (double c : cost_now)
@@ -141,12 +192,8 @@ bool LoadBalancer::afterStep(std::unique_ptr<CoupledLoop>& loop, particles::Part
     const double imbalance = mean > 0 ? busiest_now / mean : 1.0;
     const bool rebalance = imbalance > case_.parallel.rebalance_threshold &&
                            busiest_new < (1 - least_gain) * busiest_now;
-    std::ostringstream line;
-    line.precision(3);
-    line << "balance at t = " << loop->time() << " s: " << per_cell * 1e6 << " us per cell and "
-         << per_particle * 1e6 << " us per particle and fluid step (over the last " << window_steps
-         << " steps); slabs " << describeCuts(domain.partition, cells_per_layer)
-         << " predicted imbalance " << imbalance;
+    line << "; model: " << per_cell * 1e6 << " us per cell, " << per_particle * 1e6
+         << " us per particle, predicted imbalance " << imbalance;
     if (!rebalance) {
         logInfo() << line.str() << " (kept)";
         return false;
@@ -154,20 +201,13 @@ bool LoadBalancer::afterStep(std::unique_ptr<CoupledLoop>& loop, particles::Part
     line << ", new slabs " << describeCuts(proposal, cells_per_layer) << " predicted "
          << (mean > 0 ? busiest_new / mean : 1.0);
     const double start = wallSeconds();
-    {
-        ScopedTimer timer("balance.rebuild");
-        const io::CheckpointData state = loop->checkpointData();
-        auto next = std::make_unique<Domain>(
-            repartitionedDomain(domain, case_, comm_, std::span<const double>(layer_cost)));
-        loop.reset(); // before its domain goes
-        store = particles::ParticleStore();
-        current_ = std::move(next);
-        loop = std::make_unique<CoupledLoop>(case_, *current_, comm_, store, &state);
-    }
+    before_trial_ = domain.partition;
+    before_trial_step_wall_ = step_wall;
+    rebuild(loop, store, std::move(proposal));
+    on_trial_ = true;
     ++events_;
-    logInfo() << line.str() << ": rebalanced (event " << events_ << ", " << wallSeconds() - start
-              << " s)";
-    startWindow();
+    logInfo() << line.str() << ": rebalanced on trial (event " << events_ << ", "
+              << wallSeconds() - start << " s)";
     return true;
 }
 

@@ -7,11 +7,16 @@
 // would relieve it by 5 % or more), the run is rebalanced: the loop's whole state is taken as
 // for a checkpoint, and the domain (halo plans, PETSc matrices) and the loop are rebuilt on
 // the new partition from it, as a restart would. Only at those events, never per step.
+// The model only proposes: the wall time per step after an event is compared with that before
+// it, and cuts that did not make the run faster are reverted (and no new ones are tried for a
+// few checks), so the balance is never worse than the cuts it started from beyond the noise of
+// one window.
 
 #include "app/coupled_run.hpp"
 #include "app/domain.hpp"
 #include "config/case.hpp"
 #include "parallel/communicator.hpp"
+#include "parallel/partition.hpp"
 #include "particles/store.hpp"
 
 #include <cstdint>
@@ -32,8 +37,8 @@ public:
     const Domain& domain() const { return current_ ? *current_ : *initial_; }
 
     // After every fluid step: at a check, measures the cost since the last one and rebalances
-    // when it pays (rebuilding `loop` on the new domain, the store refilled from its state).
-    // Collective. Returns true when it rebalanced.
+    // when it pays (rebuilding `loop` on the new domain, the store refilled from its state), or
+    // reverts a rebalance that did not. Collective. Returns true when it rebuilt the loop.
     bool afterStep(std::unique_ptr<CoupledLoop>& loop, particles::ParticleStore& store);
 
     int events() const { return events_; }
@@ -45,6 +50,8 @@ private:
     };
     static Sample timerSample();
     void startWindow();
+    void rebuild(std::unique_ptr<CoupledLoop>& loop, particles::ParticleStore& store,
+                 parallel::Partition partition);
 
     const config::Case& case_;
     parallel::Communicator comm_;
@@ -55,7 +62,13 @@ private:
     std::int64_t steps_ = 0;        // since the window's start
     std::int64_t window_start_ = 0; // steps of warm-up left before the window opens
     Sample window_;
+    double window_wall_ = 0; // wall clock at the window's start
     int events_ = 0;
+    // A trial: the cuts before the last event, and the wall time per step measured with them.
+    bool on_trial_ = false;
+    parallel::Partition before_trial_;
+    double before_trial_step_wall_ = 0;
+    int hold_checks_ = 0; // checks without proposals after a revert
 };
 
 } // namespace tubebed::app

@@ -51,6 +51,7 @@ dem::DemSettings demSettingsFor(const config::Case& c, Real tube_radius, Real tu
     settings.buoyancy_reduced_gravity = c.dem.buoyancy_reduced_gravity;
     settings.stand_in_drag = c.dem.stand_in_drag;
     settings.overlap_guard_fraction = c.dem.overlap_guard_fraction;
+    settings.impact_guard_fraction = c.dem.impact_guard_fraction;
     settings.insertion.seed = static_cast<std::uint64_t>(c.dem.insertion_seed);
 
     // Automatic zones stack the species bottom-up in reverse order (the last species lowest), as
@@ -116,7 +117,7 @@ void Simulation::prepareRunDir() {
     log().openFile((std::filesystem::path(run_dir_) / "log.txt").string());
 }
 
-void Simulation::run() {
+bool Simulation::run() {
     const double wall_start = wallSeconds();
     if (!case_.physics.particles && !case_.physics.fluid)
         throw InputError(case_.source_path +
@@ -132,8 +133,9 @@ void Simulation::run() {
               << run_dir_;
     const Domain domain = buildDomain(case_, comm_);
     // A half that the scene switches off is not built.
+    bool completed = true;
     if (case_.physics.fluid && case_.physics.particles)
-        runCoupled(case_, domain, comm_, particles_, run_dir_, restart_dir_, from_dir_);
+        completed = runCoupled(case_, domain, comm_, particles_, run_dir_, restart_dir_, from_dir_);
     else if (case_.physics.fluid)
         runFluid(case_, domain, comm_, run_dir_);
     else
@@ -141,6 +143,7 @@ void Simulation::run() {
     const double wall = wallSeconds() - wall_start;
     logInfo() << "timers (rank 0):\n" << timers().summary(wall) << "wall time " << wall << " s";
     log().closeFile();
+    return completed;
 }
 
 // Hands every owned particle to the rank owning its cell; a particle outside the tube is a fault.

@@ -42,7 +42,8 @@ public:
     // from_dir non-empty: start the flow stage from that run's settled bed (settled.h5).
     Simulation(config::Case simulation_case, const parallel::Communicator& comm,
                std::string run_dir, std::string restart_dir = "", std::string from_dir = "");
-    void run();
+    // Returns false when a coupled run stopped on request (SIGTERM/SIGUSR1) before time.end.
+    bool run();
 
 private:
     void prepareRunDir();

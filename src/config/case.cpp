@@ -328,8 +328,9 @@ const Schema<Case>& caseSchema() {
         s.real("dem.time_step_fraction", TUBEBED_MEMBER(dem.time_step_fraction), 0.1,
                openBelow(0, 1), "-",
                "Largest DEM step as a fraction of the shortest Hertz contact time. Measured: 0.02 "
-               "keeps the restitution within 1 %, 0.1 within 2.5 % (contact time and peak "
-               "force within 1 % at both).");
+               "keeps the restitution within 1 %; 0.1 within 2.5 % for the paper's pairs, up to "
+               "5 % for a contact resolved at 0.1 of its own time (tests/stability); contact "
+               "time and peak force within 1 % at both.");
         s.boolean("dem.accept_long_time_step", TUBEBED_MEMBER(dem.accept_long_time_step), false,
                   "Run even when time.dem_dt exceeds the step check's limit (stability studies).");
         s.boolean("dem.buoyancy_reduced_gravity", TUBEBED_MEMBER(dem.buoyancy_reduced_gravity),
@@ -341,6 +342,11 @@ const Schema<Case>& caseSchema() {
         s.real("dem.overlap_guard_fraction", TUBEBED_MEMBER(dem.overlap_guard_fraction), 0.1,
                openBelow(0, 1), "-",
                "An overlap beyond this fraction of the smaller radius stops the run.");
+        s.real("dem.impact_guard_fraction", TUBEBED_MEMBER(dem.impact_guard_fraction), 0.33,
+               openBelow(0, 1), "-",
+               "A contact whose Hertz time at its own impact speed is shorter than "
+               "time.dem_dt / this stops the run (fewer than 3 steps per collision gain or lose "
+               "energy at random); it holds even with dem.accept_long_time_step.");
         s.integer("dem.insertion_seed", TUBEBED_MEMBER(dem.insertion_seed), 1, atLeast(0), "-",
                   "Seed of the random insertion (the same seed gives the same bed).");
         s.real("dem.insertion_solid_fraction", TUBEBED_MEMBER(dem.insertion_solid_fraction), 0.3,
@@ -391,8 +397,9 @@ const Schema<Case>& caseSchema() {
                "mass (the run stops). auto: implicit for form code, explicit for form paper.");
         s.text("coupling.drag_treatment", TUBEBED_MEMBER(coupling.drag_treatment), "explicit",
                "explicit: the drag beta (u_f - v_p) at the start of the fluid step is held over "
-               "its DEM sub-steps (as CFDEM); unstable when beta dt_f / m >= 2, which stops the "
-               "run. semi_implicit: beta and u_f are held and -beta v_p is taken implicitly at "
+               "its DEM sub-steps (as CFDEM); it needs beta dt_f / m < 1 (stable for every drag "
+               "law up to quadratic in the slip), else the run stops. semi_implicit: beta and u_f "
+               "are held and -beta v_p is taken implicitly at "
                "every sub-step (stable for any response time).");
         s.real("coupling.inlet_ramp_time", TUBEBED_MEMBER(coupling.inlet_ramp_time), 0.0,
                atLeast(0), "s",

@@ -106,6 +106,7 @@ struct DemConfig {
     bool buoyancy_reduced_gravity = false;
     bool stand_in_drag = false;
     Real overlap_guard_fraction = 0;
+    Real impact_guard_fraction = 0;
     int insertion_seed = 0;
     Real insertion_solid_fraction = 0;
     bool operator==(const DemConfig&) const = default;

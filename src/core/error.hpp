@@ -10,6 +10,8 @@ namespace tubebed {
 
 inline constexpr int exit_input_error = 2;
 inline constexpr int exit_fault = 3;
+// A run stopped on request (SIGTERM/SIGUSR1) after writing its checkpoint, before time.end.
+inline constexpr int exit_stopped = 4;
 
 class InputError : public std::runtime_error {
 public:

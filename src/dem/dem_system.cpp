@@ -151,7 +151,8 @@ void DemSystem::finishStep() {
     const Real checksum = kick<true>();
     ++statistics_.steps;
     if (!std::isfinite(checksum) ||
-        statistics_.largest_overlap_ratio > settings_.overlap_guard_fraction)
+        statistics_.largest_overlap_ratio > settings_.overlap_guard_fraction ||
+        !unresolved_impact_.empty())
         checkGuards();
 }
 
@@ -365,6 +366,10 @@ void DemSystem::computeForcesWith() {
                 ++statistics_.wall_contacts_started;
                 const Real v_n = k.relative_velocity.dot(normal);
                 statistics_.impact_energy += 0.5 * k.effective_mass * v_n * v_n;
+                checkImpact(
+                    k.effective_mass, r,
+                    wall_table_[static_cast<std::size_t>(w) * num_species_ + sp].effective_youngs,
+                    v_n, i, -1 - w);
             }
             Vec3& shear = s.historyDisplacement(i, slot);
             const PairConstants& c = wall_constants_[3 * i + static_cast<std::size_t>(w)];
@@ -421,9 +426,12 @@ void DemSystem::computeForcesWith() {
                 pair.slot_j = static_cast<std::int8_t>(s.insertHistory(b, s.id[a]));
             if (owned_a) {
                 const Real v_n = k.relative_velocity.dot(normal);
+                const Real m_eff = s.mass[a] * s.mass[b] / (s.mass[a] + s.mass[b]);
                 ++statistics_.contacts_started;
-                statistics_.impact_energy +=
-                    0.5 * s.mass[a] * s.mass[b] / (s.mass[a] + s.mass[b]) * v_n * v_n;
+                statistics_.impact_energy += 0.5 * m_eff * v_n * v_n;
+                checkImpact(m_eff, s.radius[a] * s.radius[b] / touch,
+                            pairMaterial(s.species[a], s.species[b]).effective_youngs, v_n, a,
+                            static_cast<std::ptrdiff_t>(b));
             }
         }
         Vec3 shear =
@@ -465,8 +473,36 @@ void DemSystem::computeForcesWith() {
     statistics_.largest_overlap_ratio = largest_ratio;
 }
 
+void DemSystem::checkImpact(Real effective_mass, Real effective_radius, Real effective_youngs,
+                            Real normal_speed, std::size_t i, std::ptrdiff_t partner) {
+    const Real speed = std::abs(normal_speed);
+    if (!unresolved_impact_.empty() || !(speed > 0))
+        return;
+    const Real contact_time =
+        hertzContactTime(effective_mass, effective_radius, effective_youngs, speed);
+    const Real dt = settings_.time_step;
+    if (dt <= settings_.impact_guard_fraction * contact_time)
+        return;
+    std::ostringstream out;
+    out.precision(4);
+    static const char* const wall_names[3] = {"the tube wall", "the bottom wall", "the top wall"};
+    out << "DEM stopped at t = " << time_ << " s: a collision the step cannot resolve, between "
+        << describe(store_, i) << " and "
+        << (partner >= 0 ? describe(store_, static_cast<std::size_t>(partner))
+                         : std::string(wall_names[-1 - partner]))
+        << " at impact speed " << speed << " m/s: Hertz contact time " << contact_time
+        << " s, dt/T_H = " << dt / contact_time
+        << " > impact_guard_fraction = " << settings_.impact_guard_fraction
+        << " (a collision in fewer steps gains or loses energy at random); time.dem_dt must be "
+           "at most "
+        << settings_.impact_guard_fraction * contact_time << " s for this impact";
+    unresolved_impact_ = out.str();
+}
+
 void DemSystem::checkGuards() const {
     const auto& s = store_;
+    if (!unresolved_impact_.empty())
+        throw Fault(unresolved_impact_);
     if (statistics_.largest_overlap_ratio > settings_.overlap_guard_fraction)
         reportOverlap();
     for (std::size_t i = 0; i < s.numOwned(); ++i) {

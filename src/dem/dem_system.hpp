@@ -38,6 +38,7 @@
 
 #include <array>
 #include <cstdint>
+#include <string>
 #include <vector>
 
 namespace tubebed::dem {
@@ -133,6 +134,11 @@ private:
     template <typename Contact>
     void updatePairConstants();
     void checkGuards() const; // throws Fault naming what went wrong
+    // At a contact's onset: notes it (for checkGuards) when the step cannot resolve the
+    // collision at its impact speed (impact_guard_fraction). partner: a particle's index, or
+    // −1 − w for wall w.
+    void checkImpact(Real effective_mass, Real effective_radius, Real effective_youngs,
+                     Real normal_speed, std::size_t i, std::ptrdiff_t partner);
     [[noreturn]] void reportOverlap() const;
     const PairMaterial& pairMaterial(std::int32_t species_i, std::int32_t species_j) const {
         return pair_table_[static_cast<std::size_t>(species_i - 1) * num_species_ +
@@ -154,6 +160,7 @@ private:
     Real largest_radius_ = 0;
     Real time_ = 0;
     DemStatistics statistics_;
+    std::string unresolved_impact_; // the first collision of the step the step cannot resolve
 
     particles::VerletList verlet_;
     std::vector<Pair> pairs_;

@@ -56,6 +56,8 @@ void DemSettings::validate() const {
     require(fluid_density >= 0, "fluid_density must be >= 0 kg/m^3");
     require(overlap_guard_fraction > 0 && overlap_guard_fraction < 1,
             "overlap_guard_fraction must lie in (0, 1)");
+    require(impact_guard_fraction > 0 && impact_guard_fraction <= 1,
+            "impact_guard_fraction must lie in (0, 1]");
     for (std::size_t b = 0; b < insertion.batches.size(); ++b) {
         const auto& batch = insertion.batches[b];
         const std::string where = "insertion.batches[" + std::to_string(b + 1) + "]";

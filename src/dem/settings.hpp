@@ -26,6 +26,9 @@
 // | buoyancy_reduced_gravity         | bool   | false          | g(1 − ρ_f/ρ_p) per species     |
 // | stand_in_drag                    | bool   | false          | F = −drag_coefficient · v      |
 // | overlap_guard_fraction           | 1      | 0.1            | (0, 1): δ/r beyond it stops    |
+// | impact_guard_fraction            | 1      | 0.33           | (0, 1]: dt beyond it of the    |
+// |                                  |        |                | T_H at a contact's own impact  |
+// |                                  |        |                | speed stops                    |
 // | insertion.seed                   | —      | 1              | any 64-bit integer             |
 // | insertion.batches[]              | —      | none           | species, count, z_min, z_max   |
 //
@@ -104,6 +107,11 @@ struct DemSettings {
     bool buoyancy_reduced_gravity = false;
     bool stand_in_drag = false;
     Real overlap_guard_fraction = 0.1;
+    // A contact must last longer than dt / impact_guard_fraction at its own impact speed: a
+    // collision resolved in fewer steps gains or loses energy at random (measured by
+    // tests/stability: e = 1.23 for e = 0.5 at dt = T_H/2, 62 % low at T_H/2.5, 6 % at T_H/3.3).
+    // Unlike the start-up check it holds whatever the case accepts.
+    Real impact_guard_fraction = 0.33;
     InsertionSettings insertion;
 
     // Throws InputError naming the first setting out of range.

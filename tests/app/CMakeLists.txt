@@ -80,12 +80,21 @@ set_tests_properties(app_demo_report PROPERTIES
 
 # Partition independence of the coupled loop: case I's bed on 1 rank, 2 slab and 2 METIS ranks.
 set(partition_dirs "")
-foreach(layout np1 slab metis)
+# `balanced`: 2 slab ranks with the measured load balance, forced to move its cuts at the first
+# check (step 25) and to judge them 20 steps later: a rebuild mid-run must not change the run
+# beyond the solver tolerance either.
+foreach(layout np1 slab metis balanced)
   set(dir ${CMAKE_CURRENT_BINARY_DIR}/partition-${layout})
   list(APPEND partition_dirs ${dir})
+  set(extra "")
   if(layout STREQUAL np1)
     set(ranks 1)
     set(partitioner slab)
+  elseif(layout STREQUAL balanced)
+    set(ranks 2)
+    set(partitioner slab)
+    set(extra --set parallel.balance=measured --set parallel.rebalance_threshold=1.0001
+              --set parallel.rebalance_interval=0.01)
   else()
     set(ranks 2)
     set(partitioner ${layout})
@@ -93,7 +102,7 @@ foreach(layout np1 slab metis)
   add_test(NAME app_coupled_partition_run_${layout}
            COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe
                    $<TARGET_FILE:tubebed> run ${PROJECT_SOURCE_DIR}/tests/cases/partition-case-I.yaml
-                   -o ${dir} --set parallel.partitioner=${partitioner})
+                   -o ${dir} --set parallel.partitioner=${partitioner} ${extra})
   set_tests_properties(app_coupled_partition_run_${layout} PROPERTIES
     LABELS "app;mpi;coupling" PROCESSORS ${ranks} TIMEOUT 900 ENVIRONMENT "${TUBEBED_MPI_TEST_ENV}"
     FIXTURES_SETUP coupled_partition PASS_REGULAR_EXPRESSION "100.0 %"

@@ -6,7 +6,8 @@
 #  2. the same checkpoint restarted on another rank count (2 -> 1) agrees in its first step to
 #     the pressure solver's tolerance (its iterates depend on the partition);
 #  3. SIGTERM (a lone process) or SIGUSR1 (through mpirun) during the flow stage leaves a fresh
-#     checkpoint and a clean exit (status 0), and the restart finishes the run;
+#     checkpoint and a clean exit (status 4, stopped before time.end), and the restart finishes
+#     the run;
 #  4. SIGKILL while checkpointing every step (tried until it lands inside a checkpoint write,
 #     4 times at most): the restart starts from the last complete checkpoint and finishes;
 #  5. --from another run's settled bed: bitwise that run with the same case, the same t = 0 bed
@@ -80,7 +81,7 @@ stop_test() { # stop_test NAME SIGNAL COMMAND...
   done
   kill "-$signal" "$pid"
   wait "$pid" || status=$?
-  [[ $status -eq 0 ]] || fail "$signal: exit status $status"
+  [[ $status -eq 4 ]] || fail "$signal: exit status $status (4 expected: stopped on request)"
   grep -q "stopped at t = " "$work/$name/log.txt" || fail "$signal: no clean stop in the log"
   [[ -f "$work/$name/checkpoint.h5" ]] || fail "$signal: no checkpoint"
   run 2 --restart "$work/$name" --set time.end=0.4 >"$work/$name-restart.out" 2>&1 ||

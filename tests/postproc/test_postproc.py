@@ -288,3 +288,35 @@ def test_movie_has_a_frame_per_snapshot(tmp_path):
         assert f"{expected} frames of 76 snapshots" in out
         with Image.open(os.path.join(run_dir, "post", "movie.gif")) as gif:
             assert gif.n_frames == expected
+
+
+# ----------------------------------------------------------------------------- stability
+
+def test_stability_map_of_a_synthetic_study(tmp_path):
+    from postproc import stability
+    rows = [("dem_step", "E = 300 GPa", "dt/T_H", 0.02, "stable", "", "0.0019", "1.2", "e=0.499"),
+            ("dem_step", "E = 300 GPa", "dt/T_H", 0.5, "silent", "", "", "0.9", "energy gained"),
+            ("dem_step", "E = 300 GPa", "dt/T_H", 1.0, "detected", "overlap guard", "", "0.8",
+             "DEM stopped"),
+            ("fluid_courant", "upwind", "Courant U dt/dz", 0.05, "stable", "", "0", "3.1", "ref"),
+            ("fluid_courant", "upwind", "Courant U dt/dz", 5, "stable", "", "0.05", "0.7", "dp"),
+            ("void_fraction", "centroid", "cell/d", 0.5, "detected", "void fraction floor", "",
+             "0.5", "floor | 0.1")]
+    with open(tmp_path / "results.csv", "w", newline="", encoding="utf-8") as handle:
+        writer = csv.writer(handle)
+        writer.writerow(stability.COLUMNS)
+        writer.writerows(rows)
+    out = run_cli("stability", str(tmp_path))
+    png = tmp_path / "stability.png"
+    assert png.exists() and png.stat().st_size > 1000
+    table = (tmp_path / "stability.md").read_text(encoding="utf-8")
+    assert table in out
+    lines = [line for line in table.splitlines()[2:] if line.startswith("| ")]
+    assert len(lines) == len(rows)
+    for row, line in zip(rows, lines):
+        cells = [c.strip() for c in line.strip("|").split("|")]
+        assert cells[:3] == list(row[:3]) and float(cells[3]) == row[3]
+        assert cells[4:6] == [row[4], row[5]]
+    assert "6 points: 3 stable, 2 detected, 1 silent" in out
+    with pytest.raises(runio.RunError):
+        stability.read_results(str(tmp_path / "absent.csv"))

@@ -180,8 +180,8 @@ TEST(CouplingSettling, ExplicitDragStopsPastItsLimitSemiImplicitSettles) {
                 "%.6f, %+.4f %%)\n",
                 semi.final_velocity, vt, 100 * (semi.final_velocity / vt - 1));
     EXPECT_NEAR(semi.final_velocity, vt, 1e-3 * vt);
-    // Explicit under its limit (1.1 response times per step) settles to the same value.
-    const Settling below = settle(fine_bead, false, coarse, 0.1, 0.75, {syrup, 5e-4, ""});
+    // Explicit under its limit (0.44 response times per step) settles to the same value.
+    const Settling below = settle(fine_bead, false, coarse, 0.1, 0.75, {syrup, 2e-4, ""});
     EXPECT_NEAR(below.final_velocity, vt, 1e-3 * vt);
 }
 

@@ -170,5 +170,44 @@ TEST(DemGuards, ANonFiniteValueStopsWithTheParticle) {
     }
 }
 
+// Two alumina beads meeting head-on at 1 m/s: with the step at half their Hertz time the
+// collision takes two steps, gains or loses energy at random (the stability map measured
+// e = 1.23 for e = 0.5), and the impact guard must stop it at the onset even though the case
+// accepts the long step; at a fiftieth of it the collision runs through.
+TEST(DemGuards, ACollisionTheStepCannotResolveStopsEvenWhenTheStepIsAccepted) {
+    const auto run = [](Real fraction_of_hertz_time) {
+        dem::DemSettings s = testing::paperSettings(0.5, 0.5);
+        const dem::SpeciesSettings& a = s.species[0];
+        const Real youngs = a.material.youngs_modulus /
+                            (2 * (1 - a.material.poisson_ratio * a.material.poisson_ratio));
+        const Real hertz = dem::hertzContactTime(a.mass() / 2, a.radius() / 2, youngs, 1.0);
+        s.time_step = fraction_of_hertz_time * hertz;
+        s.accept_long_time_step = true;
+        particles::ParticleStore store;
+        const Real gap = 1e-6; // m, closed within the first step or two
+        store.addOwned(testing::particleOf(s, 1, 51, Vec3(0, 0, 0.1), Vec3(0, 0, 0.5)));
+        store.addOwned(
+            testing::particleOf(s, 1, 52, Vec3(0, 0, 0.1 + 0.006 + gap), Vec3(0, 0, -0.5)));
+        dem::DemSystem dem(s, dem::TubeWalls{}, store);
+        dem.initialize();
+        for (int step = 0; step < 1000; ++step)
+            dem.step();
+        return store.velocity[0].z() - store.velocity[1].z(); // separation speed afterwards
+    };
+    try {
+        run(0.5);
+        FAIL() << "a collision in two steps must stop the run";
+    } catch (const Fault& e) {
+        const std::string text = e.what();
+        EXPECT_NE(text.find("collision the step cannot resolve"), std::string::npos) << text;
+        EXPECT_NE(text.find("particle 51"), std::string::npos) << text;
+        EXPECT_NE(text.find("particle 52"), std::string::npos) << text;
+    }
+    // Resolved in fifty steps: the beads part at e = 0.5 of the approach speed, within the 1 %
+    // that the default step fraction 0.02 holds (test_restitution).
+    const Real parting = run(0.02);
+    EXPECT_NEAR(-parting, 0.5, 0.01 * 0.5);
+}
+
 } // namespace
 } // namespace tubebed
