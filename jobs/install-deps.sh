@@ -11,7 +11,8 @@ packages=(
   libeigen3-dev libyaml-cpp-dev
   python3-numpy python3-h5py python3-matplotlib
 )
-test_packages=(libgtest-dev python3-pytest shellcheck clang-format paraview python3-paraview)
+test_packages=(libgtest-dev python3-pytest shellcheck clang-format paraview python3-paraview
+  slurm-wlm munge)
 
 want=("${packages[@]}")
 for arg in "$@"; do

@@ -24,8 +24,14 @@ run_dir=${2:-runs/$stem-${SLURM_JOB_ID:-local}}
 tubebed=${TUBEBED_BIN:-$root/build/bin/tubebed}
 [[ -f jobs/env.sh ]] && source jobs/env.sh
 
+# Inside a job, srun with PMIx (Debian's Open MPI is built with PMIx, not with Slurm's PMI-1/2:
+# a plain srun fails in MPI_Init); outside one, mpirun. TUBEBED_LAUNCHER overrides both, e.g.
+# TUBEBED_LAUNCHER="srun --mpi=pmi2" or "mpirun" for a site's own MPI.
 launcher=(mpirun -n "${SLURM_NTASKS:-2}")
-command -v srun >/dev/null 2>&1 && [[ -n "${SLURM_JOB_ID:-}" ]] && launcher=(srun)
+command -v srun >/dev/null 2>&1 && [[ -n "${SLURM_JOB_ID:-}" ]] && launcher=(srun --mpi=pmix)
+if [[ -n "${TUBEBED_LAUNCHER:-}" ]]; then
+  read -r -a launcher <<<"$TUBEBED_LAUNCHER"
+fi
 
 mkdir -p "$run_dir"
 echo "tubebed: case $case_file, run folder $run_dir, ${SLURM_NTASKS:-2} ranks"
