@@ -3,12 +3,14 @@
 # 0.164 m/s without virtual mass) into runs/paper/<run>/, then the comparison with the
 # experiment (python3 -m postproc compare) into runs/paper/post/ and runs/paper/RESULTS.md.
 #
-# Usage: jobs/paper.sh [-j N] [-n RANKS] [--slurm] [--only PATTERN] [--set KEY=VALUE]...
+# Usage: jobs/paper.sh [-j N] [-n RANKS] [--slurm] [--only PATTERN] [--preview] [--set KEY=VALUE]...
 #   -j N          runs side by side (local; default 1)
 #   -n RANKS      MPI ranks per run (default 2)
 #   --slurm       submit each run with jobs/slurm/run-case.sbatch instead of running it here
 #                 (then run this script again without --slurm once they finished, to compare)
 #   --only PAT    only the runs whose name matches the shell pattern PAT (e.g. 'I-*')
+#   --preview     the quick preview instead (cases/preview/quick.yaml over each run's file:
+#                 softened moduli, 8 000 cells; about 15 minutes a run) into runs/paper-preview/
 #   --set K=V     passed to every run (e.g. --set time.end=5 for a short campaign)
 # Resumable: a run whose folder holds DONE is skipped; an unfinished one continues from its
 # checkpoint.h5 (written every output.checkpoint_interval), or starts again if it has none.
@@ -20,7 +22,7 @@ cd "$root"
 # shellcheck source=jobs/env.sh
 source jobs/env.sh
 
-jobs=1 ranks=2 slurm=0 only='*'
+jobs=1 ranks=2 slurm=0 only='*' preview=0
 overrides=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -28,8 +30,9 @@ while [[ $# -gt 0 ]]; do
     -n) ranks=$2; shift 2 ;;
     --slurm) slurm=1; shift ;;
     --only) only=$2; shift 2 ;;
+    --preview) preview=1; shift ;;
     --set) overrides+=(--set "$2"); shift 2 ;;
-    -h | --help) sed -n '2,16p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,18p' "$0"; exit 0 ;;
     *) echo "paper.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -37,7 +40,21 @@ done
 tubebed=${TUBEBED_BIN:-$root/build/bin/tubebed}
 [[ -x "$tubebed" ]] || { echo "paper.sh: no $tubebed; run jobs/quickstart.sh or build first" >&2; exit 1; }
 out=runs/paper
+[[ $preview -eq 1 ]] && out=runs/paper-preview
 mkdir -p "$out"
+
+# The case file of a run: the paper's own, or (--preview) one that takes it and the preview's
+# settings as its bases.
+case_of() {
+  if [[ $preview -eq 0 ]]; then
+    echo "cases/paper/$1.yaml"
+    return
+  fi
+  mkdir -p "$out/cases"
+  printf 'base: [%s, %s]\nname: %s\n' "$root/cases/paper/$1.yaml" \
+    "$root/cases/preview/quick.yaml" "$1" >"$out/cases/$1.yaml"
+  echo "$out/cases/$1.yaml"
+}
 
 runs=()
 for case_file in cases/paper/*.yaml; do
@@ -45,7 +62,7 @@ for case_file in cases/paper/*.yaml; do
   [[ "$name" == base ]] && continue
   # shellcheck disable=SC2053 # PAT is a pattern on purpose
   [[ "$name" == $only ]] || continue
-  "$tubebed" check --no-cost "$case_file" "${overrides[@]}" >/dev/null
+  "$tubebed" check --no-cost "$(case_of "$name")" "${overrides[@]}" >/dev/null
   runs+=("$name")
 done
 echo "paper.sh: ${#runs[@]} runs, $ranks ranks each, $jobs at a time"
@@ -67,7 +84,7 @@ run_one() {
     where=(-o "$dir" --from "$sibling")
   fi
   local status=0
-  mpirun -n "$ranks" "$tubebed" run "cases/paper/$name.yaml" "${where[@]}" \
+  mpirun -n "$ranks" "$tubebed" run "$(case_of "$name")" "${where[@]}" \
     "${overrides[@]}" >>"$dir/stdout.txt" 2>&1 || status=$?
   if [[ $status -eq 0 ]]; then
     echo "$((SECONDS - start))" >"$dir/DONE"
@@ -86,7 +103,7 @@ if [[ $slurm -eq 1 ]]; then
   for name in "${runs[@]}"; do
     [[ -f "$out/$name/DONE" ]] && continue
     sbatch -n "$ranks" --job-name "tubebed-$name" jobs/slurm/run-case.sbatch \
-      "cases/paper/$name.yaml" "$out/$name"
+      "$(case_of "$name")" "$out/$name"
   done
   echo "paper.sh: submitted; run jobs/paper.sh again when the jobs are done to compare"
   exit 0
