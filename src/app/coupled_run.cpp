@@ -958,6 +958,15 @@ private:
     std::unique_ptr<io::MonitorWriter> monitor_;
 };
 
+// Set by SIGTERM / SIGUSR1 (what batch systems send before the time limit); the loops check it,
+// agreed over the ranks: the flow stage stops after a checkpoint, the settling stage (which
+// writes none) stops at its next monitor row.
+volatile std::sig_atomic_t stop_requested = 0;
+
+extern "C" void requestStop(int) {
+    stop_requested = 1;
+}
+
 // Root-mean-square speed of all particles, m/s. Collective.
 Real rmsSpeed(const parallel::Communicator& comm, const particles::ParticleStore& store) {
     double sums[2] = {static_cast<double>(store.numOwned()), 0.0};
@@ -969,8 +978,8 @@ Real rmsSpeed(const parallel::Communicator& comm, const particles::ParticleStore
 
 // The settling stage: still water until the rms particle speed falls below
 // time.rest_velocity (after a first 0.1 s, so that the insertion's free fall counts) or
-// time.settle has passed; its monitors in settling.csv. Returns the stage's duration.
-Real settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
+// time.settle has passed; its monitors in settling.csv. Returns false when a signal stopped it.
+bool settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
             LoadBalancer& balancer, const parallel::Communicator& comm,
             particles::ParticleStore& store, const std::string& run_dir, double wall_start) {
     constexpr Real earliest_rest = 0.1; // s
@@ -990,6 +999,12 @@ Real settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
         const CoupledLoop& loop = *loop_holder;
         if (step % check_every != 0 && step != max_steps)
             continue;
+        if (comm.max(static_cast<int>(stop_requested)) != 0) {
+            logInfo() << "stopped at t = " << report.time
+                      << " s of the settling stage on request; the stage writes no checkpoint, "
+                         "so the next start settles again";
+            return false;
+        }
         const Real speed = rmsSpeed(comm, store);
         const io::MonitorRow row = monitorRow(comm, report, wall_start, &loop.dem(), &store);
         monitor.write(row);
@@ -1002,26 +1017,18 @@ Real settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
             logInfo() << "settling stage: at rest after " << report.time
                       << " s (rms particle speed " << speed << " m/s); z_top " << heights.z_top
                       << " m, z_int " << heights.z_int << " m";
-            return report.time;
+            return true;
         }
     }
     logWarning() << "settling stage: not at rest after time.settle = " << c.time.settle
                  << " s (rms particle speed " << rmsSpeed(comm, store)
                  << " m/s); the flow starts anyway";
-    return loop_holder->time();
+    return true;
 }
 
 } // namespace
 
 namespace {
-
-// Set by SIGTERM / SIGUSR1 (what batch systems send before the time limit); the loop checks it
-// once per step, agreed over the ranks, and stops after a checkpoint.
-volatile std::sig_atomic_t stop_requested = 0;
-
-extern "C" void requestStop(int) {
-    stop_requested = 1;
-}
 
 // Drops the rows of a CSV file (header kept) whose time (column `time_column`, from 0) is beyond
 // `time`: a restarted run writes them again. Rank 0 only.
@@ -1069,8 +1076,15 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
     auto loop_holder =
         std::make_unique<CoupledLoop>(c, domain, comm, store, start ? &*start : nullptr);
     const bool settled_here = !start && c.time.settle > 0;
+    stop_requested = 0;
+    std::signal(SIGTERM, requestStop);
+    std::signal(SIGUSR1, requestStop);
     if (settled_here) {
-        settle(c, loop_holder, balancer, comm, store, run_dir, wall_start);
+        if (!settle(c, loop_holder, balancer, comm, store, run_dir, wall_start)) {
+            std::signal(SIGTERM, SIG_DFL);
+            std::signal(SIGUSR1, SIG_DFL);
+            return false;
+        }
         loop_holder->restartClock();
     }
     // The loop of the moment: a rebalance replaces it.
@@ -1111,9 +1125,6 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
         logInfo() << "checkpoint at t = " << loop().time() << " s (" << why
                   << "): " << checkpoint_path;
     };
-    stop_requested = 0;
-    std::signal(SIGTERM, requestStop);
-    std::signal(SIGUSR1, requestStop);
     ProgressReporter progress(loop().time(), c.time.end);
     bool completed = true;
     for (std::int64_t step = first_step; step <= total_steps; ++step) {

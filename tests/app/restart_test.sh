@@ -91,6 +91,23 @@ stop_test() { # stop_test NAME SIGNAL COMMAND...
 stop_test term TERM "$tubebed" run "$case_file"
 stop_test usr1 USR1 mpirun -n 2 "$tubebed" run "$case_file"
 
+# 3b. SIGUSR1 in the settling stage (a bed that never comes to rest): a clean stop with status 4
+#     and no checkpoint (the stage writes none; the next start settles again).
+"$tubebed" run "$case_file" -o "$work/settling-stop" --set time.settle=5 \
+  --set time.rest_velocity=1.0e-9 >"$work/settling-stop.out" 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do
+  grep -q "^[0-9]" "$work/settling-stop/settling.csv" 2>/dev/null && break
+  sleep 0.1
+done
+status=0
+kill -USR1 "$pid"
+wait "$pid" || status=$?
+[[ $status -eq 4 ]] || fail "USR1 in the settling stage: exit status $status (4 expected)"
+grep -q "of the settling stage on request" "$work/settling-stop/log.txt" ||
+  fail "USR1 in the settling stage: no clean stop in the log"
+[[ ! -f "$work/settling-stop/checkpoint.h5" ]] || fail "USR1 in the settling stage: a checkpoint"
+
 # 4. SIGKILL while checkpointing every step: up to 4 tries to land inside a write (a .tmp
 #    left behind); either way the restart must work.
 for attempt in 1 2 3 4; do
