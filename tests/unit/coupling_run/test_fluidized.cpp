@@ -13,7 +13,10 @@
 //    above the paper's measured 0.671 and 0.473 m/s, and with that v_t the reference misses by
 //    9–19 %; the bed never sees that C_d (its drag is Gidaspow's Ergun branch, ε < 0.8), so it
 //    is the reference, not the bed, that is off. The uncapped v_t, the paper's v_t and the
-//    reference without the wall correction are printed alongside.
+//    reference without the wall correction are printed alongside, and Garside & Al-Dibouni's
+//    voidage (n from Re_t, Munroe's wall factor), which is lower than the reference here (the
+//    uncorrected value lower still, so the two do not bracket it as expected): the bed's
+//    voidage is reported against both.
 // Moduli are softened 1000× so that a 12.5 µs DEM step resolves the contacts (the step check
 // confirms it) and the test stays short; neither balance depends on the contact stiffness.
 
@@ -120,6 +123,17 @@ TEST_P(CouplingFluidized, PressureDropAndExpansion) {
                 100 * (eps / richardsonZaki(v_t_uncapped * wall) - 1), v_t_paper,
                 richardsonZaki(v_t_paper * wall),
                 100 * (eps / richardsonZaki(v_t_paper * wall) - 1), richardsonZaki(v_t));
+    // Garside & Al-Dibouni (1977), as PHYSICS.md 2 writes it: (5.1 − n)/(n − 2.7) = 0.1 Re_t^0.9,
+    // intercept v_t (1 − (d/D)^1.5) (Munroe's wall factor), capped v_t.
+    const Real re_t = 1000 * bed.diameter * v_t / 1e-3;
+    const Real x = 0.1 * std::pow(re_t, 0.9);
+    const Real n_ga = (5.1 + 2.7 * x) / (1 + x);
+    const Real v_i_ga = v_t * (1 - std::pow(bed.diameter / 0.0254, 1.5));
+    const Real eps_ga = std::pow(bed.velocity / v_i_ga, 1 / n_ga);
+    std::printf("  Garside-Al-Dibouni (n = %.3f at Re_t = %.0f, v_i = v_t (1 - (d/D)^1.5) = %.4f "
+                "m/s): %.4f (%+.1f %%); the bed's %.4f %s between it and the reference %.4f\n",
+                n_ga, re_t, v_i_ga, eps_ga, 100 * (eps / eps_ga - 1), eps,
+                (eps - eps_ga) * (eps - eps_rz) <= 0 ? "lies" : "does not lie", eps_rz);
     EXPECT_NEAR(drop, weight, 0.02 * weight);
     EXPECT_NEAR(eps, eps_rz, 0.10 * eps_rz);
     // Deposit and sample are transposes: the exchange balances to round-off.
