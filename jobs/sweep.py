@@ -12,10 +12,26 @@ species[2].count) to lists of values:
       - 150
       - 250
 
-The points are every combination (default) or, with --one-at-a-time, the base case plus one
-key changed at a time. Each point gets a folder OUT_DIR/<name>/ (names from the values, unique)
-holding case.yaml: the base case resolved with the point's values by `tubebed check`, so it is
-validated, self-contained and lists every key. OUT_DIR/points.csv lists the points.
+A value may be a flow list or map ({core_cells: 4, radial_cells: 4}: an inline mesh.spec).
+Linked keys: an entry whose key is several case keys joined by commas varies them together;
+each of its values is a list with one value per key, in the keys' order (a stiffer contact
+needs its own DEM step):
+
+    "species[1].youngs_modulus,species[2].youngs_modulus,time.dem_dt":
+      - [3.0e10, 7.1e9, 2.5e-6]
+      - [3.0e9, 7.1e8, 6.25e-6]
+
+Each entry is one axis of the grid. The points are every combination of the entries
+(default; then no key may be in two entries) or, with --one-at-a-time, the base case plus
+one entry changed at a time (a key may then be in several entries, e.g. time.dem_dt alone
+and linked with the moduli). Each point gets a folder OUT_DIR/<name>/ named from its values,
+unique: `<last part of the key>=<value>` per entry, joined by `__`; a linked entry is named by
+its first key whose values all differ along the entry (else `<first key>+<n>=<index>`); an
+inline map by its items that differ between the entry's values (core_cells-4_radial_cells-4);
+names that would coincide get the point's number appended. The folder holds case.yaml: the
+base case resolved with the point's values by `tubebed check`, so it is validated,
+self-contained and lists every key. OUT_DIR/points.csv lists the points: the name
+and one column per case key (empty where the point keeps the base value).
 --local runs them here, N at a time, each on RANKS ranks (skipping points whose folder holds
 DONE: the sweep resumes where it stopped, and an interrupted coupled point continues from its
 checkpoint); --slurm submits one job array (one task a point)
@@ -25,6 +41,7 @@ TUBEBED_BIN names the executable (default build/bin/tubebed of this checkout).
 
 import argparse
 import concurrent.futures
+import csv
 import itertools
 import os
 import re
@@ -39,18 +56,86 @@ class GridError(Exception):
     pass
 
 
+KEY = re.compile(r"[A-Za-z_][\w.\[\]]*")
+BRACKETS = {"[": "]", "{": "}"}
+
+
+def split_items(text):
+    """The items of a flow list's inside, split at the commas outside brackets and quotes."""
+    items, depth, quote, start = [], [], None, 0
+    for i, ch in enumerate(text):
+        if quote:
+            quote = None if ch == quote else quote
+        elif ch in "\"'":
+            quote = ch
+        elif ch in BRACKETS:
+            depth.append(BRACKETS[ch])
+        elif ch in "]}":
+            if not depth or depth.pop() != ch:
+                raise GridError(f"unbalanced '{ch}' in '{text}'")
+        elif ch == "," and not depth:
+            items.append(text[start:i].strip())
+            start = i + 1
+    if depth or quote:
+        raise GridError(f"unclosed bracket or quote in '{text}'")
+    items.append(text[start:].strip())
+    return items
+
+
 def parse_value_list(text, line_number):
     text = text.strip()
     if not (text.startswith("[") and text.endswith("]")):
         raise GridError(f"line {line_number}: expected a list [a, b, ...], got '{text}'")
-    items = [item.strip() for item in text[1:-1].split(",")]
+    try:
+        items = split_items(text[1:-1])
+    except GridError as error:
+        raise GridError(f"line {line_number}: {error}") from None
     if any(not item for item in items):
         raise GridError(f"line {line_number}: empty value in '{text}'")
     return items
 
 
+def keys_of(entry):
+    """The case keys of a grid entry: one, or several for linked keys ('a,b')."""
+    return [key.strip() for key in entry.split(",")]
+
+
+def parse_key(text, line_number):
+    key = text.strip()
+    if len(key) >= 2 and key[0] == key[-1] and key[0] in "\"'":
+        key = key[1:-1].strip()
+    parts = keys_of(key)
+    if not all(KEY.fullmatch(part) for part in parts):
+        return None
+    if len(set(parts)) != len(parts):
+        raise GridError(f"line {line_number}: key '{key}' names a case key twice")
+    return ",".join(parts)
+
+
+def linked_values(entry, values):
+    """The values of a linked entry as tuples of value texts, one per key, checked."""
+    keys = keys_of(entry)
+    out = []
+    for value in values:
+        if not (value.startswith("[") and value.endswith("]")):
+            raise GridError(f"key '{entry}': value '{value}' is not a list of {len(keys)} "
+                            f"values (one per key: {', '.join(keys)})")
+        try:
+            items = split_items(value[1:-1])
+        except GridError as error:
+            raise GridError(f"key '{entry}': value '{value}': {error}") from None
+        count = len([item for item in items if item])
+        if count != len(keys) or count != len(items):
+            raise GridError(f"key '{entry}': value '{value}' has {count} "
+                            f"value{'' if count == 1 else 's'}, expected {len(keys)} "
+                            f"(one per key: {', '.join(keys)})")
+        out.append(tuple(items))
+    return out
+
+
 def parse_grid(text):
-    """The grid: {key: [value text, ...]} in file order, from the YAML subset above."""
+    """The grid: {entry: [value, ...]} in file order, from the YAML subset above; an entry is a
+    case key (values: texts) or linked keys 'a,b' (values: tuples of texts, one per key)."""
     grid = {}
     current = None
     for number, raw in enumerate(text.splitlines(), start=1):
@@ -64,39 +149,93 @@ def parse_grid(text):
             grid[current].append(item[2:].strip())
             continue
         key, colon, rest = line.partition(":")
-        key = key.strip()
-        if not colon or not re.fullmatch(r"[A-Za-z_][\w.\[\]]*", key):
+        entry = parse_key(key, number) if colon else None
+        if entry is None:
             raise GridError(f"line {number}: expected 'key: [values]', got '{line}'")
-        if key in grid:
-            raise GridError(f"line {number}: key '{key}' given twice")
-        grid[key] = parse_value_list(rest, number) if rest.strip() else []
-        current = None if rest.strip() else key
-    for key, values in grid.items():
+        if entry in grid:
+            raise GridError(f"line {number}: key '{entry}' given twice")
+        grid[entry] = parse_value_list(rest, number) if rest.strip() else []
+        current = None if rest.strip() else entry
+    for entry, values in grid.items():
         if not values:
-            raise GridError(f"key '{key}' has no values")
+            raise GridError(f"key '{entry}' has no values")
+        if len(keys_of(entry)) > 1:
+            grid[entry] = linked_values(entry, values)
     if not grid:
         raise GridError("the grid is empty")
     return grid
 
 
+def settings_of(point):
+    """A point's (case key, value text) pairs, linked entries expanded."""
+    out = []
+    for entry, value in point:
+        keys = keys_of(entry)
+        out.extend(zip(keys, value) if len(keys) > 1 else [(entry, value)])
+    return out
+
+
 def points_of(grid, one_at_a_time):
-    """Each point as a list of (key, value text)."""
+    """Each point as a list of (entry, value)."""
     if not one_at_a_time:
-        keys = list(grid)
-        return [list(zip(keys, values)) for values in itertools.product(*grid.values())]
+        seen = {}
+        for entry in grid:
+            for key in keys_of(entry):
+                if key in seen:
+                    raise GridError(f"key '{key}' is in two entries ('{seen[key]}' and "
+                                    f"'{entry}'): allowed only with --one-at-a-time")
+                seen[key] = entry
+        entries = list(grid)
+        return [list(zip(entries, values)) for values in itertools.product(*grid.values())]
     points = [[]]  # the base case itself
-    for key, values in grid.items():
-        points.extend([[(key, value)] for value in values])
+    for entry, values in grid.items():
+        points.extend([[(entry, value)] for value in values])
     return points
 
 
-def name_of(point):
+def map_items(value):
+    """{a: 1, b: 2} as [('a', '1'), ('b', '2')], or None if value is not an inline map."""
+    if not (value.startswith("{") and value.endswith("}")):
+        return None
+    items = []
+    for item in split_items(value[1:-1]):
+        key, _, text = item.partition(":")
+        items.append((key.strip(), text.strip()))
+    return items
+
+
+def value_label(value, others):
+    """A value for a point name; an inline map by its items that differ among `others`."""
+    items = map_items(value)
+    if items is None:
+        return value
+    maps = [dict(map_items(o) or []) for o in others]
+    differing = [(k, v) for k, v in items if any(m.get(k) != v for m in maps)] or items
+    return "_".join(f"{k}-{v}" for k, v in differing)
+
+
+def name_of(point, grid=None):
+    """The folder name of a point; `grid` (optional) lets linked entries and inline maps be
+    named by what differs along their entry."""
     if not point:
         return "base"
     parts = []
-    for key, value in point:
-        short = key.split(".")[-1]
-        parts.append(re.sub(r"[^\w.+=-]", "_", f"{short}={value}").replace("[", "").replace("]", ""))
+    for entry, value in point:
+        keys = keys_of(entry)
+        others = (grid or {}).get(entry, [value])
+        if len(keys) > 1:
+            index = others.index(value) if value in others else 0
+            distinct = [k for k in range(len(keys)) if len({o[k] for o in others}) == len(others)]
+            if grid is not None and not distinct:
+                short, label = f"{keys[0].split('.')[-1]}+{len(keys) - 1}", str(index)
+            else:
+                k = distinct[0] if distinct else 0
+                short = keys[k].split(".")[-1]
+                label = value_label(value[k], [o[k] for o in others])
+        else:
+            short, label = entry.split(".")[-1], value_label(value, others)
+        part = re.sub(r"[^\w.+=-]", "_", f"{short}={label}")
+        parts.append(part.replace("[", "").replace("]", ""))
     return "__".join(parts)
 
 
@@ -107,7 +246,7 @@ def tubebed_binary():
 def write_cases(base_case, grid, out_dir, one_at_a_time):
     """Writes OUT_DIR/<name>/case.yaml per point (validated); returns [(name, point)]."""
     points = points_of(grid, one_at_a_time)
-    names = [name_of(point) for point in points]
+    names = [name_of(point, grid) for point in points]
     seen = {}
     for i, name in enumerate(names):  # values that sanitize alike get a number
         if name in seen:
@@ -119,7 +258,7 @@ def write_cases(base_case, grid, out_dir, one_at_a_time):
         folder = os.path.join(out_dir, name)
         os.makedirs(folder, exist_ok=True)
         command = [tubebed_binary(), "check", "--no-cost", base_case]
-        for key, value in point:
+        for key, value in settings_of(point):
             command += ["--set", f"{key}={value}"]
         command += ["--set", f"name={name}"]
         result = subprocess.run(command, capture_output=True, text=True)
@@ -128,12 +267,13 @@ def write_cases(base_case, grid, out_dir, one_at_a_time):
         with open(os.path.join(folder, "case.yaml"), "w") as f:
             f.write(result.stdout)
         written.append((name, point))
-    keys = list(grid)
-    with open(os.path.join(out_dir, "points.csv"), "w") as f:
-        f.write(",".join(["name"] + keys) + "\n")
+    keys = list(dict.fromkeys(key for entry in grid for key in keys_of(entry)))
+    with open(os.path.join(out_dir, "points.csv"), "w", newline="") as f:
+        writer = csv.writer(f, lineterminator="\n")  # quotes values holding commas (maps)
+        writer.writerow(["name"] + keys)
         for name, point in written:
-            values = dict(point)
-            f.write(",".join([name] + [values.get(k, "") for k in keys]) + "\n")
+            values = dict(settings_of(point))
+            writer.writerow([name] + [values.get(k, "") for k in keys])
     return written
 
 

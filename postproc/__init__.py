@@ -3,7 +3,7 @@
 Run as ``python3 -m postproc SUBCOMMAND RUN_DIR [options]`` from the repository root; every
 subcommand writes PNG figures and CSV tables into ``RUN_DIR/post/`` and prints a short
 summary (``stability`` reads the folder of a stability study instead, see
-tests/stability/STABILITY.md). The file layout it reads is documented in docs/output.md; the
+tests/stability/STABILITY.md, and ``pareto`` the folder of a sweep, jobs/sweep.py). The file layout it reads is documented in docs/output.md; the
 definitions of what it measures in postproc/README.md.
 """
 
@@ -20,4 +20,5 @@ SUBCOMMANDS = (
     "compare",
     "report",
     "stability",
+    "pareto",
 )

@@ -20,6 +20,7 @@ HELP = {
     "compare": "bed heights of runs against the experiment (or another table)",
     "report": "all of the above, and RUN_DIR/post/report.md with the figures",
     "stability": "the map of a stability study (DIR/results.csv): outcome and error per point",
+    "pareto": "speed against accuracy over a sweep (SWEEP_DIR): cost, errors, Pareto front",
 }
 
 

@@ -1,5 +1,5 @@
 """pytest set-up: postproc is imported from the repository root; synthetic runs are built once
-per session in a temporary folder."""
+per test session in a temporary folder."""
 
 import os
 import sys

@@ -13,21 +13,22 @@ R = D / 2
 
 
 def case_yaml(counts=(150, 150), velocity=0.137, diameters=(0.006, 0.0048),
-              densities=(3690, 2760), diameter=D):
+              densities=(3690, 2760), diameter=D, name="synthetic", extra=""):
+    """A resolved case; `extra` (YAML text) is appended, e.g. a dem section."""
     species = ""
     for k, (count, d, rho) in enumerate(zip(counts, diameters, densities), start=1):
         species += (f'  - name: "s{k}"\n    diameter: {d}  # m\n    density: {rho}  # kg/m³\n'
                     f"    youngs_modulus: 1.0e+9  # Pa\n    poisson_ratio: 0.3\n"
                     f"    restitution: 0.5\n    friction: 0.5\n    count: {count}\n")
     return ("# Resolved case: every key with its value, defaults filled in (SI units).\n"
-            'name: "synthetic"\nmesh:\n  spec:\n'
+            f'name: "{name}"\nmesh:\n  spec:\n'
             f"    diameter: {diameter}  # m\n    length: 0.45  # m\n"
             "    core_cells: 8\n    radial_cells: 8\n    axial_layers: 100\n"
             f"fluid:\n  density: 1000  # kg/m³\n  viscosity: 0.001  # Pa·s\n"
             f"  inlet_velocity: {velocity}  # m/s\n"
             "gravity: [0, 0, -9.81]  # m/s²\nspecies:\n" + species +
             "time:\n  end: 20  # s\n  fluid_dt: 0.0005  # s\n  dem_dt: 1.0e-06  # s\n"
-            'output:\n  directory: ""\n  particles_interval: 0.05  # s\n')
+            'output:\n  directory: ""\n  particles_interval: 0.05  # s\n' + extra)
 
 
 def deposit(radii, rng, diameter=D, z0=0.0):
@@ -103,11 +104,11 @@ def contact_list(ids, radius, position, reach=0.0005, diameter=D):
 
 
 def inversion_run(run_dir, ramp=10.0, end=20.0, dt=0.05, rest=0.5, sway=0.002, seed=1,
-                  counts=(150, 150), velocity=0.137, contacts_every=0):
+                  counts=(150, 150), velocity=0.137, contacts_every=0, case_text=None):
     """Case I-like bed: species 2 deposited below species 1; from t = 0 to `ramp` every
     particle moves on a straight line to its place in the inverted, expanded bed (species 1
     below); after that the whole bed sways up and down by `sway` (m) with a 2 s period.
-    Returns what the answers are computed from."""
+    case_text replaces the case_yaml() written. Returns what the answers are computed from."""
     rng = np.random.default_rng(seed)
     n1, n2 = counts
     r1, r2 = 0.003, 0.0024
@@ -125,7 +126,7 @@ def inversion_run(run_dir, ramp=10.0, end=20.0, dt=0.05, rest=0.5, sway=0.002, s
     positions[:, :, 2] += shift[:, None]
     ids = np.arange(len(species), dtype=np.int64) * 3 + 5  # ids need not be 0..N-1
     os.makedirs(run_dir, exist_ok=True)
-    text = case_yaml(counts=counts, velocity=velocity)
+    text = case_text or case_yaml(counts=counts, velocity=velocity)
     with open(os.path.join(run_dir, "case.yaml"), "w", encoding="utf-8") as handle:
         handle.write(text)
     write_particles(os.path.join(run_dir, "particles.h5"), times, ids, species, radius, positions,
@@ -170,13 +171,23 @@ def box_fields(run_dir, times, nx=4, ny=4, nz=30, length=0.12, diameter=D):
     return 0.5 * (zs[1:] + zs[:-1])
 
 
-def monitor_csv(run_dir, times, pressure_drop, z_top=None, z_int=None):
+def monitor_csv(run_dir, times, pressure_drop, z_top=None, z_int=None, wall_time=None):
+    """wall_time: per row (default 0.1 s a row)."""
     with open(os.path.join(run_dir, "monitor.csv"), "w", encoding="utf-8") as handle:
         handle.write("time,wall_time,ksp_iterations,mass_imbalance,pressure_drop,"
                      "kinetic_energy,max_overlap,z_top,z_int\n")
         for k, t in enumerate(times):
             top = "nan" if z_top is None else repr(float(z_top[k]))
             interface = "nan" if z_int is None else repr(float(z_int[k]))
-            handle.write(f"{t!r},{0.1 * k!r},12,1e-14,{float(pressure_drop[k])!r},1e-6,1e-6,"
+            wall = 0.1 * k if wall_time is None else float(wall_time[k])
+            handle.write(f"{t!r},{wall!r},12,1e-14,{float(pressure_drop[k])!r},1e-6,1e-6,"
                          f"{top},{interface}\n")
         handle.write("20.5,99,1")  # a row cut short by a killed run
+
+
+def log_txt(run_dir, ranks, name="synthetic"):
+    """log.txt as tubebed starts it; one run segment per entry of `ranks` (a restart appends)."""
+    with open(os.path.join(run_dir, "log.txt"), "w", encoding="utf-8") as handle:
+        for n in ranks:
+            handle.write(f"tubebed 0.1.0: case '{name}' on {n} {'rank' if n == 1 else 'ranks'}, "
+                         f"run folder {run_dir}\nmesh: 32000 cells\n")

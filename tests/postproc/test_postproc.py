@@ -320,3 +320,141 @@ def test_stability_map_of_a_synthetic_study(tmp_path):
     assert "6 points: 3 stable, 2 detected, 1 silent" in out
     with pytest.raises(runio.RunError):
         stability.read_results(str(tmp_path / "absent.csv"))
+
+
+# -------------------------------------------------------------------- speed against accuracy
+
+def sweep_point(sweep_dir, name, rng_seed, ramp, cost, ranks, extra="", restart_at=None,
+                done=True):
+    """A finished point of a synthetic sweep: a case-I bed at 0.164 m/s inverting over `ramp`
+    s (t_inv = 0.9 ramp), monitor rows every 0.5 s costing `cost` wall s per simulated s
+    (+ 5 s of start-up; a restart at `restart_at` starts its clock again with 1 s of
+    start-up), log.txt on `ranks` (one entry a run segment). Returns the known answers."""
+    folder = os.path.join(sweep_dir, name)
+    text = synthetic.case_yaml(counts=(150, 150), velocity=0.164, name=name, extra=extra)
+    info = synthetic.inversion_run(folder, ramp=ramp, end=8.0, dt=0.1, seed=rng_seed,
+                                   velocity=0.164, case_text=text)
+    times = np.arange(0.0, 8.0001, 0.5)
+    wall = 5.0 + cost * times
+    if restart_at is not None:
+        wall = np.where(times > restart_at, 1.0 + cost * (times - restart_at), wall)
+    synthetic.monitor_csv(folder, times, np.full(times.size, 1000.0), wall_time=wall)
+    synthetic.log_txt(folder, ranks, name)
+    if done:
+        with open(os.path.join(folder, "DONE"), "w", encoding="utf-8") as handle:
+            handle.write("1\n")
+    t_inv = 0.9 * ramp
+    window = info["times"] >= t_inv
+    top = [bedheights.bed_top(info["positions"][k, :, 2], info["radius"])
+           for k in np.flatnonzero(window)]
+    interface = [bedheights.layer_interface(info["positions"][k, :, 2], info["species"])
+                 for k in np.flatnonzero(window)]
+    return {"t_inv": t_inv, "z_top": np.mean(top) / synthetic.D,
+            "z_int": np.mean(interface) / synthetic.D}
+
+
+def test_pareto_of_a_synthetic_sweep(tmp_path):
+    sweep_dir = str(tmp_path / "sweep")
+    os.makedirs(sweep_dir)
+    with open(os.path.join(sweep_dir, "points.csv"), "w", encoding="utf-8") as handle:
+        handle.write("name,coupling.bandwidth,dem.insertion_seed\nbase,,\nbandwidth=3,3,\n"
+                     "bandwidth=1,1,\nvoid=big,,\ninsertion_seed=2,,2\ninsertion_seed=3,,3\n"
+                     "slow,,\nnever,,\n")
+    seed = "dem:\n  insertion_seed: {}\n"
+    # Ramps chosen so that t_inv = 0.9 ramp falls between snapshots (0.1 s apart).
+    known = {
+        "base": (sweep_point(sweep_dir, "base", 11, 4.05, 100.0, [2], seed.format(1)), 100.0, 2),
+        "insertion_seed=2": (sweep_point(sweep_dir, "insertion_seed=2", 12, 4.25, 104.0, [2],
+                                         seed.format(2)), 104.0, 2),
+        "insertion_seed=3": (sweep_point(sweep_dir, "insertion_seed=3", 13, 3.85, 96.0, [2],
+                                         seed.format(3)), 96.0, 2),
+        # The finest (the costliest): the default reference.
+        "bandwidth=3": (sweep_point(sweep_dir, "bandwidth=3", 14, 4.15, 400.0, [2],
+                                    "coupling:\n  bandwidth: 3\n"), 400.0, 2),
+        # Cheap, and restarted once: the wall time of both segments is added up.
+        "bandwidth=1": (sweep_point(sweep_dir, "bandwidth=1", 15, 5.05, 10.0, [1, 1],
+                                    "coupling:\n  bandwidth: 1\n", restart_at=4.0),
+                        (10.0 * 8 + 1.0) / 8, 1),
+        # Dearer and worse in t_inv than bandwidth=1: off the front.
+        "void=big": (sweep_point(sweep_dir, "void=big", 16, 5.95, 30.0, [1],
+                                 'coupling:\n  void_fraction: "big_particle"\n'), 30.0, 1),
+    }
+    sweep_point(sweep_dir, "slow", 17, 4.0, 1.0, [1], done=False)  # running: no DONE
+    out = run_cli("pareto", sweep_dir)
+    assert os.path.getsize(os.path.join(sweep_dir, "pareto.png")) > 10000
+    table = open(os.path.join(sweep_dir, "pareto.md"), encoding="utf-8").read()
+    assert table in out
+    rows = {r["name"]: r for r in read_csv(os.path.join(sweep_dir, "pareto.csv"))}
+    assert rows["slow"]["status"] == "unfinished" and rows["never"]["status"] == "not written"
+    assert "| slow | unfinished |" in table and "| never | not written |" in table
+    reference = known["bandwidth=3"][0]
+    experiment = {"z_top": 5.8, "z_int": 3.2}  # Table 3, case I at 0.164 m/s
+    for name, (answers, cost, ranks) in known.items():
+        row = rows[name]
+        assert row["status"] == "finished", name
+        # wall_time grows by cost per simulated second: exact up to round-off.
+        assert float(row["cost_s_per_s"]) == pytest.approx(cost, rel=1e-12), name
+        assert float(row["core_cost_s_per_s"]) == pytest.approx(cost * ranks, rel=1e-12), name
+        assert int(row["ranks"]) == ranks
+        # t_inv of a linear ramp to round-off; heights: means of order statistics.
+        assert float(row["t_inv_s"]) == pytest.approx(answers["t_inv"], abs=1e-9), name
+        for m in ("z_top", "z_int"):
+            assert float(row[f"{m}_D"]) == pytest.approx(answers[m], rel=1e-12), (name, m)
+            expected = (answers[m] - experiment[m]) / experiment[m]
+            assert float(row[f"{m}_vs_experiment"]) == pytest.approx(expected, rel=1e-9)
+        assert row["t_inv_vs_experiment"] == "nan"  # Table 3 has no t_inv
+        vs_ref = [(answers[m] - reference[m]) / reference[m] for m in ("z_top", "z_int", "t_inv")]
+        for m, expected in zip(("z_top", "z_int", "t_inv"), vs_ref):
+            assert float(row[f"{m}_vs_reference"]) == pytest.approx(expected, rel=1e-9,
+                                                                    abs=1e-12), (name, m)
+        assert float(row["error_vs_reference"]) == pytest.approx(max(map(abs, vs_ref)),
+                                                                 rel=1e-9, abs=1e-12)
+        assert float(row["error_vs_experiment"]) == pytest.approx(max(
+            abs(float(row["z_top_vs_experiment"])), abs(float(row["z_int_vs_experiment"]))))
+    assert "Reference point: bandwidth=3." in table
+    # Against the reference: the cheapest is on the front, the reference itself (error 0),
+    # and void=big is beaten by bandwidth=1 (cheaper, and its t_inv alone is 5.355/3.735 − 1).
+    front = {name for name, r in rows.items() if r["front_reference"] == "1"}
+    assert {"bandwidth=1", "bandwidth=3"} <= front and "void=big" not in front
+    assert float(rows["void=big"]["error_vs_reference"]) > float(rows["bandwidth=1"]
+                                                                 ["error_vs_reference"])
+    # The front is what no point beats in both: checked pairwise on the table's numbers.
+    for panel in ("experiment", "reference"):
+        finished = [r for r in rows.values() if r["status"] == "finished"]
+        for r in finished:
+            cost, error = float(r["cost_s_per_s"]), float(r[f"error_vs_{panel}"])
+            beaten = any(float(o["cost_s_per_s"]) <= cost and float(o[f"error_vs_{panel}"]) <= error
+                         and (float(o["cost_s_per_s"]) < cost or
+                              float(o[f"error_vs_{panel}"]) < error) for o in finished)
+            assert (r[f"front_{panel}"] == "1") == (not beaten), (panel, r["name"])
+    # Seeds: base, insertion_seed=2 and =3 differ only in the seed: one group, sample σ.
+    group = {r["name"] for r in rows.values() if r["scatter_group"]}
+    assert group == {"base", "insertion_seed=2", "insertion_seed=3"}
+    members = [known[n][0] for n in ("base", "insertion_seed=2", "insertion_seed=3")]
+    for m, label in (("t_inv", "t_inv (s)"), ("z_top", "z_top/D")):
+        sigma = np.std([a[m] for a in members], ddof=1)
+        assert f"σ {label} = {sigma:.3g}" in out, (m, out)
+    assert "σ cost (s/s) = 4," in out  # 96, 100, 104
+    # Another reference point, and a table with a t_inv column.
+    with open(tmp_path / "table.csv", "w", encoding="utf-8") as handle:
+        handle.write("case,U,z_top,z_int,t_inv\nI,0.164,5.8,3.2,4.0\n")
+    run_cli("pareto", sweep_dir, "--reference", "base", "--table", str(tmp_path / "table.csv"),
+            "--out", str(tmp_path / "again"))
+    rows = {r["name"]: r for r in read_csv(str(tmp_path / "again" / "pareto.csv"))}
+    assert float(rows["base"]["error_vs_reference"]) == 0.0
+    assert float(rows["bandwidth=1"]["t_inv_vs_reference"]) == pytest.approx(5.05 / 4.05 - 1,
+                                                                             rel=1e-9)
+    assert float(rows["base"]["t_inv_vs_experiment"]) == pytest.approx(3.645 / 4.0 - 1, rel=1e-9)
+
+
+def test_pareto_of_a_sweep_without_a_finished_point(tmp_path):
+    sweep_dir = tmp_path / "sweep"
+    (sweep_dir / "base").mkdir(parents=True)
+    (sweep_dir / "base" / "case.yaml").write_text(synthetic.case_yaml(), encoding="utf-8")
+    (sweep_dir / "points.csv").write_text("name\nbase\n", encoding="utf-8")
+    for target in (sweep_dir, tmp_path / "absent"):
+        result = subprocess.run([sys.executable, "-m", "postproc", "pareto", str(target)],
+                                cwd=ROOT, capture_output=True, text=True, timeout=600)
+        assert result.returncode == 2, result.stdout + result.stderr
+        assert result.stderr.startswith("postproc pareto: ")
+    assert "no finished point" in result.stderr or "not a folder" in result.stderr

@@ -1,0 +1,432 @@
+"""pareto: speed against accuracy over the points of a sweep (jobs/sweep.py OUT_DIR).
+
+SWEEP_DIR holds points.csv and one folder per point (case.yaml; after a run log.txt,
+monitor.csv, particles.h5 and DONE). For every finished point (DONE present):
+
+- cost: wall seconds per simulated second of the flow stage, from monitor.csv (wall_time and
+  time of the last row minus the first; over a restart, whose clock starts again, the wall
+  time of each segment is added up, its start-up included), and core-seconds per simulated
+  second (× the rank count that log.txt states, "on N ranks", of the last segment);
+- accuracy: the relative differences (simulated − expected)/expected of the final bed heights
+  z_top and z_int (time means after the inversion, as `compare` computes them) and of t_inv
+  (as `inversion` defines it), against the experiment (the row of the point's bed and Ū in the
+  table of `compare`; a table without a t_inv column, as the paper's Table 3, gives no t_inv
+  error) and against a reference point (--reference NAME; default the finished point with the
+  largest cost: the finest). The combined error of a point is the largest magnitude of the
+  three (of those that exist).
+- the Pareto front: the points no other point beats in both cost and combined error (at most
+  as costly and at most as wrong, and better in one), per panel.
+- run-to-run scatter: points whose cases differ only in dem.insertion_seed form a group; the
+  sample standard deviation of each metric over the group is printed and, for the combined
+  error, drawn as a shaded band (mean ± σ) on the chart: differences between points within
+  the band are noise.
+
+Writes into SWEEP_DIR (--out to change) pareto.png (combined error against cost, both log
+axes, one panel against the experiment and one against the reference point, each point
+labelled, the front as a step line with its points filled), pareto.md (one row per point,
+unfinished ones listed as such, then the scatter; also printed) and pareto.csv (the same
+numbers, full precision)."""
+
+import argparse
+import csv
+import math
+import os
+import re
+
+import numpy as np
+
+from . import common, compare, heights, inversion, scene, style
+from .runio import Run, RunError
+from .style import plt
+
+METRICS = ("z_top", "z_int", "t_inv")
+SEED_KEY = ("dem", "insertion_seed")
+COSTS = {"wall": "wall s per simulated s", "core": "core·s per simulated s"}
+# The paper's simulations reached the experiment within 17 % at worst (SCENE.md): the bar.
+PAPER_WORST = 0.17
+# Fewer than two monitor rows give no time span to divide by.
+MIN_MONITOR_ROWS = 2
+RANKS = re.compile(r"^tubebed \S+: case '.*' on (\d+) ranks?, run folder", re.MULTILINE)
+CSV_COLUMNS = (["name", "status", "keys", "ranks", "cost_s_per_s", "core_cost_s_per_s",
+                "z_top_D", "z_int_D", "t_inv_s"] +
+               [f"{m}_vs_experiment" for m in METRICS] + ["error_vs_experiment"] +
+               [f"{m}_vs_reference" for m in METRICS] + ["error_vs_reference",
+                                                         "front_experiment", "front_reference",
+                                                         "scatter_group"])
+
+
+def add_arguments(parser):
+    parser.add_argument("run_dir", metavar="SWEEP_DIR",
+                        help="folder of a sweep (jobs/sweep.py OUT_DIR: points.csv and a folder "
+                             "per point)")
+    parser.add_argument("--reference", default=None, metavar="NAME",
+                        help="the point the others are compared with (default: the finished "
+                             "point with the largest cost)")
+    parser.add_argument("--table", default=scene.REFERENCE_TABLE,
+                        help="experiment table (CSV: case,U,z_top,z_int[,t_inv],...; default the "
+                             "paper's Table 3, as compare)")
+    parser.add_argument("--case", default=None,
+                        help="the experiment's case of every point (I..IV; default from the bed)")
+    parser.add_argument("--cost", choices=sorted(COSTS), default="wall",
+                        help="cost along x and for the front: wall or core seconds per simulated "
+                             "second (default wall)")
+    parser.add_argument("--out", default=None, help="output folder (default SWEEP_DIR)")
+    parser.add_argument("--flow-start", type=float, default=None, help="as for heights")
+
+
+# ---------------------------------------------------------------------------- reading
+
+def read_points(sweep_dir):
+    """[(name, {case key: value text})] from points.csv in its order, then any other folder
+    holding a case.yaml (keys unknown: None)."""
+    if not os.path.isdir(sweep_dir):
+        raise RunError(f"{sweep_dir}: not a folder")
+    points = []
+    path = os.path.join(sweep_dir, "points.csv")
+    if os.path.exists(path):
+        with open(path, encoding="utf-8", newline="") as handle:
+            for row in csv.DictReader(handle):
+                name = row.pop("name")
+                points.append((name, {k: v for k, v in row.items() if v}))
+    listed = {name for name, _ in points}
+    for name in sorted(os.listdir(sweep_dir)):
+        if name not in listed and os.path.exists(os.path.join(sweep_dir, name, "case.yaml")):
+            points.append((name, None))
+    if not points:
+        raise RunError(f"{sweep_dir}: no points (neither points.csv nor a folder with case.yaml; "
+                       "write the sweep with jobs/sweep.py first)")
+    return points
+
+
+def wall_and_simulated(monitor):
+    """(wall seconds, simulated seconds) between the first and the last monitor row. A restarted
+    segment's clock starts again at its own start (src/app/coupled_run.cpp): where wall_time
+    falls, the new segment's first row counts with its own wall_time."""
+    if monitor is None or "wall_time" not in monitor or len(monitor["time"]) < MIN_MONITOR_ROWS:
+        return math.nan, math.nan
+    wall = monitor["wall_time"]
+    steps = np.diff(wall)
+    steps = np.where(steps < 0, wall[1:], steps)
+    return float(steps.sum()), float(monitor["time"][-1] - monitor["time"][0])
+
+
+def rank_counts(log_path):
+    """The rank count of each segment that log.txt records, in order."""
+    if not os.path.exists(log_path):
+        return []
+    with open(log_path, encoding="utf-8", errors="replace") as handle:
+        return [int(n) for n in RANKS.findall(handle.read())]
+
+
+def relative(value, expected):
+    if not (math.isfinite(value) and math.isfinite(expected)) or expected == 0:
+        return math.nan
+    return (value - expected) / expected
+
+
+def combined(differences):
+    """The largest magnitude of the relative differences that exist, else NaN."""
+    finite = [abs(d) for d in differences if math.isfinite(d)]
+    return max(finite) if finite else math.nan
+
+
+def signature(case):
+    """The case without its name and insertion seed: equal for points of one scatter group."""
+    def strip(node, path=()):
+        if isinstance(node, dict):
+            return tuple(sorted((k, strip(v, path + (k,))) for k, v in node.items()
+                                if path + (k,) != SEED_KEY and path + (k,) != ("name",)))
+        if isinstance(node, list):
+            return tuple(strip(v, path) for v in node)
+        return node
+    return repr(strip(case))
+
+
+def analyse_point(sweep_dir, name, keys, args, experiment):
+    folder = os.path.join(sweep_dir, name)
+    point = {"name": name, "keys": keys, "dir": folder, "ranks": math.nan, "cost": math.nan,
+             "core_cost": math.nan, "note": "", "signature": None, "group": ""}
+    for m in METRICS:
+        point[m] = math.nan
+    if not os.path.isdir(folder):
+        point["status"] = "not written"
+        return point
+    run = Run(folder)
+    point["signature"] = signature(run.case) if run.case else None
+    if not os.path.exists(os.path.join(folder, "DONE")):
+        point["status"] = "unfinished"
+        return point
+    point["status"] = "finished"
+    wall, simulated = wall_and_simulated(run.monitor())
+    point["cost"] = wall / simulated if simulated > 0 else math.nan
+    ranks = rank_counts(run.path("log.txt"))
+    if ranks:
+        point["ranks"] = ranks[-1]
+        point["core_cost"] = point["cost"] * ranks[-1]
+        if len(set(ranks)) > 1:
+            point["note"] = f"segments on {'/'.join(map(str, ranks))} ranks: the last counted"
+    try:
+        ctx = common.Context(argparse.Namespace(run_dir=folder, out=os.path.join(folder, "post"),
+                                                flow_start=args.flow_start, hmf=None))
+        inv = inversion.analyse(ctx)
+        summary = heights.analyse(ctx, inv["t_inv"])["summary"]
+    except RunError as error:
+        point["status"] = "finished, unreadable"
+        point["note"] = str(error)
+        return point
+    point.update(z_top=summary["z_top"], z_int=summary["z_int"], t_inv=inv["t_inv"])
+    case = args.case or scene.case_name(run.species_counts())
+    row = compare.match(experiment, case, run.inlet_velocity()) if case else None
+    point["experiment_row"] = (f"case {case}, Ū = {row['U']:g} m/s" if row else
+                               f"no experiment row (case {case or '?'}, "
+                               f"Ū = {run.inlet_velocity():g} m/s)")
+    for m in METRICS:
+        expected = row.get(m, math.nan) if row else math.nan
+        point[f"{m}_vs_experiment"] = relative(point[m], expected)
+    point["error_vs_experiment"] = combined([point[f"{m}_vs_experiment"] for m in METRICS])
+    return point
+
+
+def pareto_front(costs, errors):
+    """Indices of the points no other point beats: none at most as costly and at most as wrong
+    and better in one. Points without a finite cost or error are not on it."""
+    valid = [i for i in range(len(costs)) if math.isfinite(costs[i]) and math.isfinite(errors[i])]
+    front = []
+    for i in valid:
+        beaten = any(costs[j] <= costs[i] and errors[j] <= errors[i] and
+                     (costs[j] < costs[i] or errors[j] < errors[i]) for j in valid)
+        if not beaten:
+            front.append(i)
+    return front
+
+
+def scatter_groups(points):
+    """{group label: [point, ...]} of the finished points whose cases differ only in the seed."""
+    by_signature = {}
+    for p in points:
+        if p["signature"] is not None:
+            by_signature.setdefault(p["signature"], []).append(p)
+    groups = {}
+    for members in by_signature.values():
+        finished = [p for p in members if p["status"] == "finished"]
+        if len(finished) >= 2:
+            label = f"seed group {len(groups) + 1}"
+            groups[label] = finished
+            for p in finished:
+                p["group"] = label
+    return groups
+
+
+def sample_std(values):
+    # Run-to-run scatter from a handful of seeds: the sample (n − 1) estimate.
+    values = [v for v in values if isinstance(v, (int, float)) and math.isfinite(v)]
+    return float(np.std(values, ddof=1)) if len(values) >= 2 else math.nan
+
+
+SCATTER_METRICS = (("cost", "cost (s/s)"), ("core_cost", "core cost"), ("z_top", "z_top/D"),
+                   ("z_int", "z_int/D"), ("t_inv", "t_inv (s)"),
+                   ("error_vs_experiment", "error vs experiment"),
+                   ("error_vs_reference", "error vs reference"))
+
+
+def analyse(args):
+    """Every point with its cost, errors and front flags; the reference; the scatter."""
+    experiment = scene.read_reference(args.table)
+    points = [analyse_point(args.run_dir, name, keys, args, experiment)
+              for name, keys in read_points(args.run_dir)]
+    finished = [p for p in points if p["status"] == "finished"]
+    if not finished:
+        raise RunError(f"{args.run_dir}: no finished point (no DONE in any of the "
+                       f"{len(points)} point folders): run the sweep first "
+                       "(jobs/sweep.py ... --local or --slurm)")
+    cost_key = "cost" if args.cost == "wall" else "core_cost"
+    if args.reference is not None:
+        reference = next((p for p in finished if p["name"] == args.reference), None)
+        if reference is None:
+            raise RunError(f"--reference {args.reference}: not a finished point of "
+                           f"{args.run_dir} (finished: {', '.join(p['name'] for p in finished)})")
+    else:
+        costly = [p for p in finished if math.isfinite(p[cost_key])]
+        reference = max(costly or finished, key=lambda p: p[cost_key] if costly else 0)
+    for p in points:
+        for m in METRICS:
+            p[f"{m}_vs_reference"] = (relative(p[m], reference[m]) if p["status"] == "finished"
+                                      else math.nan)
+            p.setdefault(f"{m}_vs_experiment", math.nan)
+        p["error_vs_reference"] = combined([p[f"{m}_vs_reference"] for m in METRICS])
+        p.setdefault("error_vs_experiment", math.nan)
+    costs = [p[cost_key] for p in finished]
+    for panel in ("experiment", "reference"):
+        front = set(pareto_front(costs, [p[f"error_vs_{panel}"] for p in finished]))
+        for i, p in enumerate(finished):
+            p[f"front_{panel}"] = i in front
+    for p in points:
+        p.setdefault("front_experiment", False)
+        p.setdefault("front_reference", False)
+    groups = scatter_groups(points)
+    scatter = {label: {key: sample_std([p[key] for p in members]) for key, _ in SCATTER_METRICS}
+               for label, members in groups.items()}
+    t_inv_known = any(math.isfinite(p["t_inv_vs_experiment"]) for p in finished)
+    return {"points": points, "finished": finished, "reference": reference, "groups": groups,
+            "scatter": scatter, "cost_key": cost_key, "t_inv_known": t_inv_known}
+
+
+# ---------------------------------------------------------------------------- output
+
+def percent(value):
+    return f"{100 * value:+.1f} %" if math.isfinite(value) else "n/a"
+
+
+def keys_text(keys):
+    if keys is None:
+        return "?"
+    if not keys:
+        return "(base)"
+    return "; ".join(f"{k}={v}" for k, v in keys.items())
+
+
+def markdown(result):
+    ref = result["reference"]
+    lines = [f"Reference point: {ref['name']}. Errors: relative differences (simulated − "
+             "expected)/expected; a point's error is the largest magnitude of its three. "
+             "Cost: wall seconds (core: × ranks) per simulated second of the flow stage. "
+             "Front: on the Pareto front of cost and error (exp.: against the experiment, "
+             "ref.: against the reference point).", "",
+             "| point | status | keys | ranks | cost | core cost | z_top/D | z_int/D | t_inv (s) "
+             "| Δz_top exp. | Δz_int exp. | Δt_inv exp. | error exp. | Δz_top ref. | "
+             "Δz_int ref. | Δt_inv ref. | error ref. | front exp. | front ref. |",
+             "|" + "---|" * 19]
+    for p in result["points"]:
+        cells = [p["name"], p["status"], keys_text(p["keys"]),
+                 str(p["ranks"]) if isinstance(p["ranks"], int) else "n/a",
+                 common.fmt(p["cost"]), common.fmt(p["core_cost"]), common.fmt(p["z_top"]),
+                 common.fmt(p["z_int"]), common.fmt(p["t_inv"])]
+        cells += [percent(p[f"{m}_vs_experiment"]) for m in METRICS]
+        cells += [percent(p["error_vs_experiment"]).lstrip("+")]
+        cells += [percent(p[f"{m}_vs_reference"]) for m in METRICS]
+        cells += [percent(p["error_vs_reference"]).lstrip("+")]
+        cells += ["yes" if p["front_experiment"] else "", "yes" if p["front_reference"] else ""]
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    if not result["t_inv_known"]:
+        lines += ["", "The experiment table has no t_inv: the errors against the experiment are "
+                      "those of z_top and z_int."]
+    notes = [f"{p['name']}: {p['note']}" for p in result["points"] if p["note"]]
+    if notes:
+        lines += ["", "Notes: " + "; ".join(notes) + "."]
+    lines += ["", "Run-to-run scatter (points differing only in dem.insertion_seed; sample "
+                  "standard deviation):", ""]
+    if result["groups"]:
+        lines += ["| group | points | " + " | ".join(f"σ {label}" for _, label in SCATTER_METRICS)
+                  + " |", "|" + "---|" * (2 + len(SCATTER_METRICS))]
+        for label, members in result["groups"].items():
+            sigma = result["scatter"][label]
+            values = [percent(sigma[k]).lstrip("+") if k.startswith("error") else
+                      common.fmt(sigma[k]) for k, _ in SCATTER_METRICS]
+            lines.append(f"| {label} | {', '.join(p['name'] for p in members)} | " +
+                         " | ".join(values) + " |")
+    else:
+        lines.append("none (no two finished points differ only in the seed).")
+    return "\n".join(lines) + "\n"
+
+
+def write_csv(result, path):
+    rows = []
+    for p in result["points"]:
+        rows.append([p["name"], p["status"], keys_text(p["keys"]),
+                     p["ranks"] if isinstance(p["ranks"], int) else "",
+                     float(p["cost"]), float(p["core_cost"]), float(p["z_top"]),
+                     float(p["z_int"]), float(p["t_inv"])] +
+                    [float(p[f"{m}_vs_experiment"]) for m in METRICS] +
+                    [float(p["error_vs_experiment"])] +
+                    [float(p[f"{m}_vs_reference"]) for m in METRICS] +
+                    [float(p["error_vs_reference"]), int(p["front_experiment"]),
+                     int(p["front_reference"]), p["group"]])
+    return common.write_csv(path, CSV_COLUMNS, rows)
+
+
+def draw_panel(ax, result, panel):
+    finished, key = result["finished"], result["cost_key"]
+    error_key = f"error_vs_{panel}"
+    shown = [p for p in finished if math.isfinite(p[key]) and math.isfinite(p[error_key])
+             and p[error_key] > 0]  # a log axis: the reference against itself (0) is not shown
+    for p in shown:
+        on_front = p[f"front_{panel}"]
+        ax.plot(p[key], p[error_key], "o", ms=4, color="k", mfc="k" if on_front else "none",
+                mew=0.7, zorder=3)
+        ax.annotate(p["name"], (p[key], p[error_key]), xytext=(3, 2), textcoords="offset points",
+                    fontsize=4.5, color="0.25")
+    front = sorted((p for p in finished if p[f"front_{panel}"]), key=lambda p: p[key])
+    if front:
+        xs = [p[key] for p in front if p[error_key] > 0]
+        ys = [p[error_key] for p in front if p[error_key] > 0]
+        exact = [p for p in front if p[error_key] <= 0]
+        if exact and xs:  # the front ends at a point without error: run on to its cost
+            xs.append(exact[0][key])
+            ys.append(ys[-1])
+        if xs:
+            ax.plot(xs, ys, drawstyle="steps-post", color="#D55E00", lw=0.9, zorder=2,
+                    label="Pareto front")
+    for n, (label, members) in enumerate(result["groups"].items()):
+        values = [p[error_key] for p in members if math.isfinite(p[error_key])]
+        sigma = sample_std(values)
+        if math.isfinite(sigma) and values:
+            mean = float(np.mean(values))
+            low = mean - sigma if mean - sigma > 0 else mean / 10  # keep the band on a log axis
+            ax.axhspan(low, mean + sigma, color="#0072B2", alpha=0.12, lw=0, zorder=0,
+                       label=f"run-to-run scatter ({label}, ±σ)" if n == 0 else None)
+    if panel == "experiment":
+        ax.axhline(PAPER_WORST, color="0.5", ls="--", lw=0.6, label="17 % (the paper's worst)")
+        ax.set_ylabel("largest relative error vs the experiment")
+    else:
+        ref = result["reference"]
+        if math.isfinite(ref[key]):
+            ax.axvline(ref[key], color="0.5", ls=":", lw=0.6, label=f"reference: {ref['name']}")
+        ax.set_ylabel("largest relative difference vs the reference")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(f"cost ({COSTS['wall' if key == 'cost' else 'core']})")
+    handles, _ = ax.get_legend_handles_labels()
+    if handles:
+        ax.legend(loc="best", fontsize=5.5)
+    if not shown:
+        ax.text(0.5, 0.5, "no finished point with a cost and an error", transform=ax.transAxes,
+                ha="center", va="center", fontsize=7, color="0.4")
+
+
+def figure(result, out):
+    fig, axes = plt.subplots(1, 2, figsize=(style.DOUBLE_COLUMN, 3.2))
+    draw_panel(axes[0], result, "experiment")
+    draw_panel(axes[1], result, "reference")
+    fig.tight_layout()
+    return style.save(fig, out, "pareto")
+
+
+def main(args):
+    result = analyse(args)
+    out = args.out or args.run_dir
+    os.makedirs(out, exist_ok=True)
+    table = markdown(result)
+    with open(os.path.join(out, "pareto.md"), "w", encoding="utf-8") as handle:
+        handle.write(table)
+    csv_path = write_csv(result, os.path.join(out, "pareto.csv"))
+    png = figure(result, out)
+    print(table)
+    points, finished = result["points"], result["finished"]
+    unfinished = [p["name"] for p in points if p["status"] != "finished"]
+    lines = [f"{len(points)} points, {len(finished)} finished"
+             + (f"; not finished: {', '.join(unfinished)}" if unfinished else ""),
+             f"reference point: {result['reference']['name']}"]
+    for panel in ("experiment", "reference"):
+        lines.append(f"front against the {panel}: " + ", ".join(
+            p["name"] for p in sorted(finished, key=lambda p: p[result["cost_key"]])
+            if p[f"front_{panel}"]))
+    rows = {p.get("experiment_row") for p in finished if p.get("experiment_row")}
+    lines.append("experiment: " + "; ".join(sorted(rows)))
+    for label, members in result["groups"].items():
+        sigma = result["scatter"][label]
+        lines.append(f"run-to-run scatter ({label}: {', '.join(p['name'] for p in members)}): " +
+                     ", ".join(f"σ {name} = {common.fmt(sigma[k])}"
+                               for k, name in SCATTER_METRICS))
+    lines += [f"table {os.path.join(out, 'pareto.md')}", f"table {csv_path}", f"figure {png}"]
+    common.print_summary("pareto", lines)
+    return {"figures": [png], "tables": [csv_path], "markdown": table, "result": result}
