@@ -58,7 +58,9 @@ constexpr const char* check_help =
     R"(usage: tubebed check CASE.yaml [--no-cost] [--set KEY=VALUE ...]
        tubebed check --schema
 
-Validates the case file and prints it resolved (every default filled in), followed by comment
+Validates the case file (the schema, and what a run checks before its first step: the mesh
+against the beads, the insertion zones, the DEM step against the Hertz contact times, the
+coupling's models and sub-steps) and prints it resolved (every default filled in), followed by comment
 lines listing the physics the scene switches on (fluid, particles, each fluid force, rotation
 and contact history), warnings about models it enables but cannot need, and what each part
 costs per step, measured by a short calibration run of the scene on the ranks given (a few
@@ -155,6 +157,7 @@ int runCommand(const CommandLine& line, const parallel::Communicator& comm) {
     }
     const config::Case simulation_case = config::loadCase(line.case_path, line.overrides);
     if (line.command == "check") {
+        checkBeforeRun(simulation_case); // a case the run would refuse prints nothing but why
         if (comm.rank() == 0)
             std::cout << config::resolvedYaml(simulation_case) << std::flush;
         const std::string report = physicsReport(simulation_case, comm, line.measure_cost);

@@ -239,6 +239,28 @@ coupling::ForceSettings forceSettingsFor(const config::Case& c) {
     return s;
 }
 
+void checkCouplingKeys(const config::Case& c) {
+    forceSettingsFor(c); // the drag law and the virtual mass form
+    if (c.coupling.void_fraction_rate != "flux" && c.coupling.void_fraction_rate != "difference")
+        throw InputError(c.source_path + ": coupling.void_fraction_rate = '" +
+                         c.coupling.void_fraction_rate + "' (valid: flux, difference)");
+    const std::string& vm_treatment = c.coupling.virtual_mass_treatment;
+    if (vm_treatment != "auto" && vm_treatment != "implicit" && vm_treatment != "explicit")
+        throw InputError(c.source_path + ": coupling.virtual_mass_treatment = '" + vm_treatment +
+                         "' (valid: auto, implicit, explicit)");
+    if (vm_treatment == "implicit" && c.coupling.virtual_mass_form != "code")
+        throw InputError(
+            c.source_path +
+            ": coupling.virtual_mass_treatment = 'implicit' needs "
+            "coupling.virtual_mass_form = 'code' (the paper form's added mass "
+            "C (1 - eps) rho_f V_p changes with eps at every particle; it is explicit)");
+    if (c.coupling.drag_treatment != "explicit" && c.coupling.drag_treatment != "semi_implicit")
+        throw InputError(c.source_path + ": coupling.drag_treatment = '" +
+                         c.coupling.drag_treatment + "' (valid: explicit, semi_implicit)");
+    subStepsFor(c);
+    measuredBalance(c);
+}
+
 std::string CouplingStepReport::format() const {
     std::ostringstream line;
     line << "step " << step << " t = " << time << " s: " << fluid.format()
@@ -258,25 +280,11 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
     sub_steps_ = subStepsFor(c);
     two_way_ = c.coupling.two_way;
     force_settings_ = forceSettingsFor(c);
-    if (c.coupling.void_fraction_rate != "flux" && c.coupling.void_fraction_rate != "difference")
-        throw InputError(c.source_path + ": coupling.void_fraction_rate = '" +
-                         c.coupling.void_fraction_rate + "' (valid: flux, difference)");
+    checkCouplingKeys(c);
     flux_rate_ = c.coupling.void_fraction_rate == "flux";
     const std::string& vm_treatment = c.coupling.virtual_mass_treatment;
-    if (vm_treatment != "auto" && vm_treatment != "implicit" && vm_treatment != "explicit")
-        throw InputError(c.source_path + ": coupling.virtual_mass_treatment = '" + vm_treatment +
-                         "' (valid: auto, implicit, explicit)");
     const bool code_form = force_settings_.virtual_mass_form == coupling::VirtualMassForm::code;
-    if (vm_treatment == "implicit" && !code_form)
-        throw InputError(
-            c.source_path +
-            ": coupling.virtual_mass_treatment = 'implicit' needs "
-            "coupling.virtual_mass_form = 'code' (the paper form's added mass "
-            "C (1 - eps) rho_f V_p changes with eps at every particle; it is explicit)");
     implicit_added_mass_ = force_settings_.virtual_mass && vm_treatment != "explicit" && code_form;
-    if (c.coupling.drag_treatment != "explicit" && c.coupling.drag_treatment != "semi_implicit")
-        throw InputError(c.source_path + ": coupling.drag_treatment = '" +
-                         c.coupling.drag_treatment + "' (valid: explicit, semi_implicit)");
     semi_implicit_drag_ = c.coupling.drag_treatment == "semi_implicit";
 
     // ---- DEM

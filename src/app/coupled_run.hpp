@@ -43,6 +43,9 @@ fluid::FluidSettings fluidSettingsFor(const config::Case& simulation_case);
 // DEM sub-steps per fluid step; throws InputError unless time.fluid_dt is a whole multiple of
 // time.dem_dt.
 int subStepsFor(const config::Case& simulation_case);
+// Throws InputError naming the key when a coupled case's model names or steps do not fit
+// together (what a coupled run checks before its first step).
+void checkCouplingKeys(const config::Case& simulation_case);
 // The particle-force settings a case asks for (model names checked: InputError).
 coupling::ForceSettings forceSettingsFor(const config::Case& simulation_case);
 

@@ -44,9 +44,7 @@ std::string describeCuts(const parallel::Partition& partition, int cells_per_lay
 
 } // namespace
 
-LoadBalancer::LoadBalancer(const config::Case& simulation_case, const parallel::Communicator& comm,
-                           const Domain& initial)
-    : case_(simulation_case), comm_(comm), initial_(&initial) {
+bool measuredBalance(const config::Case& simulation_case) {
     if (simulation_case.parallel.balance != "cells" &&
         simulation_case.parallel.balance != "measured")
         throw InputError(simulation_case.source_path + ": parallel.balance = '" +
@@ -58,6 +56,13 @@ LoadBalancer::LoadBalancer(const config::Case& simulation_case, const parallel::
             ": parallel.balance = 'measured' moves slab cuts; it needs "
             "parallel.partitioner = 'slab' (not '" +
             std::string(config::partitionerName(simulation_case.parallel.partitioner)) + "')");
+    return measured;
+}
+
+LoadBalancer::LoadBalancer(const config::Case& simulation_case, const parallel::Communicator& comm,
+                           const Domain& initial)
+    : case_(simulation_case), comm_(comm), initial_(&initial) {
+    const bool measured = measuredBalance(simulation_case);
     active_ = measured && comm.size() > 1;
     check_every_ =
         std::max<std::int64_t>(1, std::llround(simulation_case.parallel.rebalance_interval /

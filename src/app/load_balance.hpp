@@ -25,6 +25,10 @@
 
 namespace tubebed::app {
 
+// Whether the case asks for the measured balance; throws InputError on a bad parallel.balance
+// or one that needs a slab partition it does not have.
+bool measuredBalance(const config::Case& simulation_case);
+
 class LoadBalancer {
 public:
     // `initial` must outlive the balancer (the first loop is built on it). Inactive unless the

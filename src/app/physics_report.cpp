@@ -3,11 +3,15 @@
 #include "app/coupled_run.hpp"
 #include "app/domain.hpp"
 #include "app/simulation.hpp"
+#include "core/error.hpp"
 #include "core/log.hpp"
 #include "core/timer.hpp"
 #include "dem/dem_system.hpp"
+#include "dem/timestep.hpp"
 #include "fields/local_mesh.hpp"
 #include "fluid/fluid_solver.hpp"
+#include "io/case_mesh.hpp"
+#include "mesh/mesh.hpp"
 #include "parallel/ghosts.hpp"
 
 #include <algorithm>
@@ -123,6 +127,25 @@ std::string marginal(double with, double without) {
 }
 
 } // namespace
+
+void checkBeforeRun(const config::Case& c) {
+    if (!c.physics.fluid && !c.physics.particles)
+        throw InputError(c.source_path +
+                         ": physics.fluid and physics.particles are both false: nothing to run");
+    const mesh::Mesh mesh = io::loadCaseMesh(c.mesh);
+    for (const config::Species& species : c.species)
+        if (species.diameter >= 2.0 * mesh.wallRadius())
+            throw InputError(c.source_path + ": species '" + species.name + "' diameter " +
+                             std::to_string(species.diameter) +
+                             " m does not fit the mesh's tube of diameter " +
+                             std::to_string(2.0 * mesh.wallRadius()) + " m");
+    if (c.physics.fluid)
+        fluidSettingsFor(c);
+    if (c.physics.particles)
+        dem::checkTimeStep(demSettingsFor(c, mesh.wallRadius(), mesh.layerZ().back()));
+    if (c.physics.fluid && c.physics.particles)
+        checkCouplingKeys(c);
+}
 
 std::string physicsReport(const config::Case& c, const parallel::Communicator& comm, bool measure) {
     std::ostringstream out;

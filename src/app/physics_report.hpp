@@ -12,6 +12,12 @@
 
 namespace tubebed::app {
 
+// The checks a run makes before its first step that need more than the case file's schema: the
+// mesh (built or read) against the species, the insertion zones against the tube, the DEM step
+// against the Hertz contact times, the fluid settings and the coupling's names and sub-steps.
+// Throws InputError as the run would, so that `tubebed check` fails where `tubebed run` would.
+void checkBeforeRun(const config::Case& simulation_case);
+
 // The listing as YAML comment lines (so that it can follow the resolved case on stdout).
 // measure = false: the models and warnings only. Collective when measuring.
 std::string physicsReport(const config::Case& simulation_case, const parallel::Communicator& comm,

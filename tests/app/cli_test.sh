@@ -37,6 +37,14 @@ expect_status 2 "unknown key" "$tubebed" check "$work/typo.yaml"
 grep -q "did you mean" "$work/err" || fail "unknown key: no suggestion: $(cat "$work/err")"
 
 expect_status 2 "missing case file" "$tubebed" check "$work/does-not-exist.yaml"
+# What a run refuses before its first step, check refuses too: the paper's 1e-5 s DEM step at
+# E = 300 GPa, and a fluid step that is no whole multiple of the DEM step.
+expect_status 2 "DEM step too long" "$tubebed" check --no-cost "$source/cases/paper/II-0.137.yaml" \
+  --set time.dem_dt=1.0e-5
+grep -q "largest allowed step" "$work/err" || fail "check: no step limit in: $(cat "$work/err")"
+expect_status 2 "fractional sub-steps" "$tubebed" check --no-cost "$source/cases/demo.yaml" \
+  --set time.dem_dt=1.5e-5
+grep -q "whole multiple" "$work/err" || fail "check: no sub-step message in: $(cat "$work/err")"
 expect_status 2 "bad --set value" "$tubebed" check "$source/cases/demo.yaml" --set fluid.density=-1
 grep -q "fluid.density" "$work/err" || fail "bad --set: message does not name the key"
 

@@ -1,3 +1,5 @@
+# A scene for `tubebed selftest` only: its 1000 beads overflow the tube as a run would insert
+# them, and `tubebed run` (and `check`) refuse it for that.
 # The smallest scene that exercises every communication path: the 4 000-cell test tube with
 # the paper's two species, 500 + 500 particles spread over the tube so that every cut has ghosts.
 name: smoke-4k
