@@ -10,7 +10,7 @@
 #                 (then run this script again without --slurm once they finished, to compare)
 #   --only PAT    only the runs whose name matches the shell pattern PAT (e.g. 'I-*')
 #   --preview     the quick preview instead (cases/preview/quick.yaml over each run's file:
-#                 softened moduli, 8 000 cells; about 15 minutes a run) into runs/paper-preview/
+#                 softened moduli, 8 000 cells; about 20 minutes a run) into runs/paper-preview/
 #   --set K=V     passed to every run (e.g. --set time.end=5 for a short campaign)
 # Resumable: a run whose folder holds DONE is skipped; an unfinished one continues from its
 # checkpoint.h5 (written every output.checkpoint_interval), or starts again if it has none.
