@@ -10,10 +10,15 @@ ranks (tests/app/CMakeLists.txt). Usage: check_partition.py REFERENCE_DIR OTHER_
   same up to reduction order. The bounds are those tolerances carried through one step's
   forces, with a factor 10 of room (measured: mean z 1.2e-9, mean v_z 5e-10 m/s, inlet
   p_rgh 1.4e-6 and 2.1e-6 for slab and METIS).
-- A run with the measured load balance (its log says "rebalanced"): the first 60 steps, across
-  its first rebuild on new cuts (after step 25) and the trial's verdict (step 45), to the same
-  bounds: a rebuild takes the loop's whole state, so only the partition changes. Its log must
-  show the rebuild, or the check would test nothing.
+- A run with the measured load balance (its log says "rebalanced"): over the first 60 steps,
+  across its first rebuild on new cuts (after step 25) and the trial's verdict (step 45), it
+  may differ from the reference at most 10 times as much as the 2-rank slab run does over the
+  same steps (floors: a tenth of the 20-step bounds). A rebuild takes the loop's whole state, so
+  only the partition changes, and partition differences grow by themselves after 40 steps
+  (measured, slab: mean z 2.4e-9, v_z 5.6e-8 m/s, inlet p 1.2e-4 by step 60; the balanced run
+  1.2e-8, 1.1e-7, 1.9e-4 with two rebuilds): a rebuild that lost state (contact history, held
+  forces, the previous velocity) has to stand out from that partition noise by a factor 10 to
+  fail it. Its log must show the rebuild, or the check would test nothing.
 - The whole run (monitor.csv, last 0.1 s): the mean z_top and z_int agree within 2 % (the
   issue's bound): by then the DEM's chaos has amplified those differences into a different
   but statistically equal bed.
@@ -33,23 +38,34 @@ def main(reference, others):
     late = ref_monitor["time"] >= ref_monitor["time"][-1] - 0.1
     ref_heights = {k: ref_monitor[k][late].mean() for k in ("z_top", "z_int")}
     all_ref_steps = read(f"{reference}/coupling.csv")
-    for other in others:
-        with open(f"{other}/log.txt", encoding="utf-8") as handle:
-            balanced = "rebalanced" in handle.read()
-        if "balanced" in other and not balanced:
-            failures.append(f"{other}: the log shows no rebalance")
-        count = 60 if balanced else 20
+
+    def deviations(other, count):
         ref_steps = all_ref_steps[:count]
         steps = read(f"{other}/coupling.csv")[:count]
         dz = np.max(np.abs(steps["mean_z"] / ref_steps["mean_z"] - 1))
         dv = np.max(np.abs(steps["mean_vz"] - ref_steps["mean_vz"]))
         dp = np.max(np.abs(steps["inlet_pressure"] - ref_steps["inlet_pressure"]) /
                     np.maximum(np.abs(ref_steps["inlet_pressure"]), 1.0))
-        print(f"{other}: first {count} steps: mean z {dz:.2e} (relative), mean v_z {dv:.2e} "
-              f"m/s, inlet p_rgh {dp:.2e} (relative)")
-        if not (dz < 1e-8 and dv < 1e-6 and dp < 1e-4):
-            failures.append(f"{other}: the first {count} steps differ beyond the solver "
-                            "tolerance")
+        return np.array([dz, dv, dp])
+
+    tolerance = np.array([1e-8, 1e-6, 1e-4])  # mean z (relative), mean v_z (m/s), inlet p
+    for other in others:
+        with open(f"{other}/log.txt", encoding="utf-8") as handle:
+            balanced = "rebalanced" in handle.read()
+        if "balanced" in other and not balanced:
+            failures.append(f"{other}: the log shows no rebalance")
+        count = 60 if balanced else 20
+        found = deviations(other, count)
+        if balanced:
+            slab = [o for o in others if o.endswith("slab")]
+            bound = 10 * np.maximum(deviations(slab[0], count), tolerance / 10) if slab else tolerance
+        else:
+            bound = tolerance
+        print(f"{other}: first {count} steps: mean z {found[0]:.2e} (relative), mean v_z "
+              f"{found[1]:.2e} m/s, inlet p_rgh {found[2]:.2e} (relative); bounds "
+              f"{bound[0]:.1e}, {bound[1]:.1e}, {bound[2]:.1e}")
+        if not np.all(found < bound):
+            failures.append(f"{other}: the first {count} steps differ beyond the bounds")
         monitor = read(f"{other}/monitor.csv")
         late = monitor["time"] >= monitor["time"][-1] - 0.1
         for key, value in ref_heights.items():
