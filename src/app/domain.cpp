@@ -29,16 +29,20 @@ mesh::Mesh loadMesh(const config::Case& simulation_case) {
               << quality.max_aspect_ratio << ", max non-orthogonality "
               << quality.max_non_orthogonality_deg << " deg, max skewness " << quality.max_skewness
               << " (" << wallSeconds() - start << " s)";
+    checkSpeciesFit(simulation_case, mesh);
+    return mesh;
+}
+
+} // namespace
+
+void checkSpeciesFit(const config::Case& simulation_case, const mesh::Mesh& mesh) {
     for (const config::Species& species : simulation_case.species)
         if (species.diameter >= 2.0 * mesh.wallRadius())
             throw InputError(simulation_case.source_path + ": species '" + species.name +
                              "' diameter " + std::to_string(species.diameter) +
                              " m does not fit the mesh's tube of diameter " +
                              std::to_string(2.0 * mesh.wallRadius()) + " m");
-    return mesh;
 }
-
-} // namespace
 
 Domain buildDomain(const config::Case& simulation_case, const parallel::Communicator& comm) {
     Domain domain{loadMesh(simulation_case), {}, {}, {}, {}};

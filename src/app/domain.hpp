@@ -25,6 +25,9 @@ struct Domain {
     int ownerOf(const Vec3& position) const;
 };
 
+// Throws InputError naming the species whose beads do not fit the mesh's tube.
+void checkSpeciesFit(const config::Case& simulation_case, const mesh::Mesh& mesh);
+
 // Builds (or reads) the mesh, partitions it and builds the halo plan; logs the mesh quality and
 // the partition report. Collective.
 Domain buildDomain(const config::Case& simulation_case, const parallel::Communicator& comm);

@@ -133,12 +133,7 @@ void checkBeforeRun(const config::Case& c) {
         throw InputError(c.source_path +
                          ": physics.fluid and physics.particles are both false: nothing to run");
     const mesh::Mesh mesh = io::loadCaseMesh(c.mesh);
-    for (const config::Species& species : c.species)
-        if (species.diameter >= 2.0 * mesh.wallRadius())
-            throw InputError(c.source_path + ": species '" + species.name + "' diameter " +
-                             std::to_string(species.diameter) +
-                             " m does not fit the mesh's tube of diameter " +
-                             std::to_string(2.0 * mesh.wallRadius()) + " m");
+    checkSpeciesFit(c, mesh);
     if (c.physics.fluid)
         fluidSettingsFor(c);
     if (c.physics.particles)
