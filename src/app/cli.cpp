@@ -49,6 +49,8 @@ options:
                          without a settling stage of its own
   --set KEY=VALUE        override one case key, e.g. --set parallel.partitioner=metis
                          (repeatable; the value is YAML, validated like the file)
+  -v, --verbose          log every step: pressure iterations per solve, residuals, void
+                         fraction and momentum balance (into log.txt and the terminal)
   -h, --help             this text
 
 The run folder receives case.yaml (the resolved case) and log.txt.
@@ -82,6 +84,7 @@ struct CommandLine {
     bool help = false;
     bool schema = false;
     bool measure_cost = true; // check: the calibration run
+    bool verbose = false;     // run: every step logged
 };
 
 CommandLine parseCommandLine(int argc, char** argv) {
@@ -117,6 +120,8 @@ CommandLine parseCommandLine(int argc, char** argv) {
             line.restart_dir = value_of(arg);
         else if (line.command == "run" && arg == "--from")
             line.from_dir = value_of(arg);
+        else if (line.command == "run" && (arg == "-v" || arg == "--verbose"))
+            line.verbose = true;
         else if (arg == "--set") {
             const std::string assignment = value_of(arg);
             if (assignment.find('=') == std::string::npos)
@@ -176,6 +181,8 @@ int runCommand(const CommandLine& line, const parallel::Communicator& comm) {
                                                           : line.run_dir;
     if (!line.restart_dir.empty() && !line.from_dir.empty())
         throw UsageError{"--restart and --from exclude each other"};
+    if (line.verbose)
+        log().setLevel(LogLevel::debug);
     Simulation simulation(simulation_case, comm, run_dir, line.restart_dir, line.from_dir);
     return simulation.run() ? 0 : exit_stopped;
 }

@@ -8,6 +8,8 @@
 #include <algorithm>
 #include <cmath>
 #include <string>
+#include <tuple>
+#include <utility>
 
 namespace tubebed::coupling {
 
@@ -55,19 +57,27 @@ std::vector<Real> heatKernelCoefficients(Real spectrum, Real tolerance) {
 struct DiffusionSmoother::Separable {
     std::size_t cells_per_layer = 0;
     int layers = 0;
-    Eigen::MatrixXd deposit_xy; // D_xy = exp(−τ A_xy M_xy⁻¹), columns sum to 1
-    Eigen::MatrixXd sample_xy;  // its transpose, stored for a plain product
-    Eigen::MatrixXd deposit_z;  // D_z, entries below 1e-13 of the largest dropped
-    int band = 0;               // D_z(i, j) = 0 for |i − j| > band
+    // D_xy = exp(−τ A_xy M_xy⁻¹) = xy_left xy_right^T, truncated to the modes whose decay
+    // exceeds 1e-15 (a few dozen of the cross-section's hundreds of cells at the default
+    // bandwidth): the product costs 2 r instead of cpl multiply-adds per entry.
+    Eigen::MatrixXd xy_left;   // M^{1/2} V_r e^{−τΛ_r}
+    Eigen::MatrixXd xy_right;  // M^{−1/2} V_r
+    Eigen::MatrixXd deposit_z; // D_z, entries below 1e-13 of the largest dropped
+    int band = 0;              // D_z(i, j) = 0 for |i − j| > band
     int first_active = 0, last_active = -1;
     int local_first_layer = 0, local_last_layer = -1; // layers holding this rank's local cells
     mutable std::vector<Real> gathered, scratch;
+    mutable Eigen::MatrixXd modal; // the cross-section product's modal stage, reused
 };
 
 namespace {
 
-// exp(−τ A M⁻¹) for a symmetric A and diagonal M > 0, through S = M^{-1/2} A M^{-1/2}.
-Eigen::MatrixXd depositKernel(const Eigen::MatrixXd& a, const Eigen::VectorXd& m, Real tau) {
+// exp(−τ A M⁻¹) for a symmetric A and diagonal M > 0, through S = M^{-1/2} A M^{-1/2} = V Λ Vᵀ:
+// M^{1/2} V e^{−τΛ} Vᵀ M^{-1/2}, returned as its two factors over the modes whose decay is above
+// `cut` (all of them for cut = 0). The constant mode (λ = 0) is always kept and the others are
+// M-orthogonal to it, so a truncated kernel still conserves the total.
+std::pair<Eigen::MatrixXd, Eigen::MatrixXd>
+kernelFactors(const Eigen::MatrixXd& a, const Eigen::VectorXd& m, Real tau, Real cut) {
     const Eigen::VectorXd root = m.cwiseSqrt();
     const Eigen::VectorXd inverse_root = root.cwiseInverse();
     const Eigen::MatrixXd s = inverse_root.asDiagonal() * a * inverse_root.asDiagonal();
@@ -75,9 +85,20 @@ Eigen::MatrixXd depositKernel(const Eigen::MatrixXd& a, const Eigen::VectorXd& m
     if (eigen.info() != Eigen::Success)
         throw InternalError("diffusion smoothing: eigendecomposition failed");
     const Eigen::VectorXd decay = (-tau * eigen.eigenvalues().cwiseMax(0.0)).array().exp();
-    Eigen::MatrixXd d = root.asDiagonal() * eigen.eigenvectors() * decay.asDiagonal() *
-                        eigen.eigenvectors().transpose() * inverse_root.asDiagonal();
-    return d;
+    // Eigenvalues ascend, so the kept modes are the leading columns.
+    Eigen::Index kept = 0;
+    while (kept < decay.size() && decay[kept] > cut)
+        ++kept;
+    kept = std::max<Eigen::Index>(kept, 1);
+    const auto modes = eigen.eigenvectors().leftCols(kept);
+    Eigen::MatrixXd left = root.asDiagonal() * modes * decay.head(kept).asDiagonal();
+    Eigen::MatrixXd right = inverse_root.asDiagonal() * modes;
+    return {std::move(left), std::move(right)};
+}
+
+Eigen::MatrixXd depositKernel(const Eigen::MatrixXd& a, const Eigen::VectorXd& m, Real tau) {
+    const auto [left, right] = kernelFactors(a, m, tau, 0.0);
+    return left * right.transpose();
 }
 
 bool close(Real a, Real b) {
@@ -155,7 +176,7 @@ std::unique_ptr<DiffusionSmoother::Separable> makeSeparable(const mesh::Mesh& me
     separable->layers = layers;
     separable->first_active = 0;
     separable->last_active = layers - 1;
-    separable->deposit_xy = depositKernel(a_xy, area, tau);
+    std::tie(separable->xy_left, separable->xy_right) = kernelFactors(a_xy, area, tau, 1e-15);
     separable->deposit_z = depositKernel(a_z, height, tau);
     // Drop the axial tail (≤ 1e-13 of the peak) to get a band; then make every column sum to 1
     // exactly, so that the total deposited is conserved to round-off.
@@ -168,11 +189,9 @@ std::unique_ptr<DiffusionSmoother::Separable> makeSeparable(const mesh::Mesh& me
             else
                 separable->band = std::max(separable->band, std::abs(i - j));
         }
-    for (Eigen::MatrixXd* d : {&separable->deposit_xy, &dz}) {
-        *d = d->cwiseMax(0.0); // exp(−τL) of a graph Laplacian is ≥ 0: clear round-off below 0
-        for (Eigen::Index j = 0; j < d->cols(); ++j)
-            d->col(j) /= d->col(j).sum();
-    }
+    dz = dz.cwiseMax(0.0); // exp(−τL) of a graph Laplacian is ≥ 0: clear round-off below 0
+    for (Eigen::Index j = 0; j < dz.cols(); ++j)
+        dz.col(j) /= dz.col(j).sum();
     return separable;
 }
 
@@ -228,7 +247,6 @@ DiffusionSmoother::DiffusionSmoother(const CouplingCells& cells,
     if (settings.separable && settings.scheme == DiffusionScheme::heat_kernel && tau_ > 0)
         separable_ = makeSeparable(mesh, tau_);
     if (separable_) {
-        separable_->sample_xy = separable_->deposit_xy.transpose();
         const auto cpl = separable_->cells_per_layer;
         separable_->local_first_layer = separable_->layers;
         for (LocalIndex l = 0; l < cells.numLocal(); ++l) {
@@ -402,6 +420,10 @@ void DiffusionSmoother::heatKernel(std::span<Real> values, int components, bool 
         values[i] = result[i];
 }
 
+int DiffusionSmoother::crossSectionModes() const {
+    return separable_ ? static_cast<int>(separable_->xy_left.cols()) : 0;
+}
+
 void DiffusionSmoother::setActiveLayers(int first, int last) {
     if (!separable_)
         return;
@@ -438,6 +460,16 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
     const auto out_layers = static_cast<std::size_t>(out_hi - out_lo + 1);
     const std::size_t layer_size = cpl * k;
 
+    // Layer-major, and within a layer component-major: a layer is a cpl × k column-major block,
+    // so consecutive layers form one cpl × (layers·k) matrix and the cross-section factor is a
+    // single matrix product over all of them (per-layer products with k ≤ 12 columns ran at a
+    // fraction of the speed).
+    const auto layerBlock = [&](std::vector<Real>& data, int first_layer, int count) {
+        return Eigen::Map<Eigen::MatrixXd>(
+            data.data() + static_cast<std::size_t>(first_layer) * layer_size,
+            static_cast<Eigen::Index>(cpl),
+            static_cast<Eigen::Index>(count) * static_cast<Eigen::Index>(k));
+    };
     std::vector<Real>& in = s.gathered;
     in.assign(in_layers * layer_size, 0.0);
     for (std::size_t l = 0; l < owned; ++l) {
@@ -446,16 +478,12 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
             continue;
         const std::size_t c =
             static_cast<std::size_t>(cells_->globalOf(static_cast<LocalIndex>(l))) % cpl;
-        std::copy_n(values.data() + l * k, k,
-                    in.data() + static_cast<std::size_t>(layer - in_lo) * layer_size + c * k);
+        Real* block = in.data() + static_cast<std::size_t>(layer - in_lo) * layer_size + c;
+        for (std::size_t j = 0; j < k; ++j)
+            block[j * cpl] = values[l * k + j];
     }
     cells_->halo().comm().sumInPlace(std::span<double>(in));
 
-    // A layer's values as a cpl × k row-major matrix (cell rows, component columns).
-    using LayerMatrix = Eigen::Matrix<Real, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
-    using LayerMap = Eigen::Map<LayerMatrix>;
-    const auto cplIndex = static_cast<Eigen::Index>(cpl);
-    const auto kIndex = static_cast<Eigen::Index>(k);
     std::vector<Real>& out = s.scratch;
     out.assign(out_layers * layer_size, 0.0);
     // The two factors commute, and the dense cross-section product is the cost: it runs either
@@ -465,27 +493,31 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
     const int row_lo = std::max(out_lo, s.local_first_layer);
     const int row_hi = std::min(out_hi, s.local_last_layer);
     const bool xy_first = deposit && static_cast<int>(in_layers) < row_hi - row_lo + 1;
-    if (xy_first)
-        for (std::size_t L = 0; L < in_layers; ++L) {
-            LayerMap layer(in.data() + L * layer_size, cplIndex, kIndex);
-            const LayerMatrix smoothed = s.deposit_xy * layer;
-            layer = smoothed;
-        }
+    if (xy_first) {
+        auto block = layerBlock(in, 0, static_cast<int>(in_layers));
+        s.modal.noalias() = s.xy_right.transpose() * block;
+        block.noalias() = s.xy_left * s.modal;
+    }
     for (int row = row_lo; row <= row_hi; ++row) {
-        LayerMap target(out.data() + static_cast<std::size_t>(row - out_lo) * layer_size, cplIndex,
-                        kIndex);
+        Real* target = out.data() + static_cast<std::size_t>(row - out_lo) * layer_size;
         for (int col = std::max(in_lo, row - s.band); col <= std::min(in_hi, row + s.band); ++col) {
             const Real weight = deposit ? s.deposit_z(row, col) : s.deposit_z(col, row);
-            if (weight != 0)
-                target += weight *
-                          LayerMap(in.data() + static_cast<std::size_t>(col - in_lo) * layer_size,
-                                   cplIndex, kIndex);
+            if (weight == 0)
+                continue;
+            const Real* source = in.data() + static_cast<std::size_t>(col - in_lo) * layer_size;
+            for (std::size_t e = 0; e < layer_size; ++e)
+                target[e] += weight * source[e];
         }
-        if (xy_first)
-            continue;
-        const LayerMatrix smoothed =
-            deposit ? LayerMatrix(s.deposit_xy * target) : LayerMatrix(s.sample_xy * target);
-        target = smoothed;
+    }
+    if (!xy_first && row_hi >= row_lo) {
+        auto block = layerBlock(out, row_lo - out_lo, row_hi - row_lo + 1);
+        if (deposit) {
+            s.modal.noalias() = s.xy_right.transpose() * block;
+            block.noalias() = s.xy_left * s.modal;
+        } else {
+            s.modal.noalias() = s.xy_left.transpose() * block;
+            block.noalias() = s.xy_right * s.modal;
+        }
     }
     for (std::size_t l = 0; l < local; ++l) {
         const int layer = layerOf(l);
@@ -496,8 +528,9 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
         }
         const std::size_t c =
             static_cast<std::size_t>(cells_->globalOf(static_cast<LocalIndex>(l))) % cpl;
-        std::copy_n(out.data() + static_cast<std::size_t>(layer - out_lo) * layer_size + c * k, k,
-                    destination);
+        const Real* block = out.data() + static_cast<std::size_t>(layer - out_lo) * layer_size + c;
+        for (std::size_t j = 0; j < k; ++j)
+            destination[j] = block[j * cpl];
     }
 }
 

@@ -70,6 +70,8 @@ public:
     // not computed (left 0). Default: every layer; first > last: none.
     void setActiveLayers(int first, int last);
     bool isSeparable() const { return separable_ != nullptr; }
+    // Cross-section modes the separable kernel keeps (0 when not separable).
+    int crossSectionModes() const;
 
     // values: numLocal() × components, interleaved. Reads the owned entries; on return the owned
     // entries hold the smoothed field and the halo entries are refreshed. Collective.

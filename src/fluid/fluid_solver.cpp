@@ -36,8 +36,10 @@ std::string StepReport::format() const {
     line << "fluid step " << step << " t=" << std::setprecision(6) << time << " p-its";
     for (const auto& solve : pressure)
         line << ' ' << solve.iterations;
-    line << std::setprecision(3) << " p-res "
-         << (pressure.empty() ? 0.0 : pressure.back().final_residual) << " U-its "
+    line << std::setprecision(3) << " p-res0";
+    for (const auto& solve : pressure)
+        line << ' ' << solve.initial_residual;
+    line << " p-res " << (pressure.empty() ? 0.0 : pressure.back().final_residual) << " U-its "
          << momentum_iterations[0] << '/' << momentum_iterations[1] << '/' << momentum_iterations[2]
          << " U-res "
          << std::max({momentum_final_residual[0], momentum_final_residual[1],

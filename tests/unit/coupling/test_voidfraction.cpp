@@ -572,7 +572,9 @@ TEST(VoidFraction, SeparableKernelIsTheChebyshevOperator) {
         EXPECT_LT(sample_error, 1e-9) << "sample (|u| ≤ 1)";
         EXPECT_NEAR(world.sum(deposited), total, 1e-12 * total);
         if (world.isRoot())
-            std::printf("separable vs Chebyshev (%s): deposit %.2e, sample %.2e\n",
+            std::printf("separable (%d of %d cross-section modes) vs Chebyshev (%s): deposit "
+                        "%.2e, sample %.2e\n",
+                        separable.crossSectionModes(), static_cast<int>(m.cellsPerLayer()),
                         cut == Cut::slab ? "slab" : "metis", deposit_error, sample_error);
     }
 }
