@@ -18,6 +18,7 @@ SUBCOMMANDS = (
     "movie",
     "fields",
     "compare",
+    "equilibrium",
     "report",
     "stability",
     "pareto",

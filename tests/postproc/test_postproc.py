@@ -458,3 +458,32 @@ def test_pareto_of_a_sweep_without_a_finished_point(tmp_path):
         assert result.returncode == 2, result.stdout + result.stderr
         assert result.stderr.startswith("postproc pareto: ")
     assert "no finished point" in result.stderr or "not a folder" in result.stderr
+
+
+def test_equilibrium_of_the_ergun_branch_is_the_textbook_fluidization_balance(tmp_path):
+    """At a chosen ε ≤ 0.8 the superficial velocity that fluidizes the bed follows from Ergun's
+    pressure drop equal to the buoyant weight per volume, a quadratic in U solved here in closed
+    form; the drag law as the code writes it (β/V_p, plus the pressure gradient) must return that
+    same ε. Bisection to 2^-80 of the bracket, so 1e-9 is round-off, not a fit."""
+    from postproc import equilibrium
+    d, rho_p, rho, mu = 6.0e-3, 3690.0, 1000.0, 1.0e-3
+    for eps in (0.45, 0.6, 0.75):
+        # 1.75 ρ (1-ε)/(ε³ d) U² + 150 μ (1-ε)²/(ε³ d²) U − (1-ε)(ρ_p − ρ) g = 0
+        a = 1.75 * rho * (1 - eps) / (eps ** 3 * d)
+        b = 150 * mu * (1 - eps) ** 2 / (eps ** 3 * d * d)
+        c = -(1 - eps) * (rho_p - rho) * equilibrium.GRAVITY
+        velocity = (-b + math.sqrt(b * b - 4 * a * c)) / (2 * a)
+        found = equilibrium.equilibrium_eps(equilibrium.gidaspow, d, rho_p, velocity, rho, mu)
+        assert found == pytest.approx(eps, abs=1e-9), (eps, velocity)
+    # Heights: the layer holds its solid volume at 1 - ε, species 1 below species 2.
+    run = equilibrium.paper_runs()[0]
+    p = equilibrium.predict(run)["gidaspow"]
+    area = math.pi * run["D"] ** 2 / 4
+    solid1 = 150 * math.pi * 6.0e-3 ** 3 / 6
+    assert p["z_int"] == pytest.approx(solid1 / (area * (1 - p["eps"][0])) / run["D"], rel=1e-12)
+    out = run_cli("equilibrium", "--out", str(tmp_path))
+    assert "| I-0.137 |" in out and "| IV-0.164 |" in out
+    rows = read_csv(tmp_path / "equilibrium.csv")
+    assert len(rows) == 8 and all(float(r["z_top_gidaspow"]) > float(r["z_int_gidaspow"])
+                                  for r in rows)
+    assert os.path.getsize(tmp_path / "equilibrium.png") > 10000
