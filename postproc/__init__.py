@@ -19,6 +19,7 @@ SUBCOMMANDS = (
     "fields",
     "compare",
     "equilibrium",
+    "support",
     "report",
     "stability",
     "pareto",

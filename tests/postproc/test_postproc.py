@@ -3,6 +3,7 @@ straight-line paths their length, a regular packing its profiles and heights; ev
 subcommand runs from the command line and writes its figures and tables; z_top and z_int
 agree with the simulator's C++ to the last bit."""
 
+import argparse
 import csv
 import math
 import os
@@ -487,3 +488,52 @@ def test_equilibrium_of_the_ergun_branch_is_the_textbook_fluidization_balance(tm
     assert len(rows) == 8 and all(float(r["z_top_gidaspow"]) > float(r["z_int_gidaspow"])
                                   for r in rows)
     assert os.path.getsize(tmp_path / "equilibrium.png") > 10000
+
+
+def test_support_tells_a_fluidized_bed_from_plugs_and_a_jam(tmp_path):
+    """Three synthetic beds of the same 100 beads: an expanded bed moving at cm/s with the
+    fluid carrying its weight exactly (Δp = W: Δp/W = 1 to round-off), the same bed cut in
+    two by a 1.5 D gap (the longest empty stretch is the gap, to the 2 mm slices plus the
+    beads' round ends), and the first bed at rest (jammed)."""
+    rng = np.random.default_rng(3)
+    species = np.array([1] * 40 + [2] * 60, dtype=np.int32)
+    radius = np.where(species == 1, 0.003, 0.0024)
+    ids = np.arange(100, dtype=np.int64)
+    bed = synthetic.deposit(radius, rng)
+    bed[:, 2] *= 1.2
+    rho = np.where(species == 1, 3690.0, 2760.0)
+    area = math.pi * synthetic.D ** 2 / 4
+    weight = np.sum((rho - 1000.0) * 9.81 * 4 / 3 * math.pi * radius ** 3) / area
+    times = np.arange(0.0, 4.0001, 0.1)
+    gap = 1.5 * synthetic.D
+    split = bed.copy()
+    upper = split[:, 2] > np.median(split[:, 2])
+    split[upper, 2] += gap
+    moving = 0.02 * rng.standard_normal((len(times), 100, 3))
+    answers = {}
+    for name, positions, velocity in (("fluidized", bed, moving), ("plugs", split, moving),
+                                      ("jammed", bed, np.zeros_like(moving))):
+        run_dir = tmp_path / name
+        os.makedirs(run_dir)
+        text = synthetic.case_yaml(counts=(40, 60), name=name)
+        (run_dir / "case.yaml").write_text(text, encoding="utf-8")
+        synthetic.write_particles(str(run_dir / "particles.h5"), times, ids, species, radius,
+                                  np.repeat(positions[None], len(times), axis=0), text, rng,
+                                  velocity=velocity)
+        synthetic.monitor_csv(str(run_dir), times, np.full(len(times), weight))
+        answers[name] = str(run_dir)
+    from postproc import support
+    rows = {r["run"]: r for r in support.main(argparse.Namespace(
+        run_dir=list(answers.values()), after=None, out=str(tmp_path / "out")))["rows"]}
+    assert rows["fluidized"]["support"] == pytest.approx(1.0, rel=1e-9)
+    assert [rows[n]["state"] for n in ("fluidized", "plugs", "jammed")] == \
+        ["fluidized", "plugs", "jammed"]
+    # The empty stretch: from the top of the lower half's highest bead to the bottom of the
+    # upper half's lowest, give or take the 2 mm slices at both ends, and longer by the thin
+    # caps of beads that fill less than 5 % of a slice (at most a few mm here).
+    clear = (np.min(split[upper, 2] - radius[upper]) - np.max(split[~upper, 2] + radius[~upper]))
+    assert clear / synthetic.D - 2 * support.SLICE / synthetic.D <= rows["plugs"]["gap"] <= \
+        clear / synthetic.D + 0.25
+    assert rows["fluidized"]["gap"] < 0.5
+    assert rows["jammed"]["at_rest"] == 1.0 and rows["fluidized"]["at_rest"] < 0.1
+    assert os.path.exists(tmp_path / "out" / "support.md")
