@@ -128,6 +128,26 @@ for name in "${runs[@]}"; do
 done
 if [[ ${#finished[@]} -gt 0 ]]; then
   python=$(tubebed_python)
-  "$python" -m postproc compare "${finished[@]}" --out "$out/post" | tee "$out/RESULTS.md"
+  "$python" -m postproc compare "${finished[@]}" --out "$out/post"
+  "$python" -m postproc support "${finished[@]}" --out "$out/post" >/dev/null
+  "$python" -m postproc equilibrium "${finished[@]}" --out "$out/post" >/dev/null
+  {
+    echo "# The paper's runs against the experiment"
+    echo
+    echo "Written by jobs/paper.sh from the finished runs in $out (figures in $out/post)."
+    echo
+    echo "## Bed heights (python3 -m postproc compare)"
+    echo
+    cat "$out/post/compare.md"
+    echo
+    echo "## What carries the bed (python3 -m postproc support)"
+    echo
+    cat "$out/post/support.md"
+    echo
+    echo "## The drag laws' own fully fluidized heights (python3 -m postproc equilibrium)"
+    echo
+    tail -n +5 "$out/post/equilibrium.md"
+  } >"$out/RESULTS.md"
+  echo "paper.sh: $out/RESULTS.md"
 fi
 exit $failed
