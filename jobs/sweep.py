@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """Parameter sweeps: one validated case per point of a grid, run locally or as a Slurm array.
 
-    jobs/sweep.py BASE_CASE GRID.yaml OUT_DIR [--one-at-a-time] [--local [-j N] [-n RANKS]]
-                                              [--slurm [--sbatch-args "..."]]
+    jobs/sweep.py BASE_CASE GRID.yaml OUT_DIR [--one-at-a-time] [--from RUN_DIR]
+                  [--local [-j N] [-n RANKS]] [--slurm [--sbatch-args "..."]]
 
 GRID.yaml maps case keys (as for `tubebed --set`, e.g. fluid.inlet_velocity or
 species[2].count) to lists of values:
@@ -36,6 +36,8 @@ and one column per case key (empty where the point keeps the base value).
 DONE: the sweep resumes where it stopped, and an interrupted coupled point continues from its
 checkpoint); --slurm submits one job array (one task a point)
 through jobs/slurm/run-case.sbatch. Without either, the cases are only written.
+--from RUN_DIR starts every point's flow from the settled bed of RUN_DIR (its settled.h5, as
+`tubebed run --from`): the points then differ only in what acts after t = 0.
 TUBEBED_BIN names the executable (default build/bin/tubebed of this checkout).
 """
 
@@ -277,7 +279,7 @@ def write_cases(base_case, grid, out_dir, one_at_a_time):
     return written
 
 
-def run_local(out_dir, names, jobs, ranks):
+def run_local(out_dir, names, jobs, ranks, settled_from=None):
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
                OMPI_MCA_rmaps_base_oversubscribe="1", OMP_NUM_THREADS="1")
 
@@ -288,8 +290,11 @@ def run_local(out_dir, names, jobs, ranks):
         start = time.time()
         with open(os.path.join(folder, "stdout.txt"), "a") as out:
             # An interrupted coupled point continues from its checkpoint.
-            where = (["--restart", folder] if os.path.exists(os.path.join(folder, "checkpoint.h5"))
-                     else ["-o", folder])
+            if os.path.exists(os.path.join(folder, "checkpoint.h5")):
+                where = ["--restart", folder]
+            else:
+                where = ["-o", folder] + (["--from", os.path.abspath(settled_from)] if settled_from
+                                          else [])
             code = subprocess.call(["mpirun", "-n", str(ranks), tubebed_binary(), "run",
                                     os.path.join(folder, "case.yaml")] + where,
                                    stdout=out, stderr=subprocess.STDOUT, env=env)
@@ -310,7 +315,7 @@ def run_local(out_dir, names, jobs, ranks):
     return failed
 
 
-def submit_slurm(out_dir, names, ranks, sbatch_args):
+def submit_slurm(out_dir, names, ranks, sbatch_args, settled_from=None):
     list_file = os.path.join(out_dir, "array.txt")
     with open(list_file, "w") as f:
         f.write("\n".join(names) + "\n")
@@ -322,6 +327,8 @@ def submit_slurm(out_dir, names, ranks, sbatch_args):
                 f"name=$(sed -n \"$((SLURM_ARRAY_TASK_ID + 1))p\" '{os.path.abspath(list_file)}')\n"
                 f"folder='{os.path.abspath(out_dir)}'/$name\n"
                 "[[ -f $folder/DONE ]] && exit 0\n"
+                + (f"export TUBEBED_FROM='{os.path.abspath(settled_from)}'\n" if settled_from
+                   else "") +
                 f"bash '{os.path.join(ROOT, 'jobs/slurm/run-case.sbatch')}' "
                 "\"$folder/case.yaml\" \"$folder\"\n"
                 "touch \"$folder/DONE\"\n")
@@ -345,7 +352,13 @@ def main(argv):
     parser.add_argument("-j", type=int, default=1, help="--local: points side by side")
     parser.add_argument("-n", type=int, default=2, help="ranks per point")
     parser.add_argument("--sbatch-args", default="", help="--slurm: extra sbatch arguments")
+    parser.add_argument("--from", dest="settled_from", metavar="RUN_DIR", default=None,
+                        help="start every point from the settled bed of RUN_DIR (settled.h5)")
     args = parser.parse_args(argv)
+    if args.settled_from and not os.path.isfile(os.path.join(args.settled_from, "settled.h5")):
+        print(f"sweep: --from {args.settled_from}: no settled.h5 there (a coupled run's folder "
+              "after its settling stage)", file=sys.stderr)
+        return 2
     try:
         with open(args.grid) as f:
             grid = parse_grid(f.read())
@@ -356,9 +369,9 @@ def main(argv):
     names = [name for name, _ in written]
     print(f"sweep: {len(names)} cases in {args.out_dir} (points.csv lists them)")
     if args.local:
-        return 1 if run_local(args.out_dir, names, args.j, args.n) else 0
+        return 1 if run_local(args.out_dir, names, args.j, args.n, args.settled_from) else 0
     if args.slurm:
-        return submit_slurm(args.out_dir, names, args.n, args.sbatch_args)
+        return submit_slurm(args.out_dir, names, args.n, args.sbatch_args, args.settled_from)
     return 0
 
 

@@ -2,7 +2,8 @@
 # One tubebed case on N ranks under Slurm. Usage:
 #   sbatch -n 8 jobs/slurm/run-case.sbatch cases/demo.yaml [RUN_DIR]
 # The run folder defaults to runs/<case stem>-<job id>. Set TUBEBED_BIN to a tubebed built
-# elsewhere (default: build/bin/tubebed of this checkout).
+# elsewhere (default: build/bin/tubebed of this checkout), and TUBEBED_FROM to a run folder
+# holding settled.h5 to start the flow from that settled bed (tubebed run --from).
 #SBATCH --job-name=tubebed
 #SBATCH --ntasks=2
 #SBATCH --time=02:00:00
@@ -39,6 +40,8 @@ echo "tubebed: case $case_file, run folder $run_dir, ${SLURM_NTASKS:-2} ranks"
 if [[ -f "$run_dir/checkpoint.h5" ]]; then
   echo "tubebed: continuing from $run_dir/checkpoint.h5"
   "${launcher[@]}" "$tubebed" run "$case_file" --restart "$run_dir"
+elif [[ -n "${TUBEBED_FROM:-}" ]]; then
+  "${launcher[@]}" "$tubebed" run "$case_file" -o "$run_dir" --from "$TUBEBED_FROM"
 else
   "${launcher[@]}" "$tubebed" run "$case_file" -o "$run_dir"
 fi

@@ -215,3 +215,54 @@ def test_speed_accuracy_grid_is_runnable(tmp_path):
         assert dem_dt <= limit, name
         ratio = fluid_dt / dem_dt
         assert abs(ratio - round(ratio)) <= 1e-6 * ratio, name
+
+
+# ---------------------------------------------------------------------- from a settled bed
+
+def test_from_without_a_settled_bed_is_refused(tmp_path):
+    grid = tmp_path / "grid.yaml"
+    grid.write_text("dem.insertion_seed: [1, 2]\n")
+    result = subprocess.run([sys.executable, os.path.join(ROOT, "jobs", "sweep.py"), POUR,
+                             str(grid), str(tmp_path / "out"), "--from", str(tmp_path)],
+                            capture_output=True, text=True)
+    assert result.returncode == 2 and "no settled.h5" in result.stderr, result.stderr
+    assert not (tmp_path / "out").exists()
+
+
+@needs_tubebed
+def test_from_reaches_every_array_task(tmp_path):
+    """--slurm --from: the array's wrapper hands the settled bed to run-case.sbatch (which
+    passes it to tubebed run --from); sbatch is a stand-in that records its arguments."""
+    settled = tmp_path / "settled-run"
+    settled.mkdir()
+    (settled / "settled.h5").write_bytes(b"")
+    bin_dir = tmp_path / "bin"
+    bin_dir.mkdir()
+    (bin_dir / "sbatch").write_text(f"#!/bin/sh\necho \"$@\" > '{tmp_path}/sbatch-args'\n")
+    (bin_dir / "sbatch").chmod(0o755)
+    grid = tmp_path / "grid.yaml"
+    grid.write_text("dem.insertion_seed: [1, 2]\n")
+    out = tmp_path / "out"
+    env = dict(os.environ, PATH=f"{bin_dir}:{os.environ['PATH']}")
+    result = subprocess.run([sys.executable, os.path.join(ROOT, "jobs", "sweep.py"), POUR,
+                             str(grid), str(out), "--slurm", "--from", str(settled)],
+                            capture_output=True, text=True, env=env)
+    assert result.returncode == 0, result.stdout + result.stderr
+    assert "--array=0-1" in (tmp_path / "sbatch-args").read_text()
+    wrapper = (out / "array.sbatch").read_text()
+    assert f"export TUBEBED_FROM='{settled}'" in wrapper
+    sbatch_script = open(os.path.join(ROOT, "jobs", "slurm", "run-case.sbatch")).read()
+    assert '--from "$TUBEBED_FROM"' in sbatch_script
+
+
+@needs_tubebed
+def test_expansion_study_grid_is_valid(tmp_path):
+    """Every point of jobs/expansion-study/grid.yaml resolves (tubebed check) from its base."""
+    study = os.path.join(ROOT, "jobs", "expansion-study")
+    with open(os.path.join(study, "grid.yaml")) as handle:
+        grid = sweep.parse_grid(handle.read())
+    written = sweep.write_cases(os.path.join(study, "I-0.137-preview.yaml"), grid, str(tmp_path),
+                                True)
+    assert len(written) == 1 + sum(len(v) for v in grid.values())
+    text = (tmp_path / "void_fraction=big_particle" / "case.yaml").read_text()
+    assert 'void_fraction: "big_particle"' in text and "end: 8" in text
