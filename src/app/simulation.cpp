@@ -39,6 +39,17 @@ dem::DemSettings demSettingsFor(const config::Case& c, Real tube_radius, Real tu
         s.drag_coefficient = species.drag_coefficient;
         settings.species.push_back(s);
     }
+    const auto wallMaterial = [](const std::optional<config::WallMaterial>& wall) {
+        std::optional<dem::MaterialSettings> material;
+        if (wall)
+            material =
+                dem::MaterialSettings{wall->youngs_modulus, wall->poisson_ratio, wall->restitution,
+                                      wall->friction, wall->rolling_friction};
+        return material;
+    };
+    settings.walls.tube = wallMaterial(c.walls.tube);
+    settings.walls.bottom = wallMaterial(c.walls.bottom);
+    settings.walls.top = wallMaterial(c.walls.top);
     settings.contact_model = c.dem.contact_model;
     settings.rolling_model = c.dem.rolling_model;
     settings.time_step = c.time.dem_dt;

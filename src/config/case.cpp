@@ -58,6 +58,27 @@ const Schema<MeshSpec>& meshSpecSchema() {
     return schema;
 }
 
+// Keys of a wall's material (`walls.tube`, `walls.bottom`, `walls.top`).
+const Schema<WallMaterial>& wallMaterialSchema() {
+    static const Schema<WallMaterial> schema = [] {
+        Schema<WallMaterial> s;
+        s.real("youngs_modulus", TUBEBED_MEMBER(youngs_modulus), required, greaterThan(0), "Pa",
+               "Young's modulus of the wall.");
+        s.real("poisson_ratio", TUBEBED_MEMBER(poisson_ratio), required, openAbove(0, 0.5), "-",
+               "Poisson ratio of the wall.");
+        s.real("restitution", TUBEBED_MEMBER(restitution), 0.5, openBelow(0, 1), "-",
+               "Normal coefficient of restitution on this wall (a contact takes the mean of "
+               "the particle's and the wall's).");
+        s.real("friction", TUBEBED_MEMBER(friction), 0.5, atLeast(0), "-",
+               "Coulomb friction coefficient on this wall (a contact takes the mean of the "
+               "particle's and the wall's).");
+        s.real("rolling_friction", TUBEBED_MEMBER(rolling_friction), 0.0, atLeast(0), "-",
+               "Rolling friction coefficient on this wall (dem.rolling_model: constant_torque).");
+        return s;
+    }();
+    return schema;
+}
+
 // Keys of each entry of `species`.
 const Schema<Species>& speciesSchema() {
     static const Schema<Species> schema = [] {
@@ -249,6 +270,37 @@ Key<Case> speciesKey() {
     return key;
 }
 
+// `walls.tube`, `walls.bottom`, `walls.top`: an optional map of wall material keys.
+Key<Case> wallKey(const std::string& wall, std::optional<WallMaterial> WallsConfig::*member) {
+    Key<Case> key;
+    key.path = "walls." + wall;
+    key.type = "map";
+    key.default_text = "the particle's own material";
+    key.allowed = "a map of the wall material keys below";
+    key.description = "Material of the " + wall +
+                      " wall; unset, each contact takes the touching particle's material.";
+    key.read = [wall, member](Case& c, const YAML::Node& node, int line,
+                              const ParseContext& context) {
+        if (!node.IsMap())
+            fail(*context.document, line,
+                 "walls." + wall +
+                     " must be a map of material keys (youngs_modulus, "
+                     "poisson_ratio, restitution, friction), not " +
+                     describeNode(node));
+        WallMaterial material;
+        ParseContext inner = context;
+        inner.prefix = "walls." + wall + ".";
+        wallMaterialSchema().read(material, node, line, inner);
+        c.walls.*member = material;
+    };
+    key.write = [member](const Case& c, int child_indent) -> std::optional<std::string> {
+        if (!(c.walls.*member))
+            return std::nullopt;
+        return "\n" + wallMaterialSchema().write(*(c.walls.*member), child_indent);
+    };
+    return key;
+}
+
 const Schema<Case>& caseSchema() {
     static const Schema<Case> schema = [] {
         Schema<Case> s;
@@ -298,6 +350,9 @@ const Schema<Case>& caseSchema() {
         s.vector3("gravity", TUBEBED_MEMBER(gravity), Vec3(0.0, 0.0, -9.81), "m/s²",
                   "Gravitational acceleration; the tube axis is z, the inlet at the bottom.");
         s.add(speciesKey());
+        s.add(wallKey("tube", &WallsConfig::tube));
+        s.add(wallKey("bottom", &WallsConfig::bottom));
+        s.add(wallKey("top", &WallsConfig::top));
         s.real("time.end", TUBEBED_MEMBER(time.end), required, greaterThan(0), "s",
                "Simulated time at which the run stops.");
         s.real("time.fluid_dt", TUBEBED_MEMBER(time.fluid_dt), 5.0e-4, greaterThan(0), "s",
@@ -597,8 +652,9 @@ Real Case::largestParticleDiameter() const {
 bool Case::operator==(const Case& other) const {
     return name == other.name && source_path == other.source_path && mesh == other.mesh &&
            fluid == other.fluid && gravity == other.gravity && species == other.species &&
-           time == other.time && physics == other.physics && dem == other.dem &&
-           coupling == other.coupling && parallel == other.parallel && output == other.output;
+           walls == other.walls && time == other.time && physics == other.physics &&
+           dem == other.dem && coupling == other.coupling && parallel == other.parallel &&
+           output == other.output;
 }
 
 namespace {
@@ -782,6 +838,15 @@ std::string schemaMarkdown() {
         "The keys of each entry of the `species` list.\n"
         "\n" +
         speciesSchema().markdownTable("species[].") +
+        "\n"
+        "## Wall material keys\n"
+        "\n"
+        "The keys of `walls.tube`, `walls.bottom` and `walls.top` (each optional: a wall without "
+        "one takes, in each contact, the touching particle's material), e.g. "
+        "`walls: {tube: {youngs_modulus: 63.0e+9, poisson_ratio: 0.2, friction: 0.2}}` for "
+        "a glass tube.\n"
+        "\n" +
+        wallMaterialSchema().markdownTable("walls.*.") +
         "\n"
         "## Model names\n"
         "\n"

@@ -80,6 +80,22 @@ struct Species {
     bool operator==(const Species&) const = default;
 };
 
+// The material of one wall of the tube (its contacts with every species).
+struct WallMaterial {
+    Real youngs_modulus = 0;
+    Real poisson_ratio = 0;
+    Real restitution = 0;
+    Real friction = 0;
+    Real rolling_friction = 0;
+    bool operator==(const WallMaterial&) const = default;
+};
+
+// Walls without a material of their own take, in each contact, the touching particle's.
+struct WallsConfig {
+    std::optional<WallMaterial> tube, bottom, top;
+    bool operator==(const WallsConfig&) const = default;
+};
+
 struct TimeConfig {
     Real end = 0;
     Real fluid_dt = 0;
@@ -161,6 +177,7 @@ struct Case {
     FluidConfig fluid;
     Vec3 gravity = Vec3::Zero();
     std::vector<Species> species; // species 1 is species.front(), as numbered in the output
+    WallsConfig walls;
     TimeConfig time;
     PhysicsConfig physics;
     DemConfig dem;

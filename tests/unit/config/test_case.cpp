@@ -177,6 +177,22 @@ TEST(CaseFile, ResolvedYamlReadsBackToTheSameCase) {
         EXPECT_NE(resolved.find(key), std::string::npos) << key << "\n" << resolved;
 }
 
+TEST(CaseFile, WallMaterialsAreOptionalAndEchoed) {
+    // Unset walls take the particle's material: nothing is echoed for them.
+    const Case plain = parseCase(minimal_case, "minimal.yaml");
+    EXPECT_FALSE(plain.walls.tube || plain.walls.bottom || plain.walls.top);
+    EXPECT_EQ(resolvedYaml(plain).find("walls:"), std::string::npos);
+    const Case glass =
+        parseCase(minimal_case, "minimal.yaml",
+                  {"walls.tube={youngs_modulus: 6.3e+10, poisson_ratio: 0.2, friction: 0.2}"});
+    ASSERT_TRUE(glass.walls.tube.has_value());
+    EXPECT_FALSE(glass.walls.bottom || glass.walls.top);
+    EXPECT_EQ(glass.walls.tube->friction, 0.2);
+    EXPECT_EQ(glass.walls.tube->restitution, 0.5); // the default
+    EXPECT_TRUE(parseCase(resolvedYaml(glass), "minimal.yaml") == glass) << resolvedYaml(glass);
+    EXPECT_FALSE(glass == plain);
+}
+
 TEST(CaseFile, CommandLineOverridesReplaceOrAddKeys) {
     std::string text = minimal_case;
     text.insert(text.find("time:"), "  - name: sand\n    diameter: 0.001\n    density: 2650\n"

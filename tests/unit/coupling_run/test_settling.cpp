@@ -116,6 +116,22 @@ Real addedMassAcceleration(const Bead& bead) {
     return (bead.density - 1000) * 9.81 / (bead.density + 0.5 * 1000);
 }
 
+// The case's wall materials reach the DEM: the tube's own, the others the particle's (unset).
+TEST(CouplingSettling, CaseWallMaterialsReachTheDem) {
+    const MeshChoice m{4, 4, 10, 0.1};
+    const config::Case c = config::parseCase(
+        caseText(alumina, false, m, 0.01), "walls.yaml",
+        {"walls.tube={youngs_modulus: 6.3e+10, poisson_ratio: 0.22, restitution: 0.9, "
+         "friction: 0.2}"});
+    const dem::DemSettings settings = app::demSettingsFor(c, 0.032, m.length);
+    ASSERT_TRUE(settings.walls.tube.has_value());
+    EXPECT_EQ(settings.walls.tube->youngs_modulus, 6.3e10);
+    EXPECT_EQ(settings.walls.tube->poisson_ratio, 0.22);
+    EXPECT_EQ(settings.walls.tube->restitution, 0.9);
+    EXPECT_EQ(settings.walls.tube->friction, 0.2);
+    EXPECT_FALSE(settings.walls.bottom.has_value() || settings.walls.top.has_value());
+}
+
 TEST(CouplingSettling, OneWayTerminalVelocityAndAddedMass) {
     // One-way: the fluid stays at rest, so a coarse mesh is enough.
     const MeshChoice coarse{2, 2, 20, 0.8};

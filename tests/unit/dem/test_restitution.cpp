@@ -85,5 +85,39 @@ TEST(DemRestitution, ElasticImpactsMatchHertzDurationAndPeakForce) {
             }
 }
 
+// A wall of its own material (glass-like: softer and more elastic than alumina): the impact
+// takes the mixed pair's constants, e = the mean of the two (0.5 and 0.9: the law's exact value
+// for 0.7) and E* of the two materials in series, so the Hertz duration at zero damping
+// changes by exactly the ratio of (m² / (r E*²))^(1/5) against the alumina wall; 1 % as
+// validation 1 (the step resolves the contact at 0.02 T_H).
+TEST(DemRestitution, AWallOfItsOwnMaterialTakesTheMixedConstants) {
+    dem::DemSettings s = testing::paperSettings(0.5, 0.5);
+    const dem::MaterialSettings glass{63.0e9, 0.22, 0.9, 0.2, 0.0};
+    s.walls.bottom = glass;
+    const Real e_law = testing::exactLawRestitution(dem::restitutionBeta(0.5 * (0.5 + 0.9)));
+    for (Real v : impact_speeds) {
+        testing::CollisionSpec spec{1, 0, v, 0, s.time_step, 2.37};
+        const auto r = testing::collide(s, spec);
+        std::printf("alumina on a glass wall at %.2f m/s: e = %.5f (law %.5f)\n", v, r.restitution,
+                    e_law);
+        EXPECT_NEAR(r.restitution / e_law - 1, 0, 0.01) << v << " m/s";
+    }
+    dem::DemSettings elastic_own = testing::paperSettings(1.0, 0.5);
+    dem::DemSettings elastic_glass = elastic_own;
+    elastic_glass.walls.bottom = dem::MaterialSettings{63.0e9, 0.22, 1.0, 0.2, 0.0};
+    const testing::CollisionSpec spec{1, 0, 0.2, 0, elastic_own.time_step, 2.37};
+    const auto own = testing::collide(elastic_own, spec);
+    const auto on_glass = testing::collide(elastic_glass, spec);
+    const auto& alumina = elastic_own.species[0].material;
+    const auto star = [&](const dem::MaterialSettings& wall) {
+        return 1 / ((1 - alumina.poisson_ratio * alumina.poisson_ratio) / alumina.youngs_modulus +
+                    (1 - wall.poisson_ratio * wall.poisson_ratio) / wall.youngs_modulus);
+    };
+    // T_H ∝ E*^(-2/5) at the same mass, radius and speed.
+    const Real expected = std::pow(star(alumina) / star(*elastic_glass.walls.bottom), 0.4);
+    EXPECT_NEAR(on_glass.duration / own.duration / expected - 1, 0, 0.01)
+        << on_glass.duration << " s against " << own.duration << " s";
+}
+
 } // namespace
 } // namespace tubebed

@@ -1,0 +1,16 @@
+# expect: walls.top must be a map of material keys
+name: bad
+mesh:
+  spec: ../../../../mesh/tube-4k.yaml
+fluid:
+  inlet_velocity: 0.137
+species:
+  - name: alumina
+    diameter: 0.006
+    density: 3690
+    youngs_modulus: 300.0e+9
+    poisson_ratio: 0.21
+time:
+  end: 1.0
+walls:
+  top: glass
