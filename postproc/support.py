@@ -77,7 +77,8 @@ def analyse(run_dir, after=None):
     at_rest = float(np.mean(speeds < AT_REST))
     with_gap = float(np.mean(gaps > 0.5))
     state = "jammed" if at_rest > 0.5 else "plugs" if with_gap > 0.5 else "fluidized"
-    return {"run": run.name, "window": (start, end), "support": support,
+    return {"run": os.path.basename(os.path.normpath(run_dir)), "window": (start, end),
+            "support": support,
             "rms_speed": float(np.sqrt(np.mean(speeds ** 2))), "at_rest": at_rest,
             "gap": float(np.mean(gaps)), "with_gap": with_gap, "state": state,
             "snapshots": int(window.size)}
