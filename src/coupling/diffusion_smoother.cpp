@@ -60,8 +60,11 @@ struct DiffusionSmoother::Separable {
     // D_xy = exp(−τ A_xy M_xy⁻¹) = xy_left xy_right^T, truncated to the modes whose decay
     // exceeds 1e-15 (a few dozen of the cross-section's hundreds of cells at the default
     // bandwidth): the product costs 2 r instead of cpl multiply-adds per entry.
-    Eigen::MatrixXd xy_left;   // M^{1/2} V_r e^{−τΛ_r}
-    Eigen::MatrixXd xy_right;  // M^{−1/2} V_r
+    // When 2 r ≥ cpl (a narrow bandwidth keeps most modes) the dense D_xy is cheaper.
+    Eigen::MatrixXd xy_left;  // M^{1/2} V_r e^{−τΛ_r}
+    Eigen::MatrixXd xy_right; // M^{−1/2} V_r
+    Eigen::MatrixXd xy_dense; // D_xy itself when dense, columns summing to 1; else empty
+    int xy_modes = 0;
     Eigen::MatrixXd deposit_z; // D_z, entries below 1e-13 of the largest dropped
     int band = 0;              // D_z(i, j) = 0 for |i − j| > band
     int first_active = 0, last_active = -1;
@@ -177,6 +180,16 @@ std::unique_ptr<DiffusionSmoother::Separable> makeSeparable(const mesh::Mesh& me
     separable->first_active = 0;
     separable->last_active = layers - 1;
     std::tie(separable->xy_left, separable->xy_right) = kernelFactors(a_xy, area, tau, 1e-15);
+    separable->xy_modes = static_cast<int>(separable->xy_left.cols());
+    if (2 * static_cast<std::size_t>(separable->xy_modes) >= cpl) {
+        Eigen::MatrixXd& d = separable->xy_dense;
+        d = separable->xy_left * separable->xy_right.transpose();
+        d = d.cwiseMax(0.0); // exp(−τL) of a graph Laplacian is ≥ 0: clear round-off below 0
+        for (Eigen::Index j = 0; j < d.cols(); ++j)
+            d.col(j) /= d.col(j).sum();
+        separable->xy_left.resize(0, 0);
+        separable->xy_right.resize(0, 0);
+    }
     separable->deposit_z = depositKernel(a_z, height, tau);
     // Drop the axial tail (≤ 1e-13 of the peak) to get a band; then make every column sum to 1
     // exactly, so that the total deposited is conserved to round-off.
@@ -421,7 +434,7 @@ void DiffusionSmoother::heatKernel(std::span<Real> values, int components, bool 
 }
 
 int DiffusionSmoother::crossSectionModes() const {
-    return separable_ ? static_cast<int>(separable_->xy_left.cols()) : 0;
+    return separable_ ? separable_->xy_modes : 0;
 }
 
 void DiffusionSmoother::setActiveLayers(int first, int last) {
@@ -470,6 +483,22 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
             static_cast<Eigen::Index>(cpl),
             static_cast<Eigen::Index>(count) * static_cast<Eigen::Index>(k));
     };
+    // D_xy (deposit) or its transpose (sample) on a block of layers, in place.
+    const auto crossSection = [&s](Eigen::Map<Eigen::MatrixXd>& block, bool forward) {
+        if (s.xy_dense.size() > 0) {
+            if (forward)
+                s.modal.noalias() = s.xy_dense * block;
+            else
+                s.modal.noalias() = s.xy_dense.transpose() * block;
+            block = s.modal;
+        } else if (forward) {
+            s.modal.noalias() = s.xy_right.transpose() * block;
+            block.noalias() = s.xy_left * s.modal;
+        } else {
+            s.modal.noalias() = s.xy_left.transpose() * block;
+            block.noalias() = s.xy_right * s.modal;
+        }
+    };
     std::vector<Real>& in = s.gathered;
     in.assign(in_layers * layer_size, 0.0);
     for (std::size_t l = 0; l < owned; ++l) {
@@ -495,8 +524,7 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
     const bool xy_first = deposit && static_cast<int>(in_layers) < row_hi - row_lo + 1;
     if (xy_first) {
         auto block = layerBlock(in, 0, static_cast<int>(in_layers));
-        s.modal.noalias() = s.xy_right.transpose() * block;
-        block.noalias() = s.xy_left * s.modal;
+        crossSection(block, true);
     }
     for (int row = row_lo; row <= row_hi; ++row) {
         Real* target = out.data() + static_cast<std::size_t>(row - out_lo) * layer_size;
@@ -511,13 +539,7 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
     }
     if (!xy_first && row_hi >= row_lo) {
         auto block = layerBlock(out, row_lo - out_lo, row_hi - row_lo + 1);
-        if (deposit) {
-            s.modal.noalias() = s.xy_right.transpose() * block;
-            block.noalias() = s.xy_left * s.modal;
-        } else {
-            s.modal.noalias() = s.xy_left.transpose() * block;
-            block.noalias() = s.xy_right * s.modal;
-        }
+        crossSection(block, deposit);
     }
     for (std::size_t l = 0; l < local; ++l) {
         const int layer = layerOf(l);

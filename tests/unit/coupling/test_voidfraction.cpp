@@ -526,57 +526,60 @@ TEST(Exchange, MomentumBalanceToRoundOff) {
 TEST(VoidFraction, SeparableKernelIsTheChebyshevOperator) {
     const Communicator world;
     const mesh::Mesh& m = tube(); // 0.09 m: the deposit fills the lower half
-    for (const Cut cut : {Cut::slab, Cut::metis}) {
-        const RankSetup setup(m, world, cut, 1);
-        DiffusionSmoothingSettings settings;
-        settings.bandwidth = 0.012; // 2 d of the 6 mm beads, as the default
-        settings.tolerance = 1e-12;
-        const DiffusionSmoother separable(*setup.cells, settings);
-        settings.separable = false;
-        const DiffusionSmoother chebyshev(*setup.cells, settings);
-        ASSERT_TRUE(separable.isSeparable());
-        ASSERT_FALSE(chebyshev.isSeparable());
-        const auto local = static_cast<std::size_t>(setup.cells->numLocal());
-        const auto owned = static_cast<std::size_t>(setup.cells->numOwned());
-        constexpr int k = 3;
-        std::vector<Real> a(local * k, 0.0), b, u(local * k, 0.0), v;
-        Real total = 0;
-        for (std::size_t c = 0; c < owned; ++c) {
-            const auto g =
-                static_cast<std::size_t>(setup.cells->globalOf(static_cast<LocalIndex>(c)));
-            const Vec3& x = m.cellCentres()[g];
-            for (int j = 0; j < k; ++j) {
-                // a deposit in the lower half only (as a bed), a smooth field everywhere
-                a[c * k + j] = x.z() < 0.045 ? std::cos(300 * x.x() + j) + 1.5 : 0.0;
-                u[c * k + j] = std::sin(150 * x.y() + 40 * x.z() + j);
-                total += j == 0 ? a[c * k] : 0.0;
+    // 2 d of the 6 mm beads (the default) keeps 52 of this 80-cell cross-section's modes, more
+    // than half, so the dense factor is applied; 5 d keeps 9, applied as the two factors.
+    for (const Real bandwidth : {0.012, 0.030})
+        for (const Cut cut : {Cut::slab, Cut::metis}) {
+            const RankSetup setup(m, world, cut, 1);
+            DiffusionSmoothingSettings settings;
+            settings.bandwidth = bandwidth;
+            settings.tolerance = 1e-12;
+            const DiffusionSmoother separable(*setup.cells, settings);
+            settings.separable = false;
+            const DiffusionSmoother chebyshev(*setup.cells, settings);
+            ASSERT_TRUE(separable.isSeparable());
+            ASSERT_FALSE(chebyshev.isSeparable());
+            const auto local = static_cast<std::size_t>(setup.cells->numLocal());
+            const auto owned = static_cast<std::size_t>(setup.cells->numOwned());
+            constexpr int k = 3;
+            std::vector<Real> a(local * k, 0.0), b, u(local * k, 0.0), v;
+            Real total = 0;
+            for (std::size_t c = 0; c < owned; ++c) {
+                const auto g =
+                    static_cast<std::size_t>(setup.cells->globalOf(static_cast<LocalIndex>(c)));
+                const Vec3& x = m.cellCentres()[g];
+                for (int j = 0; j < k; ++j) {
+                    // a deposit in the lower half only (as a bed), a smooth field everywhere
+                    a[c * k + j] = x.z() < 0.045 ? std::cos(300 * x.x() + j) + 1.5 : 0.0;
+                    u[c * k + j] = std::sin(150 * x.y() + 40 * x.z() + j);
+                    total += j == 0 ? a[c * k] : 0.0;
+                }
             }
+            total = world.sum(total);
+            b = a;
+            v = u;
+            separable.smoothDeposit(a, k);
+            chebyshev.smoothDeposit(b, k);
+            separable.smoothSample(u, k);
+            chebyshev.smoothSample(v, k);
+            Real deposit_error = 0, sample_error = 0, deposited = 0, peak = 0;
+            for (std::size_t i = 0; i < owned * k; ++i) {
+                deposit_error = std::max(deposit_error, std::abs(a[i] - b[i]));
+                sample_error = std::max(sample_error, std::abs(u[i] - v[i]));
+                peak = std::max(peak, std::abs(b[i]));
+                deposited += i % k == 0 ? a[i] : 0.0;
+            }
+            deposit_error = world.max(deposit_error) / world.max(peak);
+            sample_error = world.max(sample_error);
+            EXPECT_LT(deposit_error, 1e-9) << "deposit";
+            EXPECT_LT(sample_error, 1e-9) << "sample (|u| ≤ 1)";
+            EXPECT_NEAR(world.sum(deposited), total, 1e-12 * total);
+            if (world.isRoot())
+                std::printf("separable (%d of %d cross-section modes) vs Chebyshev (%s): deposit "
+                            "%.2e, sample %.2e\n",
+                            separable.crossSectionModes(), static_cast<int>(m.cellsPerLayer()),
+                            cut == Cut::slab ? "slab" : "metis", deposit_error, sample_error);
         }
-        total = world.sum(total);
-        b = a;
-        v = u;
-        separable.smoothDeposit(a, k);
-        chebyshev.smoothDeposit(b, k);
-        separable.smoothSample(u, k);
-        chebyshev.smoothSample(v, k);
-        Real deposit_error = 0, sample_error = 0, deposited = 0, peak = 0;
-        for (std::size_t i = 0; i < owned * k; ++i) {
-            deposit_error = std::max(deposit_error, std::abs(a[i] - b[i]));
-            sample_error = std::max(sample_error, std::abs(u[i] - v[i]));
-            peak = std::max(peak, std::abs(b[i]));
-            deposited += i % k == 0 ? a[i] : 0.0;
-        }
-        deposit_error = world.max(deposit_error) / world.max(peak);
-        sample_error = world.max(sample_error);
-        EXPECT_LT(deposit_error, 1e-9) << "deposit";
-        EXPECT_LT(sample_error, 1e-9) << "sample (|u| ≤ 1)";
-        EXPECT_NEAR(world.sum(deposited), total, 1e-12 * total);
-        if (world.isRoot())
-            std::printf("separable (%d of %d cross-section modes) vs Chebyshev (%s): deposit "
-                        "%.2e, sample %.2e\n",
-                        separable.crossSectionModes(), static_cast<int>(m.cellsPerLayer()),
-                        cut == Cut::slab ? "slab" : "metis", deposit_error, sample_error);
-    }
 }
 
 TEST(VoidFraction, CostOnTube32k) {
