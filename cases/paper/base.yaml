@@ -41,6 +41,12 @@ time:
 
 coupling:
   drag: gidaspow         # as the paper
+  # The diffusion void fraction's bandwidth, in bead diameters. At the default 2 the beds of
+  # this tube rise as packed plugs with empty gaps between them: smoothed over 1.4 d, a plug's
+  # packing (ε ≈ 0.42) looks fluidized to the drag (ε ≈ 0.6, where Gidaspow's force equals the
+  # weight), so nothing pushes it apart. At 1 (and 0.5) the beds fluidize and case I's height
+  # after the inversion is the drag law's own fully fluidized value (jobs/expansion-study).
+  bandwidth: 1
   virtual_mass: true     # C_vm = 0.5, as the code the paper ran
   pressure_gradient_force: true
   viscous_force: true
