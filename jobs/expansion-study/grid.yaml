@@ -6,9 +6,11 @@ coupling.inlet_ramp_time: [2]
 "species[1].friction,species[2].friction":
   - [0.1, 0.1]
   - [0.0, 0.0]
-# The diffusion void fraction's bandwidth: 1 bead diameter against 2.
-coupling.bandwidth: [1]
+# The diffusion void fraction's bandwidth: 1 and 0.5 bead diameters against 2.
+coupling.bandwidth: [1, 0.5]
 # The paper's void fraction model.
 coupling.void_fraction: [big_particle]
-# The other drag law.
+# The other drag law, at the base's bandwidth and at 1.
 coupling.drag: [di_felice]
+"coupling.drag,coupling.bandwidth":
+  - [di_felice, 1]
