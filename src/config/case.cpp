@@ -419,7 +419,10 @@ const Schema<Case>& caseSchema() {
                "Void fraction model: diffusion, big_particle or centroid.");
         s.real("coupling.bandwidth", TUBEBED_MEMBER(coupling.bandwidth), 2.0, greaterThan(0),
                "diameters",
-               "Bandwidth of the diffusion void fraction, in diameters of the largest species.");
+               "Bandwidth b of the diffusion void fraction, in diameters of the largest species "
+               "(a Gaussian of standard deviation b/sqrt(2)). In tubes of 4-5 bead diameters "
+               "2 lets packed plugs look fluidized to the drag and the beds rise as plugs; 1 "
+               "fluidizes them (jobs/expansion-study; the paper runs use 1).");
         s.text("coupling.void_fraction_rate", TUBEBED_MEMBER(coupling.void_fraction_rate), "flux",
                "The d(eps)/dt of continuity: flux, the divergence of the deposited solid volume "
                "flux (smooth in time); difference, (eps - eps_old)/dt of the deposited eps, whose "
