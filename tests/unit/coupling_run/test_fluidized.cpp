@@ -134,6 +134,28 @@ TEST_P(CouplingFluidized, PressureDropAndExpansion) {
                 "m/s): %.4f (%+.1f %%); the bed's %.4f %s between it and the reference %.4f\n",
                 n_ga, re_t, v_i_ga, eps_ga, 100 * (eps / eps_ga - 1), eps,
                 (eps - eps_ga) * (eps - eps_rz) <= 0 ? "lies" : "does not lie", eps_rz);
+    // The drag law's own homogeneous 1-D balance (postproc/equilibrium.py): at rest in a uniform
+    // bed the dynamic pressure gradient carries the beads' drag, so each feels β U/ε² (U/ε the
+    // interstitial speed) and ε is where that equals its buoyant weight; bisection on the
+    // code's Gidaspow, whose force falls with ε on each branch.
+    const coupling::DragLaw law = coupling::GidaspowDrag{};
+    const auto excess = [&](Real e) {
+        coupling::DragInput in;
+        in.eps = e;
+        in.slip = Vec3(0, 0, bed.velocity / e);
+        in.diameter = bed.diameter;
+        in.fluid_density = 1000;
+        in.fluid_viscosity = 1e-3;
+        return coupling::dragCoefficient(law, in) * bed.velocity / (e * e) -
+               (bed.density - 1000) * 9.81 * volume;
+    };
+    Real lo = 0.3, hi = 1.0;
+    for (int k = 0; k < 80; ++k)
+        (excess(0.5 * (lo + hi)) > 0 ? lo : hi) = 0.5 * (lo + hi);
+    const Real eps_equilibrium = 0.5 * (lo + hi);
+    std::printf("  Gidaspow's own homogeneous equilibrium: %.4f; the bed %+.1f %% (bandwidth %g "
+                "d)\n",
+                eps_equilibrium, 100 * (eps / eps_equilibrium - 1), c.coupling.bandwidth);
     EXPECT_NEAR(drop, weight, 0.02 * weight);
     EXPECT_NEAR(eps, eps_rz, 0.10 * eps_rz);
     // Deposit and sample are transposes: the exchange balances to round-off.
