@@ -17,6 +17,9 @@
 //    voidage (n from Re_t, Munroe's wall factor), which is lower than the reference here (the
 //    uncorrected value lower still, so the two do not bracket it as expected): the bed's
 //    voidage is reported against both.
+// 3. The same voidage against the code's own Gidaspow law in a homogeneous bed (the balance
+//    postproc/equilibrium.py solves): the coupled loop must reproduce what its drag law
+//    predicts, within 10 % (measured −0.7 to +7.1 %).
 // Moduli are softened 1000× so that a 12.5 µs DEM step resolves the contacts (the step check
 // confirms it) and the test stays short; neither balance depends on the contact stiffness.
 
@@ -158,6 +161,11 @@ TEST_P(CouplingFluidized, PressureDropAndExpansion) {
                 eps_equilibrium, 100 * (eps / eps_equilibrium - 1), c.coupling.bandwidth);
     EXPECT_NEAR(drop, weight, 0.02 * weight);
     EXPECT_NEAR(eps, eps_rz, 0.10 * eps_rz);
+    // Against the law's own balance the only model error left is the bed's: ε from h = twice
+    // the mean bead height assumes a uniform bed, while its top is smeared over about one
+    // bandwidth (σ ≈ 1.4 d ≈ 8 mm of a 0.11–0.21 m bed) and the beads on the distributor are
+    // packed; measured −0.7 to +7.1 %. 10 %, the bound for the reference above.
+    EXPECT_NEAR(eps, eps_equilibrium, 0.10 * eps_equilibrium);
     // Deposit and sample are transposes: the exchange balances to round-off.
     EXPECT_LT(max_imbalance, 1e-10);
 }
