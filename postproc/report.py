@@ -10,7 +10,7 @@ import os
 import traceback
 
 from . import (common, compare, contacts, distances, fields, heights, inversion, movie,
-               profiles, snapshots, trajectories)
+               profiles, snapshots, support, trajectories)
 
 SECTIONS = (
     ("Bed heights", "heights", heights),
@@ -21,6 +21,7 @@ SECTIONS = (
     ("Distance travelled", "distances", distances),
     ("Trajectories", "trajectories", trajectories),
     ("Fluid fields", "fields", fields),
+    ("What carries the bed", "support", support),
     ("Animation", "movie", movie),
 )
 
@@ -57,6 +58,12 @@ def main(args):
             print(f"== {name}: skipped ({message})")
             parts += [f"## {title}", "", f"Skipped: {message}.", ""]
             continue
+        monitor = ctx.run.monitor() if module is support else None
+        if module is support and (monitor is None or "pressure_drop" not in monitor):
+            message = "no monitor.csv with the pressure drop (the run solved no fluid)"
+            print(f"== {name}: skipped ({message})")
+            parts += [f"## {title}", "", f"Skipped: {message}.", ""]
+            continue
         buffer = io.StringIO()
         try:
             if module is compare:
@@ -78,7 +85,7 @@ def main(args):
         text = buffer.getvalue()
         print(text, end="")
         parts += [f"## {title}", "", "```", text.rstrip(), "```", ""]
-        if module is compare:
+        if module in (compare, support):
             parts += [result["markdown"], ""]
         for figure in result.get("figures", []):
             parts += [f"![{name}]({os.path.relpath(figure, out)})", ""]

@@ -102,6 +102,10 @@ def main(args):
     markdown = "\n".join(lines) + "\n"
     with open(os.path.join(out, "support.md"), "w", encoding="utf-8") as handle:
         handle.write(markdown)
-    print(markdown, end="")
-    return {"rows": rows, "markdown": markdown}
+    common.print_summary("support", [f"{r['run']}: {r['state']}, Δp/W {r['support']:.3f}, "
+                                     f"{100 * r['at_rest']:.0f} % of beads at rest, longest gap "
+                                     f"{r['gap']:.2f} D ({r['window'][0]:.1f}–"
+                                     f"{r['window'][1]:.1f} s)" for r in rows]
+                         + [f"table {os.path.join(out, 'support.md')}"])
+    return {"rows": rows, "markdown": markdown, "tables": [os.path.join(out, "support.csv")]}
 
