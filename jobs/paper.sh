@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # The paper's nine runs (cases/paper/: cases I–IV at 0.137 and 0.164 m/s, and case I at
 # 0.164 m/s without virtual mass) into runs/paper/<run>/, then the comparison with the
-# experiment (python3 -m postproc compare) into runs/paper/post/ and runs/paper/RESULTS.md.
+# experiment (python3 -m postproc compare) into runs/paper/post/ and runs/paper/RESULTS.md
+# (copied to cases/paper/RESULTS.md).
 #
-# Usage: jobs/paper.sh [-j N] [-n RANKS] [--slurm] [--only PATTERN] [--preview] [--set KEY=VALUE]...
+# Usage: jobs/paper.sh [-j N] [-n RANKS] [--slurm | --results] [--only PATTERN] [--preview]
+#                      [--set KEY=VALUE]...
 #   -j N          runs side by side (local; default 1)
 #   -n RANKS      MPI ranks per run (default 2)
 #   --slurm       submit each run with jobs/slurm/run-case.sbatch instead of running it here
-#                 (then run this script again without --slurm once they finished, to compare)
+#                 (then run this script with --results once they finished, to compare)
+#   --results     run nothing: write RESULTS.md from the runs finished so far
 #   --only PAT    only the runs whose name matches the shell pattern PAT (e.g. 'I-*')
 #   --preview     the quick preview instead (cases/preview/quick.yaml over each run's file:
 #                 softened moduli, 8 000 cells; about 20 minutes a run) into runs/paper-preview/
@@ -22,7 +25,7 @@ cd "$root"
 # shellcheck source=jobs/env.sh
 source jobs/env.sh
 
-jobs=1 ranks=2 slurm=0 only='*' preview=0
+jobs=1 ranks=2 slurm=0 only='*' preview=0 results_only=0
 overrides=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -31,8 +34,9 @@ while [[ $# -gt 0 ]]; do
     --slurm) slurm=1; shift ;;
     --only) only=$2; shift 2 ;;
     --preview) preview=1; shift ;;
+    --results) results_only=1; shift ;;
     --set) overrides+=(--set "$2"); shift 2 ;;
-    -h | --help) sed -n '2,18p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,21p' "$0"; exit 0 ;;
     *) echo "paper.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -99,7 +103,7 @@ run_one() {
   fi
 }
 
-if [[ $slurm -eq 1 ]]; then
+if [[ $slurm -eq 1 && $results_only -eq 0 ]]; then
   for name in "${runs[@]}"; do
     [[ -f "$out/$name/DONE" ]] && continue
     sbatch -n "$ranks" --job-name "tubebed-$name" jobs/slurm/run-case.sbatch \
@@ -111,7 +115,8 @@ fi
 
 failed=0
 pids=()
-for name in "${runs[@]}"; do
+[[ $results_only -eq 1 ]] && runs_to_start=() || runs_to_start=("${runs[@]}")
+for name in "${runs_to_start[@]}"; do
   while [[ $(jobs -rp | wc -l) -ge $jobs ]]; do
     wait -n || failed=1
   done
@@ -126,15 +131,26 @@ finished=()
 for name in "${runs[@]}"; do
   [[ -f "$out/$name/DONE" ]] && finished+=("$out/$name")
 done
+python=$(tubebed_python)
+mkdir -p "$out/post"
+# The drag laws' own heights for all eight runs, the yardstick whatever has finished.
+"$python" -m postproc equilibrium --out "$out/post" >/dev/null
 if [[ ${#finished[@]} -gt 0 ]]; then
-  python=$(tubebed_python)
   "$python" -m postproc compare "${finished[@]}" --out "$out/post"
   "$python" -m postproc support "${finished[@]}" --out "$out/post" >/dev/null
-  "$python" -m postproc equilibrium "${finished[@]}" --out "$out/post" >/dev/null
-  {
-    echo "# The paper's runs against the experiment"
-    echo
-    echo "Written by jobs/paper.sh from the finished runs in $out (figures in $out/post)."
+fi
+{
+  echo "# The paper's runs against the experiment"
+  echo
+  echo "Written by jobs/paper.sh from the runs in $out (figures in $out/post):" \
+    "${#finished[@]} of ${#runs[@]} finished."
+  for name in "${runs[@]}"; do
+    [[ -f "$out/$name/DONE" ]] || echo "- $name: not finished"
+  done
+  echo
+  echo "Why the paper base smooths the void fraction over 1 bead diameter, not the default 2," \
+    "and what the drag law alone predicts: jobs/expansion-study/README.md."
+  if [[ ${#finished[@]} -gt 0 ]]; then
     echo
     echo "## Bed heights (python3 -m postproc compare)"
     echo
@@ -143,11 +159,22 @@ if [[ ${#finished[@]} -gt 0 ]]; then
     echo "## What carries the bed (python3 -m postproc support)"
     echo
     cat "$out/post/support.md"
-    echo
-    echo "## The drag laws' own fully fluidized heights (python3 -m postproc equilibrium)"
-    echo
-    tail -n +5 "$out/post/equilibrium.md"
-  } >"$out/RESULTS.md"
-  echo "paper.sh: $out/RESULTS.md"
+  fi
+  echo
+  echo "## The drag laws' own fully fluidized heights (python3 -m postproc equilibrium)"
+  echo
+  tail -n +5 "$out/post/equilibrium.md"
+} >"$out/RESULTS.md"
+# The paper's own settings: the committed copy (cases/paper/RESULTS.md, with its small
+# figures in cases/paper/figures/) follows the runs.
+if [[ $preview -eq 0 ]]; then
+  cp "$out/RESULTS.md" cases/paper/RESULTS.md
+  mkdir -p cases/paper/figures
+  for figure in compare equilibrium; do
+    [[ -f "$out/post/$figure.png" ]] || continue
+    cp "$out/post/$figure.png" cases/paper/figures/
+    printf '\n![%s](figures/%s.png)\n' "$figure" "$figure" >>cases/paper/RESULTS.md
+  done
 fi
+echo "paper.sh: $out/RESULTS.md"
 exit $failed
