@@ -5,7 +5,7 @@
 # (copied to cases/paper/RESULTS.md).
 #
 # Usage: jobs/paper.sh [-j N] [-n RANKS] [--slurm | --results] [--only PATTERN] [--preview]
-#                      [--set KEY=VALUE]...
+#                      [--out DIR] [--set KEY=VALUE]...
 #   -j N          runs side by side (local; default 1)
 #   -n RANKS      MPI ranks per run (default 2)
 #   --slurm       submit each run with jobs/slurm/run-case.sbatch instead of running it here
@@ -15,6 +15,8 @@
 #   --preview     the quick preview instead (cases/preview/quick.yaml over each run's file:
 #                 softened moduli, 8 000 cells; about 20 minutes a run) into runs/paper-preview/
 #   --set K=V     passed to every run (e.g. --set time.end=5 for a short campaign)
+#   --out DIR     the campaign's folder (default runs/paper, or runs/paper-preview), e.g. for a
+#                 variant: --set coupling.drag=di_felice --out runs/paper-di-felice
 # Resumable: a run whose folder holds DONE is skipped; an unfinished one continues from its
 # checkpoint.h5 (written every output.checkpoint_interval), or starts again if it has none.
 # A bed settles once: a run at 0.164 m/s starts --from the settled bed of its 0.137 m/s sibling
@@ -25,7 +27,7 @@ cd "$root"
 # shellcheck source=jobs/env.sh
 source jobs/env.sh
 
-jobs=1 ranks=2 slurm=0 only='*' preview=0 results_only=0
+jobs=1 ranks=2 slurm=0 only='*' preview=0 results_only=0 out=
 overrides=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -35,16 +37,19 @@ while [[ $# -gt 0 ]]; do
     --only) only=$2; shift 2 ;;
     --preview) preview=1; shift ;;
     --results) results_only=1; shift ;;
+    --out) out=$2; shift 2 ;;
     --set) overrides+=(--set "$2"); shift 2 ;;
-    -h | --help) sed -n '2,21p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,23p' "$0"; exit 0 ;;
     *) echo "paper.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
 
 tubebed=${TUBEBED_BIN:-$root/build/bin/tubebed}
 [[ -x "$tubebed" ]] || { echo "paper.sh: no $tubebed; run jobs/quickstart.sh or build first" >&2; exit 1; }
-out=runs/paper
-[[ $preview -eq 1 ]] && out=runs/paper-preview
+if [[ -z "$out" ]]; then
+  out=runs/paper
+  [[ $preview -eq 1 ]] && out=runs/paper-preview
+fi
 mkdir -p "$out"
 
 # The case file of a run: the paper's own, or (--preview) one that takes it and the preview's
@@ -138,6 +143,19 @@ mkdir -p "$out/post"
 if [[ ${#finished[@]} -gt 0 ]]; then
   "$python" -m postproc compare "${finished[@]}" --out "$out/post"
   "$python" -m postproc support "${finished[@]}" --out "$out/post" >/dev/null
+  "$python" -m postproc table "${finished[@]}" --out "$out/post" >/dev/null
+  # The paper's figures of case II (profiles and contact networks every 3 s to 21 s) and a
+  # typical particle's path per species for every run.
+  for dir in "${finished[@]}"; do
+    name=$(basename "$dir")
+    "$python" -m postproc trajectories "$dir" --out "$out/post/$name" >/dev/null || true
+    if [[ "$name" == II-* ]]; then
+      for tool in profiles contacts; do
+        "$python" -m postproc "$tool" "$dir" --out "$out/post/$name" \
+          --times 0,3,6,9,12,15,18,21 >/dev/null || true
+      done
+    fi
+  done
 fi
 {
   echo "# The paper's runs against the experiment"
@@ -152,7 +170,11 @@ fi
     "and what the drag law alone predicts: jobs/expansion-study/README.md."
   if [[ ${#finished[@]} -gt 0 ]]; then
     echo
-    echo "## Bed heights (python3 -m postproc compare)"
+    echo "## Per run (python3 -m postproc table)"
+    echo
+    cat "$out/post/table.md"
+    echo
+    echo "## Bed heights against the experiment (python3 -m postproc compare)"
     echo
     cat "$out/post/compare.md"
     echo
@@ -167,13 +189,21 @@ fi
 } >"$out/RESULTS.md"
 # The paper's own settings: the committed copy (cases/paper/RESULTS.md, with its small
 # figures in cases/paper/figures/) follows the runs.
-if [[ $preview -eq 0 ]]; then
+if [[ $preview -eq 0 && "$out" == runs/paper ]]; then
   cp "$out/RESULTS.md" cases/paper/RESULTS.md
   mkdir -p cases/paper/figures
-  for figure in compare equilibrium; do
+  for figure in compare equilibrium II-0.137/profiles II-0.164/profiles II-0.137/contacts \
+    II-0.164/contacts; do
     [[ -f "$out/post/$figure.png" ]] || continue
-    cp "$out/post/$figure.png" cases/paper/figures/
-    printf '\n![%s](figures/%s.png)\n' "$figure" "$figure" >>cases/paper/RESULTS.md
+    cp "$out/post/$figure.png" "cases/paper/figures/${figure//\//-}.png"
+    printf '\n![%s](figures/%s.png)\n' "$figure" "${figure//\//-}" >>cases/paper/RESULTS.md
+  done
+  for dir in "${finished[@]}"; do
+    name=$(basename "$dir")
+    [[ -f "$out/post/$name/trajectories.png" ]] || continue
+    cp "$out/post/$name/trajectories.png" "cases/paper/figures/$name-trajectories.png"
+    printf '\n![%s trajectories](figures/%s-trajectories.png)\n' "$name" "$name" \
+      >>cases/paper/RESULTS.md
   done
 fi
 echo "paper.sh: $out/RESULTS.md"

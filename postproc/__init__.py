@@ -20,6 +20,7 @@ SUBCOMMANDS = (
     "compare",
     "equilibrium",
     "support",
+    "table",
     "report",
     "stability",
     "pareto",

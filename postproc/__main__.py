@@ -20,6 +20,7 @@ HELP = {
     "compare": "bed heights of runs against the experiment (or another table)",
     "equilibrium": "bed heights the drag laws predict for a fully fluidized, segregated bed",
     "support": "what carries the bed (Δp/W), its mobility and gaps: fluidized, jammed or plugs",
+    "table": "one row per run: heights, distances, t_inv, A, wall time and ranks (the paper's table)",
     "report": "all of the above, and RUN_DIR/post/report.md with the figures",
     "stability": "the map of a stability study (DIR/results.csv): outcome and error per point",
     "pareto": "speed against accuracy over a sweep (SWEEP_DIR): cost, errors, Pareto front",

@@ -537,3 +537,29 @@ def test_support_tells_a_fluidized_bed_from_plugs_and_a_jam(tmp_path):
     assert rows["fluidized"]["gap"] < 0.5
     assert rows["jammed"]["at_rest"] == 1.0 and rows["fluidized"]["at_rest"] < 0.1
     assert os.path.exists(tmp_path / "out" / "support.md")
+
+
+def test_table_gathers_each_runs_figures(tmp_path):
+    """The table's row holds what heights, distances and inversion give for the same run, and
+    the cost of its monitor rows (two segments: the second's clock restarts) and last ranks."""
+    from postproc import common as postproc_common, distances, heights, inversion, table
+    run_dir = str(tmp_path / "run")
+    synthetic.inversion_run(run_dir)
+    times = np.arange(0.0, 20.01, 0.5)
+    wall = np.concatenate([np.arange(21) * 2.0, np.arange(1, 21) * 2.0])  # restart at row 21
+    synthetic.monitor_csv(run_dir, times, np.full(len(times), 1000.0), wall_time=wall)
+    synthetic.log_txt(run_dir, [2, 4])
+    row = table.row_of(run_dir)
+    ctx = postproc_common.Context(argparse.Namespace(run_dir=run_dir, out=str(tmp_path),
+                                                     flow_start=None, hmf=None))
+    inv = inversion.analyse(ctx)
+    assert row["t_inv"] == inv["t_inv"] and row["A"] == inv["A"]
+    assert row["z_top"] == heights.analyse(ctx, inv["t_inv"])["summary"]["z_top"]
+    travelled = distances.analyse(ctx)
+    assert row["delta2"] == travelled["per_species"][2]["mean_hmf"]
+    assert row["delta_ratio"] == travelled["ratio"]
+    assert row["wall_hours"] == pytest.approx((20 * 2.0 + 2.0 + 19 * 2.0) / 3600, rel=1e-12)
+    assert row["ranks"] == 4
+    out = run_cli("table", run_dir, "--out", str(tmp_path))
+    assert "table" in out and "| " + os.path.basename(run_dir) + " |" in \
+        (tmp_path / "table.md").read_text()
