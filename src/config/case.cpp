@@ -58,22 +58,29 @@ const Schema<MeshSpec>& meshSpecSchema() {
     return schema;
 }
 
+// The contact material keys a species and a wall share; `whose` names the owner in the
+// descriptions ("the particle material", "this wall").
+template <class Target>
+void addMaterialKeys(Schema<Target>& s, const std::string& whose) {
+    s.real("youngs_modulus", TUBEBED_MEMBER(youngs_modulus), required, greaterThan(0), "Pa",
+           "Young's modulus of " + whose + ".");
+    s.real("poisson_ratio", TUBEBED_MEMBER(poisson_ratio), required, openAbove(0, 0.5), "-",
+           "Poisson ratio of " + whose + ".");
+    s.real("restitution", TUBEBED_MEMBER(restitution), 0.5, openBelow(0, 1), "-",
+           "Normal coefficient of restitution of " + whose +
+               " (a contact of two materials takes the mean of the two).");
+    s.real("friction", TUBEBED_MEMBER(friction), 0.5, atLeast(0), "-",
+           "Coulomb friction coefficient of " + whose + " (a contact: the mean of the two).");
+    s.real("rolling_friction", TUBEBED_MEMBER(rolling_friction), 0.0, atLeast(0), "-",
+           "Rolling friction coefficient of " + whose +
+               "; used only with dem.rolling_model: constant_torque.");
+}
+
 // Keys of a wall's material (`walls.tube`, `walls.bottom`, `walls.top`).
 const Schema<WallMaterial>& wallMaterialSchema() {
     static const Schema<WallMaterial> schema = [] {
         Schema<WallMaterial> s;
-        s.real("youngs_modulus", TUBEBED_MEMBER(youngs_modulus), required, greaterThan(0), "Pa",
-               "Young's modulus of the wall.");
-        s.real("poisson_ratio", TUBEBED_MEMBER(poisson_ratio), required, openAbove(0, 0.5), "-",
-               "Poisson ratio of the wall.");
-        s.real("restitution", TUBEBED_MEMBER(restitution), 0.5, openBelow(0, 1), "-",
-               "Normal coefficient of restitution on this wall (a contact takes the mean of "
-               "the particle's and the wall's).");
-        s.real("friction", TUBEBED_MEMBER(friction), 0.5, atLeast(0), "-",
-               "Coulomb friction coefficient on this wall (a contact takes the mean of the "
-               "particle's and the wall's).");
-        s.real("rolling_friction", TUBEBED_MEMBER(rolling_friction), 0.0, atLeast(0), "-",
-               "Rolling friction coefficient on this wall (dem.rolling_model: constant_torque).");
+        addMaterialKeys(s, "this wall");
         return s;
     }();
     return schema;
@@ -89,16 +96,7 @@ const Schema<Species>& speciesSchema() {
                "Particle diameter; must be smaller than the tube diameter.");
         s.real("density", TUBEBED_MEMBER(density), required, greaterThan(0), "kg/m³",
                "Particle density.");
-        s.real("youngs_modulus", TUBEBED_MEMBER(youngs_modulus), required, greaterThan(0), "Pa",
-               "Young's modulus of the particle material.");
-        s.real("poisson_ratio", TUBEBED_MEMBER(poisson_ratio), required, openAbove(0, 0.5), "-",
-               "Poisson ratio of the particle material.");
-        s.real("restitution", TUBEBED_MEMBER(restitution), 0.5, openBelow(0, 1), "-",
-               "Normal coefficient of restitution (particle-particle and particle-wall).");
-        s.real("friction", TUBEBED_MEMBER(friction), 0.5, atLeast(0), "-",
-               "Coulomb friction coefficient.");
-        s.real("rolling_friction", TUBEBED_MEMBER(rolling_friction), 0.0, atLeast(0), "-",
-               "Rolling friction coefficient; used only with dem.rolling_model: constant_torque.");
+        addMaterialKeys(s, "the particle material");
         s.real("drag_coefficient", TUBEBED_MEMBER(drag_coefficient), 0.0, atLeast(0), "N·s/m",
                "Linear stand-in drag F = -c v of DEM-only scenes; used only with "
                "dem.stand_in_drag: true.");
