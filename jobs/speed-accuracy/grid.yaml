@@ -1,6 +1,6 @@
 # The speed-against-accuracy study (issue 8): around cases/paper/I-0.164.yaml (the paper's
 # settings: 32 000 cells, fluid step 5e-4 s, real moduli with a DEM step of 1e-6 s, diffusion
-# void fraction of bandwidth 2, insertion seed 1), one setting changed at a time
+# void fraction of bandwidth 1, insertion seed 1), one setting changed at a time
 # (jobs/sweep.py --one-at-a-time; the base point is the paper's setting itself, so no entry
 # repeats a base value). Driver: jobs/speed-accuracy/run.sh; README.md next to this file.
 #
@@ -23,9 +23,10 @@ time.fluid_dt: [2.5e-4, 1.0e-3, 2.0e-3]
   - [3.0e+09, 7.1e+08, 7.352941176470588e-06]
   - [3.0e+08, 7.1e+07, 1.8518518518518518e-05]
 # Void fraction: the paper's model (big_particle) against the base's diffusion, and the
-# diffusion bandwidth (in diameters of the larger bead) around the base's 2.
+# diffusion bandwidth (in diameters of the larger bead) around the base's 1 (2 lets plugs form:
+# jobs/expansion-study).
 coupling.void_fraction: [big_particle]
-coupling.bandwidth: [1, 3]
+coupling.bandwidth: [0.5, 2]
 # DEM sub-steps per fluid step at the real moduli: 424 (5e-4 s / 424, the largest step the
 # check allows: limit 1.181e-6 s), and 1000 and 2000 against the base's 500.
 time.dem_dt: [1.1792452830188679e-06, 5.0e-07, 2.5e-07]
