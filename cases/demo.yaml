@@ -55,8 +55,8 @@ time:
 
 coupling:
   inlet_ramp_time: 0.05  # s, the inflow switched on over 100 fluid steps
-  # The void fraction smoothed over 1 bead diameter, as the paper runs: at the default 2 a bed
-  # in this tube can lock into a packed plug that the smoothing makes look fluidized
+  # The void fraction smoothed over 1 bead diameter (the default), as the paper runs: at 2 a
+  # bed in this tube can lock into a packed plug that the smoothing makes look fluidized
   # (jobs/expansion-study); one seed in three did here.
   bandwidth: 1
 

@@ -166,7 +166,7 @@ fi
     [[ -f "$out/$name/DONE" ]] || echo "- $name: not finished"
   done
   echo
-  echo "Why the paper base smooths the void fraction over 1 bead diameter, not the default 2," \
+  echo "Why the paper base smooths the void fraction over 1 bead diameter (the default) and not 2," \
     "and what the drag law alone predicts: jobs/expansion-study/README.md."
   if [[ ${#finished[@]} -gt 0 ]]; then
     echo

@@ -41,7 +41,7 @@ time:
 
 coupling:
   drag: gidaspow         # as the paper
-  # The diffusion void fraction's bandwidth, in bead diameters. At the default 2 the beds of
+  # The diffusion void fraction's bandwidth, in bead diameters (the default). At 2 the beds of
   # this tube rise as packed plugs with empty gaps between them: smoothed over 1.4 d, a plug's
   # packing (ε ≈ 0.42) looks fluidized to the drag (ε ≈ 0.6, where Gidaspow's force equals the
   # weight), so nothing pushes it apart. At 1 (and 0.5) the beds fluidize and case I's height

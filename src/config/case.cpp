@@ -415,12 +415,12 @@ const Schema<Case>& caseSchema() {
                   "(as CFDEM and the paper).");
         s.text("coupling.void_fraction", TUBEBED_MEMBER(coupling.void_fraction), "diffusion",
                "Void fraction model: diffusion, big_particle or centroid.");
-        s.real("coupling.bandwidth", TUBEBED_MEMBER(coupling.bandwidth), 2.0, greaterThan(0),
+        s.real("coupling.bandwidth", TUBEBED_MEMBER(coupling.bandwidth), 1.0, greaterThan(0),
                "diameters",
                "Bandwidth b of the diffusion void fraction, in diameters of the largest species "
                "(a Gaussian of standard deviation b/sqrt(2)). In tubes of 4-5 bead diameters "
                "2 lets packed plugs look fluidized to the drag and the beds rise as plugs; 1 "
-               "fluidizes them (jobs/expansion-study; the paper runs use 1).");
+               "fluidizes them (jobs/expansion-study).");
         s.text("coupling.void_fraction_rate", TUBEBED_MEMBER(coupling.void_fraction_rate), "flux",
                "The d(eps)/dt of continuity: flux, the divergence of the deposited solid volume "
                "flux (smooth in time); difference, (eps - eps_old)/dt of the deposited eps, whose "

@@ -126,6 +126,8 @@ void VoidFraction::computeWeights(const particles::ParticleStore& store,
     std::vector<std::pair<GlobalId, Real>> pieces; // (global cell, weight) of one particle
     std::vector<std::pair<LocalIndex, Real>> local;
     std::vector<GlobalId> queue;
+    std::vector<GlobalId> section_cells; // diffusion: per distinct (x, y) offset of a particle
+    std::vector<int> layers;             // diffusion: per distinct z offset
     // A particle this rank cannot deposit fails every rank at once: throwing here alone would
     // leave the others waiting in the reductions below.
     std::string failure;
@@ -147,9 +149,39 @@ void VoidFraction::computeWeights(const particles::ParticleStore& store,
                         tallies.outside += volume * t.outside;
                     } else if constexpr (std::is_same_v<M, detail::DiffusionModel>) {
                         const Real share = 1.0 / static_cast<Real>(model.unit_points.size());
+                        section_cells.clear();
+                        for (const auto& [ux, uy] : model.section_offsets)
+                            section_cells.push_back(
+                                mesh.locateInSection(x.x() + radius * ux, x.y() + radius * uy));
+                        layers.clear();
+                        for (const Real uz : model.axial_offsets)
+                            layers.push_back(mesh.layerContaining(x.z() + radius * uz));
                         Tallies t;
-                        for (const Vec3& u : model.unit_points)
-                            addPiece(locateForDeposit(mesh, x + radius * u), share, pieces, t);
+                        for (std::size_t k = 0; k < model.unit_points.size(); ++k) {
+                            const GlobalId q =
+                                section_cells[static_cast<std::size_t>(model.section_of[k])];
+                            const int layer = layers[static_cast<std::size_t>(model.axial_of[k])];
+                            // Inside the mesh, as locate() would find it; near the wall or the
+                            // ends, the full search with its fallbacks.
+                            const Located located =
+                                q >= 0 && layer >= 0
+                                    ? Located{layer * mesh.cellsPerLayer() + q, Where::inside}
+                                    : locateForDeposit(mesh, x + radius * model.unit_points[k]);
+                            // Pieces of one cell are summed here, in point order: they all
+                            // weigh `share`, so the sum is the one sorting them gave.
+                            auto same = std::find_if(
+                                pieces.begin(), pieces.end(),
+                                [&](const auto& piece) { return piece.first == located.cell; });
+                            if (same == pieces.end())
+                                addPiece(located, share, pieces, t);
+                            else {
+                                same->second += share;
+                                if (located.where == Where::overhang)
+                                    t.overhang += share;
+                                else if (located.where == Where::outside)
+                                    t.outside += share;
+                            }
+                        }
                         tallies.overhang += volume * t.overhang;
                         tallies.outside += volume * t.outside;
                     } else {

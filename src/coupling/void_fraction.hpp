@@ -50,6 +50,7 @@
 #include "particles/store.hpp"
 
 #include <cstdint>
+#include <array>
 #include <memory>
 #include <span>
 #include <string>
@@ -69,7 +70,9 @@ struct BigParticleSettings {
 };
 
 struct DiffusionSettings {
-    Real bandwidth_diameters = 2.0; // b / reference diameter; PHYSICS.md 1.5 advises 1.5–3 here
+    // b / reference diameter. PHYSICS.md 1.5 advises 1.5–3, but in tubes of 4–5 bead diameters
+    // 2 makes packed plugs look fluidized to the drag (jobs/expansion-study).
+    Real bandwidth_diameters = 1.0;
     DiffusionScheme scheme = DiffusionScheme::heat_kernel;
     int steps = 1; // implicit_euler only
     Real tolerance = 1e-6;
@@ -136,7 +139,14 @@ struct BigParticleModel {
     std::vector<Vec3> unit_points; // for the share of the porous sphere outside the mesh
 };
 struct DiffusionModel {
+    explicit DiffusionModel(std::vector<Vec3> points);
     std::vector<Vec3> unit_points;
+    // The points share far fewer distinct (x, y) and z offsets (the bands pair up in ±z, the
+    // sectors repeat over the bands), so a particle locates each in the section and in the
+    // layers once: per point, its index into each list.
+    std::vector<std::array<Real, 2>> section_offsets;
+    std::vector<Real> axial_offsets;
+    std::vector<std::int32_t> section_of, axial_of;
 };
 using Model = std::variant<CentroidModel, BigParticleModel, DiffusionModel>;
 // The registry's factory: the model the settings name, with its parameters checked.

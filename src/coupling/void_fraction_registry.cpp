@@ -5,7 +5,9 @@
 #include "core/error.hpp"
 #include "coupling/void_fraction.hpp"
 
+#include <algorithm>
 #include <string>
+#include <utility>
 
 namespace tubebed::coupling {
 
@@ -27,6 +29,20 @@ const NameRegistry<VoidFractionModelKind>& voidFractionModels() {
 }
 
 namespace detail {
+
+DiffusionModel::DiffusionModel(std::vector<Vec3> points) : unit_points(std::move(points)) {
+    for (const Vec3& u : unit_points) {
+        const std::array<Real, 2> xy = {u.x(), u.y()};
+        auto section = std::find(section_offsets.begin(), section_offsets.end(), xy);
+        section_of.push_back(static_cast<std::int32_t>(section - section_offsets.begin()));
+        if (section == section_offsets.end())
+            section_offsets.push_back(xy);
+        auto axial = std::find(axial_offsets.begin(), axial_offsets.end(), u.z());
+        axial_of.push_back(static_cast<std::int32_t>(axial - axial_offsets.begin()));
+        if (axial == axial_offsets.end())
+            axial_offsets.push_back(u.z());
+    }
+}
 
 Model makeModel(const VoidFractionSettings& settings) {
     switch (settings.model) {

@@ -102,6 +102,10 @@ public:
     // the mesh wall — goes to the wall cell of its layer whose wall face is nearest in the
     // cross-section (ties: smallest index). -1 outside the cylinder.
     GlobalId locateNearest(const Vec3& p) const;
+    // The two halves of locate, for callers that locate many points sharing coordinates:
+    // locate(p) = layerContaining(z) · cellsPerLayer() + locateInSection(x, y) when both ≥ 0.
+    int layerContaining(double z) const;                // -1 outside [z_0, z_L]
+    GlobalId locateInSection(double x, double y) const; // -1 outside the polygon
 
     MeshQuality quality() const;
 
@@ -118,9 +122,7 @@ private:
     void computeGeometry();
     void buildAdjacency();
     void buildSection();
-    int layerContaining(double z) const; // -1 outside [z_0, z_L]
     bool sectionQuadContains(GlobalId section_cell, double x, double y) const;
-    GlobalId locateInSection(double x, double y) const; // -1 outside the polygon
 
     std::vector<Vec3> points_;
     std::vector<GlobalId> cell_vertices_;

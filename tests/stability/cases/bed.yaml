@@ -24,6 +24,7 @@ time:
 coupling:
   drag: gidaspow
   inlet_ramp_time: 0.05
+  bandwidth: 2            # diameters: the map of STABILITY.md was measured at the former default
 output:
   particles_interval: 0.02
   fields_interval: 0.05
