@@ -169,9 +169,10 @@ void VoidFraction::computeWeights(const particles::ParticleStore& store,
                                     : locateForDeposit(mesh, x + radius * model.unit_points[k]);
                             // Pieces of one cell are summed here, in point order: they all
                             // weigh `share`, so the sum is the one sorting them gave.
-                            auto same = std::find_if(
-                                pieces.begin(), pieces.end(),
-                                [&](const auto& piece) { return piece.first == located.cell; });
+                            auto same =
+                                std::find_if(pieces.begin(), pieces.end(), [&](const auto& piece) {
+                                    return piece.first == located.cell;
+                                });
                             if (same == pieces.end())
                                 addPiece(located, share, pieces, t);
                             else {
