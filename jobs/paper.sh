@@ -2,7 +2,7 @@
 # The paper's nine runs (cases/paper/: cases I–IV at 0.137 and 0.164 m/s, and case I at
 # 0.164 m/s without virtual mass) into runs/paper/<run>/, then the comparison with the
 # experiment (python3 -m postproc compare) into runs/paper/post/ and runs/paper/RESULTS.md
-# (copied to cases/paper/RESULTS.md).
+# (copied to cases/paper/RESULTS.md; the preview's to cases/preview/RESULTS.md).
 #
 # Usage: jobs/paper.sh [-j N] [-n RANKS] [--slurm | --results] [--only PATTERN] [--preview]
 #                      [--out DIR] [--set KEY=VALUE]...
@@ -187,23 +187,26 @@ fi
   echo
   tail -n +5 "$out/post/equilibrium.md"
 } >"$out/RESULTS.md"
-# The paper's own settings: the committed copy (cases/paper/RESULTS.md, with its small
-# figures in cases/paper/figures/) follows the runs.
-if [[ $preview -eq 0 && "$out" == runs/paper ]]; then
-  cp "$out/RESULTS.md" cases/paper/RESULTS.md
-  mkdir -p cases/paper/figures
+# The committed copies follow the runs: cases/paper/RESULTS.md for the paper's own settings,
+# cases/preview/RESULTS.md for the preview (each with its small figures in figures/ there).
+publish=
+[[ $preview -eq 0 && "$out" == runs/paper ]] && publish=cases/paper
+[[ $preview -eq 1 && "$out" == runs/paper-preview ]] && publish=cases/preview
+if [[ -n "$publish" ]]; then
+  cp "$out/RESULTS.md" "$publish/RESULTS.md"
+  mkdir -p "$publish/figures"
   for figure in compare equilibrium II-0.137/profiles II-0.164/profiles II-0.137/contacts \
     II-0.164/contacts; do
     [[ -f "$out/post/$figure.png" ]] || continue
-    cp "$out/post/$figure.png" "cases/paper/figures/${figure//\//-}.png"
-    printf '\n![%s](figures/%s.png)\n' "$figure" "${figure//\//-}" >>cases/paper/RESULTS.md
+    cp "$out/post/$figure.png" "$publish/figures/${figure//\//-}.png"
+    printf '\n![%s](figures/%s.png)\n' "$figure" "${figure//\//-}" >>"$publish/RESULTS.md"
   done
   for dir in "${finished[@]}"; do
     name=$(basename "$dir")
     [[ -f "$out/post/$name/trajectories.png" ]] || continue
-    cp "$out/post/$name/trajectories.png" "cases/paper/figures/$name-trajectories.png"
+    cp "$out/post/$name/trajectories.png" "$publish/figures/$name-trajectories.png"
     printf '\n![%s trajectories](figures/%s-trajectories.png)\n' "$name" "$name" \
-      >>cases/paper/RESULTS.md
+      >>"$publish/RESULTS.md"
   done
 fi
 echo "paper.sh: $out/RESULTS.md"

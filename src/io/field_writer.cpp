@@ -147,7 +147,7 @@ void FieldWriter::write(std::int64_t step, double time, const CellFields& fields
                             " cells exactly once, or a rank's spans differ in length");
 
     const hdf5::SilenceErrors quiet;
-    hdf5::Handle group = hdf5::createGroup(s.file.get(), hdf5::stepGroupName(step), s.path);
+    hdf5::Handle group = hdf5::createUnlinkedGroup(s.file.get(), s.path);
     const auto all = static_cast<hsize_t>(s.num_cells);
     auto writeField = [&](const char* name, hsize_t columns, const void* data) {
         hdf5::Handle dataset =
@@ -161,8 +161,8 @@ void FieldWriter::write(std::int64_t step, double time, const CellFields& fields
     // Written last: a group with a `time` attribute is a complete snapshot.
     hdf5::writeInt64Attribute(group.get(), "step", step, s.path);
     hdf5::writeDoubleAttribute(group.get(), "time", time, s.path);
+    hdf5::commitSnapshotGroup(s.file.get(), group.get(), hdf5::stepGroupName(step), s.path);
     group.reset();
-    hdf5::flush(s.file.get(), s.path);
 
     s.steps.push_back({step, time});
     if (s.comm.isRoot()) {

@@ -6,6 +6,8 @@
 #include "core/error.hpp"
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 #include <cstdio>
 
 namespace tubebed::io::hdf5 {
@@ -23,15 +25,31 @@ void fail(const std::string& path, const std::string& reason) {
     throw Fault("output file '" + path + "': " + reason);
 }
 
-Handle createParallelFile(const parallel::Communicator& comm, const std::string& path) {
+namespace {
+// MPI-IO access with the metadata of a flush written by one collective call instead of many
+// small writes spread over the ranks: a run killed during a flush (or with its ranks killed a
+// moment apart) is far less likely to leave half-updated metadata.
+Handle parallelAccess(const parallel::Communicator& comm, const std::string& path) {
     Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-    if (!access.valid() || H5Pset_fapl_mpio(access.get(), comm.raw(), MPI_INFO_NULL) < 0)
+    if (!access.valid() || H5Pset_fapl_mpio(access.get(), comm.raw(), MPI_INFO_NULL) < 0 ||
+        H5Pset_coll_metadata_write(access.get(), true) < 0)
         fail(path, "cannot set up MPI-IO file access");
+    return access;
+}
+} // namespace
+
+Handle createParallelFile(const parallel::Communicator& comm, const std::string& path) {
+    Handle access = parallelAccess(comm, path);
     // The 1.8 format: readable by every HDF5 in use (ParaView's included) and allows attributes
     // larger than 64 kB (the resolved case text).
     if (H5Pset_libver_bounds(access.get(), H5F_LIBVER_V18, H5F_LIBVER_V18) < 0)
         fail(path, "cannot select the file format version");
-    Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, H5P_DEFAULT, access.get()), H5Fclose);
+    // The root group's links in dense storage from the start: converting from the compact form
+    // at the ninth link rewrites several structures at once, the most fragile flush of a run.
+    Handle creation(H5Pcreate(H5P_FILE_CREATE), H5Pclose);
+    if (!creation.valid() || H5Pset_link_phase_change(creation.get(), 0, 0) < 0)
+        fail(path, "cannot set up the root group's link storage");
+    Handle file(H5Fcreate(path.c_str(), H5F_ACC_TRUNC, creation.get(), access.get()), H5Fclose);
     if (!file.valid())
         throw InputError("cannot create output file '" + path +
                          "' (does the run folder exist and is it writable?)");
@@ -39,9 +57,7 @@ Handle createParallelFile(const parallel::Communicator& comm, const std::string&
 }
 
 Handle openParallelFile(const parallel::Communicator& comm, const std::string& path) {
-    Handle access(H5Pcreate(H5P_FILE_ACCESS), H5Pclose);
-    if (!access.valid() || H5Pset_fapl_mpio(access.get(), comm.raw(), MPI_INFO_NULL) < 0)
-        fail(path, "cannot set up MPI-IO file access");
+    Handle access = parallelAccess(comm, path);
     Handle file(H5Fopen(path.c_str(), H5F_ACC_RDWR, access.get()), H5Fclose);
     if (!file.valid())
         throw InputError("cannot open the output file '" + path + "' to continue it");
@@ -96,6 +112,21 @@ Handle createGroup(hid_t location, const std::string& name, const std::string& p
     if (!group.valid())
         fail(path, "cannot create group " + name);
     return group;
+}
+
+Handle createUnlinkedGroup(hid_t file, const std::string& path) {
+    Handle group(H5Gcreate_anon(file, H5P_DEFAULT, H5P_DEFAULT), H5Gclose);
+    if (!group.valid())
+        fail(path, "cannot create a snapshot group");
+    return group;
+}
+
+void commitSnapshotGroup(hid_t file, hid_t group, const std::string& name,
+                         const std::string& path) {
+    flush(file, path);
+    if (H5Olink(group, file, name.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
+        fail(path, "cannot link snapshot group " + name);
+    flush(file, path);
 }
 
 Handle createDataset(hid_t location, const std::string& name, hid_t file_type, hsize_t rows,
@@ -184,9 +215,86 @@ void writeInt64Attribute(hid_t location, const std::string& name, std::int64_t v
     writeScalarAttribute(location, name, H5T_STD_I64LE, H5T_NATIVE_INT64, value, path);
 }
 
+namespace {
+// HDF5 writes the superblock, whose end-of-file address covers all the space allocated so far,
+// before it sets the file's length to that address: a run killed in between leaves a file too
+// short to open ("truncated file"). What is allocated but not yet on disk when a flush starts is
+// metadata (dataset space is allocated when a dataset is created, and the datasets are written
+// by then), far less than this margin; the file is lengthened by it before a flush and trimmed
+// to the superblock's end-of-file address after it. (H5Fget_eoa does not serve MPI-IO files.)
+constexpr MPI_Offset unwritten_metadata_bound = 1 << 20;
+
+// The end-of-file address of a version 2 or 3 superblock at offset 0 with 8-byte addresses (the
+// formats these writers create), or -1.
+MPI_Offset superblockEnd(MPI_File file) {
+    std::array<unsigned char, 36> head{};
+    MPI_Status status;
+    if (MPI_File_read_at(file, 0, head.data(), static_cast<int>(head.size()), MPI_BYTE, &status) !=
+        MPI_SUCCESS)
+        return -1;
+    constexpr std::array<unsigned char, 8> signature = {0x89, 'H',  'D',  'F',
+                                                        '\r', '\n', 0x1a, '\n'};
+    if (!std::equal(signature.begin(), signature.end(), head.begin()) ||
+        (head[8] != 2 && head[8] != 3) || head[9] != 8)
+        return -1;
+    auto address = [&](std::size_t at) {
+        std::uint64_t value = 0;
+        for (std::size_t k = 0; k < 8; ++k)
+            value |= static_cast<std::uint64_t>(head[at + k]) << (8 * k);
+        return value;
+    };
+    if (address(12) != 0) // base address
+        return -1;
+    return static_cast<MPI_Offset>(address(28));
+}
+
+struct ParallelFile {
+    MPI_File file = MPI_FILE_NULL;
+    MPI_Comm comm = MPI_COMM_NULL;
+    ParallelFile() = default;
+    ParallelFile(const ParallelFile&) = delete;
+    ParallelFile& operator=(const ParallelFile&) = delete;
+    ~ParallelFile() {
+        if (comm != MPI_COMM_NULL)
+            MPI_Comm_free(&comm);
+    }
+};
+
+// The MPI-IO handle and communicator of a parallel file; file stays null for other drivers.
+void reach(hid_t file, ParallelFile& out, const std::string& path) {
+    Handle access(H5Fget_access_plist(file), H5Pclose);
+    if (!access.valid() || H5Pget_driver(access.get()) != H5FD_MPIO)
+        return;
+    MPI_Info info = MPI_INFO_NULL;
+    void* handle = nullptr;
+    if (H5Pget_fapl_mpio(access.get(), &out.comm, &info) < 0 ||
+        H5Fget_vfd_handle(file, H5P_DEFAULT, &handle) < 0)
+        fail(path, "cannot reach the MPI-IO file");
+    if (info != MPI_INFO_NULL)
+        MPI_Info_free(&info);
+    out.file = *static_cast<MPI_File*>(handle);
+}
+} // namespace
+
 void flush(hid_t file, const std::string& path) {
+    ParallelFile parallel;
+    reach(file, parallel, path);
+    if (parallel.file != MPI_FILE_NULL) {
+        MPI_Offset length = 0, longest = 0;
+        if (MPI_File_get_size(parallel.file, &length) != MPI_SUCCESS ||
+            MPI_Allreduce(&length, &longest, 1, MPI_OFFSET, MPI_MAX, parallel.comm) !=
+                MPI_SUCCESS ||
+            MPI_File_set_size(parallel.file, longest + unwritten_metadata_bound) != MPI_SUCCESS)
+            fail(path, "cannot lengthen the file before a flush");
+    }
     if (H5Fflush(file, H5F_SCOPE_GLOBAL) < 0)
         fail(path, "cannot flush");
+    if (parallel.file != MPI_FILE_NULL) {
+        // Every rank reads the same superblock, so all take the same branch.
+        const MPI_Offset end = superblockEnd(parallel.file);
+        if (end > 0 && MPI_File_set_size(parallel.file, end) != MPI_SUCCESS)
+            fail(path, "cannot trim the file after a flush");
+    }
 }
 
 std::string stepGroupName(std::int64_t step) {

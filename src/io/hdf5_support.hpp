@@ -82,6 +82,12 @@ Handle collectiveTransfer(const std::string& path);
 
 Handle createGroup(hid_t location, const std::string& name, const std::string& path);
 
+// A snapshot is built in a group that no link reaches yet, flushed, and only then linked into
+// the file (commitSnapshotGroup): a run killed while writing it can then only catch the short
+// update of the root group's links, not the long write of the snapshot's datasets. Collective.
+Handle createUnlinkedGroup(hid_t file, const std::string& path);
+void commitSnapshotGroup(hid_t file, hid_t group, const std::string& name, const std::string& path);
+
 // A dataset of shape (rows) if columns == 0, else (rows, columns).
 Handle createDataset(hid_t location, const std::string& name, hid_t file_type, hsize_t rows,
                      hsize_t columns, const std::string& path);

@@ -153,7 +153,7 @@ void ParticleWriter::write(std::int64_t step, double time, const ParticleColumns
     const auto all_rows = static_cast<hsize_t>(total);
 
     const std::string name = hdf5::stepGroupName(step);
-    hdf5::Handle group = hdf5::createGroup(state_->file.get(), name, path);
+    hdf5::Handle group = hdf5::createUnlinkedGroup(state_->file.get(), path);
 
     auto writeColumn = [&](const char* dataset_name, hid_t file_type, hid_t memory_type,
                            hsize_t columns_per_row, const void* data) {
@@ -210,8 +210,8 @@ void ParticleWriter::write(std::int64_t step, double time, const ParticleColumns
     // Written last: a group with a `time` attribute is a complete snapshot.
     hdf5::writeInt64Attribute(group.get(), "step", step, path);
     hdf5::writeDoubleAttribute(group.get(), "time", time, path);
+    hdf5::commitSnapshotGroup(state_->file.get(), group.get(), name, path);
     group.reset();
-    hdf5::flush(state_->file.get(), path);
 
     state_->steps.push_back({step, time, total});
     if (comm.isRoot()) {

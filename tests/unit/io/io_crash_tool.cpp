@@ -6,6 +6,8 @@
 // almost surely in the middle of one; at least three complete ones must be readable, every
 // snapshot that is complete (has its `time`) must hold exact data, and the XDMF sidecars may
 // only list complete snapshots. Exit status 0 = pass; failures are printed.
+// TUBEBED_CRASH_DELAY_US sets the timer of MODE during (default 40 000 µs); kill_scan.sh next
+// to this file scans it to find the moments at which a kill damages a file.
 
 #include "h5_read.hpp"
 #include "io/field_writer.hpp"
@@ -18,6 +20,7 @@
 #include <chrono>
 #include <csignal>
 #include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
@@ -88,8 +91,11 @@ int write(const fs::path& folder, const std::string& mode) {
             if (mode == "between")
                 std::raise(SIGKILL);
             // Every rank dies at once a moment later, whatever it is doing then.
-            std::thread([] {
-                std::this_thread::sleep_for(std::chrono::milliseconds(40));
+            // The delay can be set to scan for the moments at which a kill corrupts a file.
+            const char* delay = std::getenv("TUBEBED_CRASH_DELAY_US");
+            const long delay_us = delay != nullptr ? std::atol(delay) : 40000;
+            std::thread([delay_us] {
+                std::this_thread::sleep_for(std::chrono::microseconds(delay_us));
                 std::raise(SIGKILL);
             }).detach();
         }
@@ -220,7 +226,12 @@ int main(int argc, char** argv) {
         return check(argv[2], argv[3], std::stoi(argv[4]));
     if (argc == 4 && std::string(argv[1]) == "write") {
         tubebed::parallel::MpiSession mpi(argc, argv);
-        return write(argv[2], argv[3]);
+        try {
+            return write(argv[2], argv[3]);
+        } catch (const std::exception& error) {
+            std::cerr << "io_crash_tool: " << error.what() << '\n';
+            return 1;
+        }
     }
     std::cerr << "usage: io_crash_tool write FOLDER between|during (under mpiexec)\n"
                  "       io_crash_tool check FOLDER between|during RANKS\n";
