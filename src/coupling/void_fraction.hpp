@@ -49,8 +49,8 @@
 #include "parallel/communicator.hpp"
 #include "particles/store.hpp"
 
-#include <cstdint>
 #include <array>
+#include <cstdint>
 #include <memory>
 #include <span>
 #include <string>
