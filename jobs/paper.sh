@@ -158,7 +158,12 @@ if [[ ${#finished[@]} -gt 0 ]]; then
   done
 fi
 {
-  echo "# The paper's runs against the experiment"
+  if [[ $preview -eq 1 ]]; then
+    echo "# The paper's runs at the preview settings (cases/preview/quick.yaml) against the" \
+      "experiment"
+  else
+    echo "# The paper's runs against the experiment"
+  fi
   echo
   echo "Written by jobs/paper.sh from the runs in $out (figures in $out/post):" \
     "${#finished[@]} of ${#runs[@]} finished."
