@@ -38,11 +38,16 @@ struct SolverDefaults {
     // level smoother instead of two Chebyshev iterations, which on tube-32k cut the V-cycles
     // per solve from 1.9 to 1.5 and the pressure time per step by about a third; and a direct
     // solve once a level has fewer than 2000 rows, which there replaces the densest levels
-    // (about 260 nonzeros per row) and saved another fifth of the step.
+    // (about 260 nonzeros per row) and saved another fifth of the step. Plain (unsmoothed)
+    // aggregation: more V-cycles per solve (3 instead of 2.2 on the first corrector of
+    // tube-32k, 19 instead of 11 per step of a coupled bed) but sparser coarse levels, so each
+    // cycle and above all each rebuild (about 50 instead of 450 ms) is cheaper; measured
+    // 10–35 % less time per single-phase step and 8–12 % less CPU per coupled step.
     std::vector<std::pair<std::string, std::string>> options{{"mg_levels_ksp_type", "richardson"},
                                                              {"mg_levels_pc_type", "sor"},
                                                              {"mg_levels_ksp_max_it", "1"},
-                                                             {"pc_gamg_coarse_eq_limit", "2000"}};
+                                                             {"pc_gamg_coarse_eq_limit", "2000"},
+                                                             {"pc_gamg_agg_nsmooths", "0"}};
 };
 
 struct Tolerances {
