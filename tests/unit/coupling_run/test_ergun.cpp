@@ -9,6 +9,9 @@
 // interior cells of the ε the fluid solves with; Gidaspow's dense branch is Ergun's law written
 // per particle (test_coupling_drag), so this checks the deposit, the sampling, the exchange and
 // the fluid's porous-medium terms together. Moduli softened 1000×: only the packing matters.
+// The excess over Ergun falls with U (+4.8 % at 0.005 m/s, +0.7 % at 0.05 m/s): about half of it
+// at the lowest U is the no-slip wall's shear (the same bed with a slip wall gives +2.4 %), a term
+// the Ergun law of a wide bed does not have; the bound holds with it, as the tube has a wall.
 
 #include "app/coupled_run.hpp"
 #include "app/domain.hpp"
