@@ -55,6 +55,25 @@ if(TUBEBED_WERROR)
   target_compile_options(tubebed_warnings INTERFACE -Werror)
 endif()
 
+# ---- code generation ----
+# Opt-in: the vector units of the building machine (AVX2 and FMA where it has them). The
+# coupling's sampling and deposit, whose dense products are Eigen's, take 10–35 % less time, a
+# coupled step about 5 % (jobs/bench/README.md). Off by default: the results then change in the
+# last bits, and a chaotic pour with them (the test suite's realisations are those of generic
+# x86-64 code; with this option the Ergun and pack tests see other packings), and a binary so
+# built may stop with "illegal instruction" on another CPU. AVX-512 is left out: GCC 12's
+# AVX-512 headers trip -Werror=maybe-uninitialized inside Eigen (a false positive).
+option(TUBEBED_NATIVE "Optimise for the building machine's CPU (-march=native -mno-avx512f)" OFF)
+if(TUBEBED_NATIVE)
+  include(CheckCXXCompilerFlag)
+  check_cxx_compiler_flag("-march=native -mno-avx512f" TUBEBED_HAVE_MARCH_NATIVE)
+  if(TUBEBED_HAVE_MARCH_NATIVE)
+    add_compile_options(-march=native -mno-avx512f)
+  else()
+    message(STATUS "TUBEBED_NATIVE: the compiler does not take -march=native; building generic code")
+  endif()
+endif()
+
 # tubebed_module(name SOURCES a.cpp ... DEPENDS other_module ... LIBS external ...)
 function(tubebed_module name)
   cmake_parse_arguments(ARG "" "" "SOURCES;DEPENDS;LIBS" ${ARGN})

@@ -9,9 +9,11 @@
 // interior cells of the ε the fluid solves with; Gidaspow's dense branch is Ergun's law written
 // per particle (test_coupling_drag), so this checks the deposit, the sampling, the exchange and
 // the fluid's porous-medium terms together. Moduli softened 1000×: only the packing matters.
-// The excess over Ergun falls with U (+4.8 % at 0.005 m/s, +0.7 % at 0.05 m/s): about half of it
-// at the lowest U is the no-slip wall's shear (the same bed with a slip wall gives +2.4 %), a term
-// the Ergun law of a wide bed does not have; the bound holds with it, as the tube has a wall.
+// The fluid's wall slips, as in the porous-plug test of the fluid: Ergun's law (a wide bed) has no
+// wall shear. Measured: +2.4 % at 0.005 m/s to +0.5 % at 0.05 m/s, and +3.5 % to +1.5 % for
+// another packing of the same pour (ε 0.4927, drawn by rounding in the last bits). With a
+// no-slip wall the lowest velocity gave +4.8 % and, for a third packing, +5.07 %: the wall's
+// shear is not the bed's law, and the bound would hang on the packing drawn.
 
 #include "app/coupled_run.hpp"
 #include "app/domain.hpp"
@@ -31,7 +33,7 @@ constexpr Real diameter = 0.006, mu = 1e-3, rho = 1000;
 const char* case_text = R"(name: ergun
 mesh:
   spec: {diameter: 0.0254, length: 0.4, core_cells: 4, radial_cells: 3, axial_layers: 80}
-fluid: {density: 1000, viscosity: 1.0e-3, inlet_velocity: 0.0}
+fluid: {density: 1000, viscosity: 1.0e-3, inlet_velocity: 0.0, slip_wall: true}
 species:
   - {name: alumina, diameter: 0.006, density: 3690, youngs_modulus: 3.0e+8, poisson_ratio: 0.21,
      restitution: 0.5, friction: 0.5, count: 450}
