@@ -26,9 +26,16 @@ TEST(DemPack, CaseIPourMatchesLiggghts) {
     dem::DemSystem::insertParticles(store, s, testing::pack_walls);
     dem::DemSystem dem(s, testing::pack_walls, store);
     dem.initialize();
+    // The peer's 0.8 s, then on in 0.1 s stretches until settled (at most 0.8 s more): a pour is
+    // chaotic, and another rounding (e.g. FMA) drew a bed still rearranging at 0.8 s.
     const long steps = std::lround(c.settle_time / s.time_step);
+    const long stretch = std::lround(0.1 / s.time_step);
     for (long n = 0; n < steps; ++n)
         dem.step();
+    for (int extra = 0;
+         extra < 8 && dem.kineticEnergy() / static_cast<Real>(store.numOwned()) >= 1e-10; ++extra)
+        for (long n = 0; n < stretch; ++n)
+            dem.step();
     std::vector<dem::BedSphere> bed;
     for (std::size_t i = 0; i < store.numOwned(); ++i)
         bed.push_back({store.species[i], store.position[i].z(), store.radius[i]});
