@@ -42,7 +42,7 @@ struct SolverDefaults {
     // aggregation: more V-cycles per solve (3 instead of 2.2 on the first corrector of
     // tube-32k, 19 instead of 11 per step of a coupled bed) but sparser coarse levels, so each
     // cycle and above all each rebuild (about 50 instead of 450 ms) is cheaper; measured
-    // 10–35 % less time per single-phase step and 8–12 % less CPU per coupled step.
+    // 10–35 % less time per single-phase step and 7–23 % less CPU per coupled step.
     std::vector<std::pair<std::string, std::string>> options{{"mg_levels_ksp_type", "richardson"},
                                                              {"mg_levels_pc_type", "sor"},
                                                              {"mg_levels_ksp_max_it", "1"},

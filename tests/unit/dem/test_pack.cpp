@@ -28,12 +28,17 @@ TEST(DemPack, CaseIPourMatchesLiggghts) {
     dem.initialize();
     // The peer's 0.8 s, then on in 0.1 s stretches until settled (at most 0.8 s more): a pour is
     // chaotic, and another rounding (e.g. FMA) drew a bed still rearranging at 0.8 s.
+    // Settled: LIGGGHTS ends its pour at ≤ 2e-13 J per particle; 1e-10 J is a bead of 0.4 mg
+    // moving at 0.7 mm/s, far from any motion that would change the heights.
+    constexpr Real rest_energy = 1e-10; // J per particle
+    const auto energyPerParticle = [&] {
+        return dem.kineticEnergy() / static_cast<Real>(store.numOwned());
+    };
     const long steps = std::lround(c.settle_time / s.time_step);
     const long stretch = std::lround(0.1 / s.time_step);
     for (long n = 0; n < steps; ++n)
         dem.step();
-    for (int extra = 0;
-         extra < 8 && dem.kineticEnergy() / static_cast<Real>(store.numOwned()) >= 1e-10; ++extra)
+    for (int extra = 0; extra < 8 && energyPerParticle() >= rest_energy; ++extra)
         for (long n = 0; n < stretch; ++n)
             dem.step();
     std::vector<dem::BedSphere> bed;
@@ -41,7 +46,7 @@ TEST(DemPack, CaseIPourMatchesLiggghts) {
         bed.push_back({store.species[i], store.position[i].z(), store.radius[i]});
     const Real d = 0.0254;
     const auto h = dem::bedHeights(bed, d);
-    const Real ke = dem.kineticEnergy() / static_cast<Real>(store.numOwned());
+    const Real ke = energyPerParticle();
     std::printf("case I, seed 1: %s, kinetic energy per particle %.1e J\n", h.format(d).c_str(),
                 ke);
     const Real top_ref = (3.995 + 3.993 + 4.007) / 3, int_ref = (1.383 + 1.406 + 1.382) / 3;
@@ -49,9 +54,7 @@ TEST(DemPack, CaseIPourMatchesLiggghts) {
     EXPECT_NEAR(h.top_a / d / top_ref, 1, 0.03);
     EXPECT_NEAR(h.interface_a / d / int_ref, 1, 0.03);
     EXPECT_NEAR(h.solid_fraction / phi_ref, 1, 0.03);
-    // Settled: LIGGGHTS ends its pour at ≤ 2e-13 J per particle; 1e-10 J is a bead of 0.4 mg
-    // moving at 0.7 mm/s, far from any motion that would change the heights.
-    EXPECT_LT(ke, 1e-10);
+    EXPECT_LT(ke, rest_energy);
 }
 
 } // namespace
