@@ -121,14 +121,6 @@ Handle createUnlinkedGroup(hid_t file, const std::string& path) {
     return group;
 }
 
-void commitSnapshotGroup(hid_t file, hid_t group, const std::string& name,
-                         const std::string& path) {
-    flush(file, path);
-    if (H5Olink(group, file, name.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
-        fail(path, "cannot link snapshot group " + name);
-    flush(file, path);
-}
-
 Handle createDataset(hid_t location, const std::string& name, hid_t file_type, hsize_t rows,
                      hsize_t columns, const std::string& path) {
     const std::array<hsize_t, 2> dims = {rows, columns};
@@ -274,11 +266,8 @@ void reach(hid_t file, ParallelFile& out, const std::string& path) {
         MPI_Info_free(&info);
     out.file = *static_cast<MPI_File*>(handle);
 }
-} // namespace
-
-void flush(hid_t file, const std::string& path) {
-    ParallelFile parallel;
-    reach(file, parallel, path);
+// H5Fflush between a lengthening of the file and a trim to the superblock's end (see above).
+void flushReached(hid_t file, const ParallelFile& parallel, const std::string& path) {
     if (parallel.file != MPI_FILE_NULL) {
         MPI_Offset length = 0, longest = 0;
         if (MPI_File_get_size(parallel.file, &length) != MPI_SUCCESS ||
@@ -295,6 +284,23 @@ void flush(hid_t file, const std::string& path) {
         if (end > 0 && MPI_File_set_size(parallel.file, end) != MPI_SUCCESS)
             fail(path, "cannot trim the file after a flush");
     }
+}
+} // namespace
+
+void flush(hid_t file, const std::string& path) {
+    ParallelFile parallel;
+    reach(file, parallel, path);
+    flushReached(file, parallel, path);
+}
+
+void commitSnapshotGroup(hid_t file, hid_t group, const std::string& name,
+                         const std::string& path) {
+    ParallelFile parallel; // reached once for both flushes
+    reach(file, parallel, path);
+    flushReached(file, parallel, path);
+    if (H5Olink(group, file, name.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
+        fail(path, "cannot link snapshot group " + name);
+    flushReached(file, parallel, path);
 }
 
 std::string stepGroupName(std::int64_t step) {
