@@ -4,7 +4,11 @@
 # one rank each, then charted by `python3 -m postproc pareto` (pareto.png, pareto.md and
 # pareto.csv in the output folder). README.md next to this file says what it runs.
 #
-# Usage: jobs/speed-accuracy/run.sh [OUT_DIR]     (default runs/speed-accuracy)
+# Usage: jobs/speed-accuracy/run.sh [--preview] [OUT_DIR]
+#   default: the paper's settings (grid.yaml around cases/paper/I-0.164.yaml; days here) into
+#            runs/speed-accuracy
+#   --preview: the preview settings (preview-grid.yaml around preview-base.yaml, 15 s of flow;
+#            about two hours here) into runs/speed-accuracy-preview
 # Resumable: a point whose folder holds DONE is skipped, an interrupted one continues from
 # its checkpoint; run the same command again. The chart is drawn from the points finished so
 # far even when some failed (their status is listed).
@@ -14,10 +18,16 @@ cd "$root"
 # shellcheck source=jobs/env.sh
 source jobs/env.sh
 
-out=${1:-runs/speed-accuracy}
+base=cases/paper/I-0.164.yaml grid=jobs/speed-accuracy/grid.yaml out=runs/speed-accuracy
+if [[ ${1:-} == --preview ]]; then
+  base=jobs/speed-accuracy/preview-base.yaml grid=jobs/speed-accuracy/preview-grid.yaml
+  out=runs/speed-accuracy-preview
+  shift
+fi
+out=${1:-$out}
 python=$(tubebed_python)
 status=0
-"$python" jobs/sweep.py cases/paper/I-0.164.yaml jobs/speed-accuracy/grid.yaml "$out" \
+"$python" jobs/sweep.py "$base" "$grid" "$out" \
   --one-at-a-time --local -j 2 -n 1 || status=$?
 # Exit status 2: the grid or a case was refused, nothing ran; 1: some point failed or stopped.
 [[ $status -eq 2 ]] && exit 2

@@ -160,7 +160,8 @@ int runCommand(const CommandLine& line, const parallel::Communicator& comm) {
             std::cout << config::schemaMarkdown();
         return 0;
     }
-    const config::Case simulation_case = config::loadCase(line.case_path, line.overrides);
+    const config::Case simulation_case =
+        withDemStepResolved(config::loadCase(line.case_path, line.overrides));
     if (line.command == "check") {
         checkBeforeRun(simulation_case); // a case the run would refuse prints nothing but why
         if (comm.rank() == 0)

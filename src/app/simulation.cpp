@@ -24,14 +24,15 @@
 
 namespace tubebed::app {
 
-dem::DemSettings demSettingsFor(const config::Case& c, Real tube_radius, Real tube_length) {
+dem::DemSettings contactSettingsFor(const config::Case& c) {
     dem::DemSettings settings;
+    const Real stiffness = c.dem.stiffness_scale;
     for (const config::Species& species : c.species) {
         dem::SpeciesSettings s;
         s.name = species.name;
         s.diameter = species.diameter;
         s.density = species.density;
-        s.material.youngs_modulus = species.youngs_modulus;
+        s.material.youngs_modulus = stiffness * species.youngs_modulus;
         s.material.poisson_ratio = species.poisson_ratio;
         s.material.restitution = species.restitution;
         s.material.friction = species.friction;
@@ -39,12 +40,12 @@ dem::DemSettings demSettingsFor(const config::Case& c, Real tube_radius, Real tu
         s.drag_coefficient = species.drag_coefficient;
         settings.species.push_back(s);
     }
-    const auto wallMaterial = [](const std::optional<config::WallMaterial>& wall) {
+    const auto wallMaterial = [stiffness](const std::optional<config::WallMaterial>& wall) {
         std::optional<dem::MaterialSettings> material;
         if (wall)
             material =
-                dem::MaterialSettings{wall->youngs_modulus, wall->poisson_ratio, wall->restitution,
-                                      wall->friction, wall->rolling_friction};
+                dem::MaterialSettings{stiffness * wall->youngs_modulus, wall->poisson_ratio,
+                                      wall->restitution, wall->friction, wall->rolling_friction};
         return material;
     };
     settings.walls.tube = wallMaterial(c.walls.tube);
@@ -64,6 +65,28 @@ dem::DemSettings demSettingsFor(const config::Case& c, Real tube_radius, Real tu
     settings.overlap_guard_fraction = c.dem.overlap_guard_fraction;
     settings.impact_guard_fraction = c.dem.impact_guard_fraction;
     settings.insertion.seed = static_cast<std::uint64_t>(c.dem.insertion_seed);
+    return settings;
+}
+
+config::Case withDemStepResolved(config::Case c) {
+    if (!c.time.dem_dt_auto)
+        return c;
+    dem::DemSettings settings = contactSettingsFor(c);
+    settings.time_step = c.time.fluid_dt; // the limit does not depend on the step itself
+    const Real limit = dem::timeStepReport(settings).largest_allowed_step;
+    auto sub_steps = static_cast<long>(std::max(1.0, std::ceil(c.time.fluid_dt / limit)));
+    while (c.time.fluid_dt / static_cast<Real>(sub_steps) > limit) // rounding of the quotient
+        ++sub_steps;
+    c.time.dem_dt = c.time.fluid_dt / static_cast<Real>(sub_steps);
+    c.time.dem_dt_auto = false;
+    logInfo() << "time.dem_dt = auto: " << c.time.dem_dt << " s, " << sub_steps
+              << " sub-steps of time.fluid_dt = " << c.time.fluid_dt << " s (the step check allows "
+              << limit << " s)";
+    return c;
+}
+
+dem::DemSettings demSettingsFor(const config::Case& c, Real tube_radius, Real tube_length) {
+    dem::DemSettings settings = contactSettingsFor(c);
 
     // Automatic zones stack the species bottom-up in reverse order (the last species lowest), as
     // the paper's protocol starts with the lighter species under the heavier one.

@@ -20,6 +20,12 @@ namespace tubebed::app {
 // The DEM settings a case asks for (the walls are the mesh's tube).
 dem::DemSettings demSettingsFor(const config::Case& simulation_case, Real tube_radius,
                                 Real tube_length);
+// The same without the insertion: the species, walls and contact law, all the step check needs.
+dem::DemSettings contactSettingsFor(const config::Case& simulation_case);
+
+// The case with `time.dem_dt: auto` replaced by the longest step that divides time.fluid_dt
+// into whole sub-steps and passes the start-up check; other cases come back unchanged.
+config::Case withDemStepResolved(config::Case simulation_case);
 
 // Hands every owned particle to the rank owning its cell; a particle outside the tube is a fault.
 // Collective.

@@ -6,6 +6,7 @@
 #include "config/schema.hpp"
 
 #include <charconv>
+#include <cstdlib>
 #include <fstream>
 #include <set>
 #include <sstream>
@@ -226,6 +227,46 @@ Key<Case> meshSpecKey() {
     return key;
 }
 
+// `time.dem_dt`: a step in seconds, or `auto` for the longest one the start-up check allows in
+// whole sub-steps of the fluid step (resolved by the app, which knows the contact law).
+Key<Case> demStepKey() {
+    Key<Case> key;
+    key.path = "time.dem_dt";
+    key.type = "real or auto";
+    key.default_text = formatReal(1.0e-6);
+    key.allowed = "> 0, or auto";
+    key.unit = "s";
+    key.description = "DEM time step; at most time.fluid_dt. auto: the longest step that divides "
+                      "time.fluid_dt into whole sub-steps and passes the start-up check "
+                      "(dem.time_step_fraction of the shortest Hertz time); a run's case.yaml "
+                      "and `tubebed check` show the step chosen.";
+    key.apply_default = [](Case& c, const ParseContext&) {
+        c.time.dem_dt = 1.0e-6;
+        c.time.dem_dt_auto = false;
+    };
+    key.read = [](Case& c, const YAML::Node& node, int line, const ParseContext& context) {
+        c.time.dem_dt_auto = node.IsScalar() && node.Scalar() == "auto";
+        if (c.time.dem_dt_auto) {
+            c.time.dem_dt = 0.0;
+            return;
+        }
+        if (node.IsScalar()) {
+            const std::string& text = node.Scalar();
+            char* end = nullptr;
+            std::strtod(text.c_str(), &end);
+            if (text.empty() || end != text.c_str() + text.size())
+                fail(*context.document, line,
+                     "time.dem_dt = " + text + " must be a step in seconds (> 0) or auto");
+        }
+        c.time.dem_dt =
+            readReal({node, "time.dem_dt", line, *context.document}, greaterThan(0), "s");
+    };
+    key.write = [](const Case& c, int) -> std::optional<std::string> {
+        return c.time.dem_dt_auto ? std::string("auto") : formatReal(c.time.dem_dt);
+    };
+    return key;
+}
+
 Key<Case> speciesKey() {
     Key<Case> key;
     key.path = "species";
@@ -355,8 +396,7 @@ const Schema<Case>& caseSchema() {
                "Simulated time at which the run stops.");
         s.real("time.fluid_dt", TUBEBED_MEMBER(time.fluid_dt), 5.0e-4, greaterThan(0), "s",
                "Fluid time step.");
-        s.real("time.dem_dt", TUBEBED_MEMBER(time.dem_dt), 1.0e-6, greaterThan(0), "s",
-               "DEM time step; at most time.fluid_dt.");
+        s.add(demStepKey());
         s.real("time.settle", TUBEBED_MEMBER(time.settle), 0.0, atLeast(0), "s",
                "Coupled runs: longest settling stage in still water before the inflow starts "
                "at t = 0 (the paper's protocol); it ends early once the bed is at rest. 0: no "
@@ -386,6 +426,12 @@ const Schema<Case>& caseSchema() {
                "time and peak force within 1 % at both.");
         s.boolean("dem.accept_long_time_step", TUBEBED_MEMBER(dem.accept_long_time_step), false,
                   "Run even when time.dem_dt exceeds the step check's limit (stability studies).");
+        s.real("dem.stiffness_scale", TUBEBED_MEMBER(dem.stiffness_scale), 1.0, openBelow(0, 1),
+               "-",
+               "Factor on every Young's modulus of the contact law (species and walls; the "
+               "materials keep their given values). Softer contacts allow a longer DEM step: the "
+               "Hertz time grows as the factor^(-2/5). For quick studies and presets "
+               "(cases/presets).");
         s.boolean("dem.buoyancy_reduced_gravity", TUBEBED_MEMBER(dem.buoyancy_reduced_gravity),
                   false,
                   "DEM-only scenes: gravity reduced by buoyancy, g (1 - fluid.density/rho_p).");
@@ -558,7 +604,7 @@ void checkAcrossKeys(const Case& c, const Document& document,
         }
     }
 
-    if (c.time.dem_dt > c.time.fluid_dt)
+    if (!c.time.dem_dt_auto && c.time.dem_dt > c.time.fluid_dt)
         fail(document, lineFor(key_lines, "time.dem_dt"),
              "time.dem_dt = " + formatReal(c.time.dem_dt) +
                  " must not exceed time.fluid_dt = " + formatReal(c.time.fluid_dt) +

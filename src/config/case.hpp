@@ -100,6 +100,7 @@ struct TimeConfig {
     Real end = 0;
     Real fluid_dt = 0;
     Real dem_dt = 0;
+    bool dem_dt_auto = false; // "auto": app::withDemStepResolved sets dem_dt before a run
     Real settle = 0;        // s, longest settling stage in still water before t = 0
     Real rest_velocity = 0; // m/s, rms particle speed at which the settling stage ends
     bool operator==(const TimeConfig&) const = default;
@@ -119,6 +120,7 @@ struct DemConfig {
     Real max_impact_speed = 0;
     Real time_step_fraction = 0;
     bool accept_long_time_step = false;
+    Real stiffness_scale = 1; // on every Young's modulus of the contact law
     bool buoyancy_reduced_gravity = false;
     bool stand_in_drag = false;
     Real overlap_guard_fraction = 0;

@@ -121,3 +121,6 @@ add_test(NAME app_coupled_restart
 set_tests_properties(app_coupled_restart PROPERTIES
   LABELS "app;mpi;restart" PROCESSORS 2 TIMEOUT 900 ENVIRONMENT "${postproc_env}"
   FAIL_REGULAR_EXPRESSION "FAIL:")
+
+# time.dem_dt: auto and dem.stiffness_scale, resolved before a run (no MPI needed).
+tubebed_test(test_app_dem_step SOURCES test_dem_step.cpp DEPENDS app)

@@ -177,6 +177,19 @@ TEST(CaseFile, ResolvedYamlReadsBackToTheSameCase) {
         EXPECT_NE(resolved.find(key), std::string::npos) << key << "\n" << resolved;
 }
 
+TEST(CaseFile, AutomaticDemStepIsKeptUntilTheAppResolvesIt) {
+    const Case c = parseCase(std::string(minimal_case) + "  dem_dt: auto\n", "auto.yaml");
+    EXPECT_TRUE(c.time.dem_dt_auto);
+    EXPECT_EQ(c.time.dem_dt, 0.0);
+    const std::string resolved = resolvedYaml(c);
+    EXPECT_NE(resolved.find("dem_dt: auto"), std::string::npos) << resolved;
+    EXPECT_TRUE(parseCase(resolved, "auto.yaml") == c);
+    // A number stays a number, and the default is not automatic.
+    EXPECT_FALSE(parseCase(minimal_case, "x.yaml").time.dem_dt_auto);
+    EXPECT_EQ(parseCase(std::string(minimal_case) + "  dem_dt: 2.5e-6\n", "x.yaml").time.dem_dt,
+              2.5e-6);
+}
+
 TEST(CaseFile, WallMaterialsAreOptionalAndEchoed) {
     // Unset walls take the particle's material: nothing is echoed for them.
     const Case plain = parseCase(minimal_case, "minimal.yaml");
