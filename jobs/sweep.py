@@ -23,8 +23,10 @@ needs its own DEM step):
 
 Each entry is one axis of the grid. The points are every combination of the entries
 (default; then no key may be in two entries) or, with --one-at-a-time, the base case plus
-one entry changed at a time (a key may then be in several entries, e.g. time.dem_dt alone
-and linked with the moduli). Each point gets a folder OUT_DIR/<name>/ named from its values,
+one entry changed at a time, in the file's order (a key may then be in several entries, e.g.
+time.dem_dt alone and linked with the moduli, or the same key twice so that its costlier
+values run later: the second `mesh.spec:` line is a second entry of the same axis, named as
+if the two were one). Each point gets a folder OUT_DIR/<name>/ named from its values,
 unique: `<last part of the key>=<value>` per entry, joined by `__`; a linked entry is named by
 its first key whose values all differ along the entry (else `<first key>+<n>=<index>`); an
 inline map by its items that differ between the entry's values (core_cells-4_radial_cells-4);
@@ -98,8 +100,14 @@ def parse_value_list(text, line_number):
 
 
 def keys_of(entry):
-    """The case keys of a grid entry: one, or several for linked keys ('a,b')."""
-    return [key.strip() for key in entry.split(",")]
+    """The case keys of a grid entry: one, or several for linked keys ('a,b'); a repeated
+    entry carries '@n' (n = 2, 3, ...) after them."""
+    return [key.strip() for key in axis_of(entry).split(",")]
+
+
+def axis_of(entry):
+    """The entry without its repeat mark: entries of one axis share it."""
+    return entry.split("@")[0]
 
 
 def parse_key(text, line_number):
@@ -154,15 +162,18 @@ def parse_grid(text):
         entry = parse_key(key, number) if colon else None
         if entry is None:
             raise GridError(f"line {number}: expected 'key: [values]', got '{line}'")
-        if entry in grid:
-            raise GridError(f"line {number}: key '{entry}' given twice")
+        if entry in grid:  # a second entry of the same axis (--one-at-a-time only)
+            repeat = 2
+            while f"{entry}@{repeat}" in grid:
+                repeat += 1
+            entry = f"{entry}@{repeat}"
         grid[entry] = parse_value_list(rest, number) if rest.strip() else []
         current = None if rest.strip() else entry
     for entry, values in grid.items():
         if not values:
             raise GridError(f"key '{entry}' has no values")
         if len(keys_of(entry)) > 1:
-            grid[entry] = linked_values(entry, values)
+            grid[entry] = linked_values(axis_of(entry), values)
     if not grid:
         raise GridError("the grid is empty")
     return grid
@@ -173,7 +184,7 @@ def settings_of(point):
     out = []
     for entry, value in point:
         keys = keys_of(entry)
-        out.extend(zip(keys, value) if len(keys) > 1 else [(entry, value)])
+        out.extend(zip(keys, value) if len(keys) > 1 else [(axis_of(entry), value)])
     return out
 
 
@@ -184,8 +195,9 @@ def points_of(grid, one_at_a_time):
         for entry in grid:
             for key in keys_of(entry):
                 if key in seen:
-                    raise GridError(f"key '{key}' is in two entries ('{seen[key]}' and "
-                                    f"'{entry}'): allowed only with --one-at-a-time")
+                    raise GridError(f"key '{key}' is in two entries ('{axis_of(seen[key])}' "
+                                    f"and '{axis_of(entry)}'): allowed only with "
+                                    f"--one-at-a-time")
                 seen[key] = entry
         entries = list(grid)
         return [list(zip(entries, values)) for values in itertools.product(*grid.values())]
@@ -224,7 +236,9 @@ def name_of(point, grid=None):
     parts = []
     for entry, value in point:
         keys = keys_of(entry)
-        others = (grid or {}).get(entry, [value])
+        # Named among all the values of its axis, repeated entries included.
+        others = [v for e, values in (grid or {}).items() if axis_of(e) == axis_of(entry)
+                  for v in values] or [value]
         if len(keys) > 1:
             index = others.index(value) if value in others else 0
             distinct = [k for k in range(len(keys)) if len({o[k] for o in others}) == len(others)]
@@ -235,7 +249,7 @@ def name_of(point, grid=None):
                 short = keys[k].split(".")[-1]
                 label = value_label(value[k], [o[k] for o in others])
         else:
-            short, label = entry.split(".")[-1], value_label(value, others)
+            short, label = axis_of(entry).split(".")[-1], value_label(value, others)
         part = re.sub(r"[^\w.+=-]", "_", f"{short}={label}")
         parts.append(part.replace("[", "").replace("]", ""))
     return "__".join(parts)

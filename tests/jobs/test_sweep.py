@@ -27,7 +27,7 @@ def test_grid_forms_and_refusals():
                             "species[2].count:\n  - 10\n  - 20  # trailing comment\n")
     assert grid == {"fluid.inlet_velocity": ["0.137", "0.164"], "species[2].count": ["10", "20"]}
     for bad, fragment in [("a.b: 3\n", "expected a list"), ("a: []\n", "empty value"),
-                          ("a: [1]\na: [2]\n", "given twice"), ("", "empty"),
+                          ("", "empty"),
                           ("a:\n", "no values"), ("  - 1\n", "under a key")]:
         with pytest.raises(sweep.GridError, match=fragment):
             sweep.parse_grid(bad)
@@ -136,6 +136,16 @@ def test_linked_keys_are_one_axis_with_readable_unique_names():
     assert len(sweep.points_of(overlap, True)) == 1 + 2 + 3 + 1
     with pytest.raises(sweep.GridError, match=r"key 'time\.dem_dt' is in two entries"):
         sweep.points_of(overlap, False)
+    # The same key twice: one axis in two entries, run in the file's order, named as one entry.
+    text = ("mesh.spec:\n  - {diameter: 0.0254, core_cells: 4}\nfluid.inlet_velocity: [0.1]\n"
+            "mesh.spec:\n  - {diameter: 0.0254, core_cells: 6}\n")
+    split = sweep.parse_grid(text)
+    assert [sweep.name_of(p, split) for p in sweep.points_of(split, True)] == [
+        "base", "spec=core_cells-4", "inlet_velocity=0.1", "spec=core_cells-6"]
+    assert sweep.settings_of(sweep.points_of(split, True)[3]) == [
+        ("mesh.spec", "{diameter: 0.0254, core_cells: 6}")]
+    with pytest.raises(sweep.GridError, match=r"key 'mesh\.spec' is in two entries"):
+        sweep.points_of(split, False)
 
 
 @needs_tubebed
@@ -201,10 +211,14 @@ def hertz_step_limit(case_text):
 
 
 @needs_tubebed
-def test_speed_accuracy_grid_is_runnable(tmp_path):
-    with open(SPEED_ACCURACY) as handle:
+@pytest.mark.parametrize("base,grid_file", [
+    (PAPER_I, SPEED_ACCURACY),
+    (os.path.join(ROOT, "jobs", "speed-accuracy", "preview-base.yaml"),
+     os.path.join(ROOT, "jobs", "speed-accuracy", "preview-grid.yaml"))])
+def test_speed_accuracy_grid_is_runnable(tmp_path, base, grid_file):
+    with open(grid_file) as handle:
         grid = sweep.parse_grid(handle.read())
-    written = sweep.write_cases(PAPER_I, grid, str(tmp_path), True)
+    written = sweep.write_cases(base, grid, str(tmp_path), True)
     names = [name for name, _ in written]
     assert len(names) == len(set(names)) == 1 + sum(len(v) for v in grid.values())
     for name in names:
