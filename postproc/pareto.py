@@ -6,7 +6,10 @@ monitor.csv, particles.h5 and DONE). For every finished point (DONE present):
 - cost: wall seconds per simulated second of the flow stage, from monitor.csv (wall_time and
   time of the last row minus the first; over a restart, whose clock starts again, the wall
   time of each segment is added up, its start-up included), and core-seconds per simulated
-  second (× the rank count that log.txt states, "on N ranks", of the last segment);
+  second (× the rank count that log.txt states, "on N ranks", of the last segment), and CPU
+  seconds per simulated second (monitor.csv's cpu_time, all ranks, segments added up like the
+  wall time; NaN for runs written before the column existed): on a machine shared with other
+  jobs the wall time grows with their load, the CPU time much less;
 - accuracy: the relative differences (simulated − expected)/expected of the final bed heights
   z_top and z_int (time means after the inversion, as `compare` computes them) and of t_inv
   (as `inversion` defines it), against the experiment (the row of the point's bed and Ū in the
@@ -41,13 +44,16 @@ from .style import plt
 
 METRICS = ("z_top", "z_int", "t_inv")
 SEED_KEY = ("dem", "insertion_seed")
-COSTS = {"wall": "wall s per simulated s", "core": "core·s per simulated s"}
+COSTS = {"wall": "wall s per simulated s", "core": "core·s per simulated s",
+         "cpu": "CPU s per simulated s"}
+COST_KEYS = {"wall": "cost", "core": "core_cost", "cpu": "cpu_cost"}
 # The paper's simulations reached the experiment within 17 % at worst (SCENE.md): the bar.
 PAPER_WORST = 0.17
 # Fewer than two monitor rows give no time span to divide by.
 MIN_MONITOR_ROWS = 2
 RANKS = re.compile(r"^tubebed \S+: case '.*' on (\d+) ranks?, run folder", re.MULTILINE)
 CSV_COLUMNS = (["name", "status", "keys", "ranks", "cost_s_per_s", "core_cost_s_per_s",
+                "cpu_cost_s_per_s",
                 "z_top_D", "z_int_D", "t_inv_s"] +
                [f"{m}_vs_experiment" for m in METRICS] + ["error_vs_experiment"] +
                [f"{m}_vs_reference" for m in METRICS] + ["error_vs_reference",
@@ -68,8 +74,9 @@ def add_arguments(parser):
     parser.add_argument("--case", default=None,
                         help="the experiment's case of every point (I..IV; default from the bed)")
     parser.add_argument("--cost", choices=sorted(COSTS), default="wall",
-                        help="cost along x and for the front: wall or core seconds per simulated "
-                             "second (default wall)")
+                        help="cost along x and for the front: wall, core (wall × ranks) or CPU "
+                             "seconds per simulated second (default wall; cpu for a machine "
+                             "shared with other jobs)")
     parser.add_argument("--out", default=None, help="output folder (default SWEEP_DIR)")
     parser.add_argument("--flow-start", type=float, default=None, help="as for heights")
 
@@ -98,15 +105,16 @@ def read_points(sweep_dir):
     return points
 
 
-def wall_and_simulated(monitor):
-    """(wall seconds, simulated seconds) between the first and the last monitor row. A restarted
-    segment's clock starts again at its own start (src/app/coupled_run.cpp): where wall_time
-    falls, the new segment's first row counts with its own wall_time."""
-    if monitor is None or "wall_time" not in monitor or len(monitor["time"]) < MIN_MONITOR_ROWS:
+def wall_and_simulated(monitor, column="wall_time"):
+    """(wall seconds, simulated seconds) between the first and the last monitor row (or the
+    same of another clock column, cpu_time). A restarted segment's clock starts again at its
+    own start (src/app/coupled_run.cpp): where the clock falls, the new segment's first row
+    counts with its own value."""
+    if monitor is None or column not in monitor or len(monitor["time"]) < MIN_MONITOR_ROWS:
         return math.nan, math.nan
-    wall = monitor["wall_time"]
-    steps = np.diff(wall)
-    steps = np.where(steps < 0, wall[1:], steps)
+    clock = monitor[column]
+    steps = np.diff(clock)
+    steps = np.where(steps < 0, clock[1:], steps)
     return float(steps.sum()), float(monitor["time"][-1] - monitor["time"][0])
 
 
@@ -145,7 +153,8 @@ def signature(case):
 def analyse_point(sweep_dir, name, keys, args, experiment):
     folder = os.path.join(sweep_dir, name)
     point = {"name": name, "keys": keys, "dir": folder, "ranks": math.nan, "cost": math.nan,
-             "core_cost": math.nan, "note": "", "signature": None, "group": ""}
+             "core_cost": math.nan, "cpu_cost": math.nan, "note": "", "signature": None,
+             "group": ""}
     for m in METRICS:
         point[m] = math.nan
     if not os.path.isdir(folder):
@@ -157,8 +166,11 @@ def analyse_point(sweep_dir, name, keys, args, experiment):
         point["status"] = "unfinished"
         return point
     point["status"] = "finished"
-    wall, simulated = wall_and_simulated(run.monitor())
+    monitor = run.monitor()
+    wall, simulated = wall_and_simulated(monitor)
     point["cost"] = wall / simulated if simulated > 0 else math.nan
+    cpu, simulated = wall_and_simulated(monitor, "cpu_time")
+    point["cpu_cost"] = cpu / simulated if simulated > 0 else math.nan
     ranks = rank_counts(run.path("log.txt"))
     if ranks:
         point["ranks"] = ranks[-1]
@@ -223,7 +235,8 @@ def sample_std(values):
     return float(np.std(values, ddof=1)) if len(values) >= 2 else math.nan
 
 
-SCATTER_METRICS = (("cost", "cost (s/s)"), ("core_cost", "core cost"), ("z_top", "z_top/D"),
+SCATTER_METRICS = (("cost", "cost (s/s)"), ("core_cost", "core cost"), ("cpu_cost", "CPU cost"),
+                   ("z_top", "z_top/D"),
                    ("z_int", "z_int/D"), ("t_inv", "t_inv (s)"),
                    ("error_vs_experiment", "error vs experiment"),
                    ("error_vs_reference", "error vs reference"))
@@ -239,7 +252,7 @@ def analyse(args):
         raise RunError(f"{args.run_dir}: no finished point (no DONE in any of the "
                        f"{len(points)} point folders): run the sweep first "
                        "(jobs/sweep.py ... --local or --slurm)")
-    cost_key = "cost" if args.cost == "wall" else "core_cost"
+    cost_key = COST_KEYS[args.cost]
     if args.reference is not None:
         reference = next((p for p in finished if p["name"] == args.reference), None)
         if reference is None:
@@ -289,17 +302,20 @@ def markdown(result):
     ref = result["reference"]
     lines = [f"Reference point: {ref['name']}. Errors: relative differences (simulated − "
              "expected)/expected; a point's error is the largest magnitude of its three. "
-             "Cost: wall seconds (core: × ranks) per simulated second of the flow stage. "
+             "Cost: wall seconds (core: × ranks; CPU: CPU seconds of all ranks) per simulated "
+             "second of the flow stage. "
              "Front: on the Pareto front of cost and error (exp.: against the experiment, "
              "ref.: against the reference point).", "",
-             "| point | status | keys | ranks | cost | core cost | z_top/D | z_int/D | t_inv (s) "
+             "| point | status | keys | ranks | cost | core cost | CPU cost | z_top/D | z_int/D "
+             "| t_inv (s) "
              "| Δz_top exp. | Δz_int exp. | Δt_inv exp. | error exp. | Δz_top ref. | "
              "Δz_int ref. | Δt_inv ref. | error ref. | front exp. | front ref. |",
-             "|" + "---|" * 19]
+             "|" + "---|" * 20]
     for p in result["points"]:
         cells = [p["name"], p["status"], keys_text(p["keys"]),
                  str(p["ranks"]) if isinstance(p["ranks"], int) else "n/a",
-                 common.fmt(p["cost"]), common.fmt(p["core_cost"]), common.fmt(p["z_top"]),
+                 common.fmt(p["cost"]), common.fmt(p["core_cost"]), common.fmt(p["cpu_cost"]),
+                 common.fmt(p["z_top"]),
                  common.fmt(p["z_int"]), common.fmt(p["t_inv"])]
         cells += [percent(p[f"{m}_vs_experiment"]) for m in METRICS]
         cells += [percent(p["error_vs_experiment"]).lstrip("+")]
@@ -334,7 +350,8 @@ def write_csv(result, path):
     for p in result["points"]:
         rows.append([p["name"], p["status"], keys_text(p["keys"]),
                      p["ranks"] if isinstance(p["ranks"], int) else "",
-                     float(p["cost"]), float(p["core_cost"]), float(p["z_top"]),
+                     float(p["cost"]), float(p["core_cost"]), float(p["cpu_cost"]),
+                     float(p["z_top"]),
                      float(p["z_int"]), float(p["t_inv"])] +
                     [float(p[f"{m}_vs_experiment"]) for m in METRICS] +
                     [float(p["error_vs_experiment"])] +
@@ -384,7 +401,7 @@ def draw_panel(ax, result, panel):
         ax.set_ylabel("largest relative difference vs the reference")
     ax.set_xscale("log")
     ax.set_yscale("log")
-    ax.set_xlabel(f"cost ({COSTS['wall' if key == 'cost' else 'core']})")
+    ax.set_xlabel(f"cost ({COSTS[next(c for c, k in COST_KEYS.items() if k == key)]})")
     handles, _ = ax.get_legend_handles_labels()
     if handles:
         ax.legend(loc="best", fontsize=5.5)

@@ -138,6 +138,8 @@ def read_monitor(path):
         rows = []
         for line in handle:
             cells = line.strip().split(",")
+            if len(cells) > len(header):
+                cells = cells[:len(header)]  # rows of a newer version appended to an older file
             if len(cells) != len(header):
                 continue  # a row cut short by a killed run
             try:

@@ -856,6 +856,7 @@ io::MonitorRow monitorRow(const parallel::Communicator& comm, const CouplingStep
     io::MonitorRow row;
     row.time = report.time;
     row.wall_time = wallSeconds() - wall_start;
+    row.cpu_time = comm.sum(cpuSeconds());
     row.ksp_iterations = report.fluid.pressureIterations();
     row.mass_imbalance = report.fluid.mass_imbalance;
     row.pressure_drop = report.fluid.inlet_pressure; // p_rgh is 0 on the outlet

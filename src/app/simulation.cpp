@@ -254,6 +254,7 @@ public:
         io::MonitorRow row; // the fluid columns keep their defaults: no fluid in this run
         row.time = dem.time();
         row.wall_time = wallSeconds() - wall_start_;
+        row.cpu_time = comm_.sum(cpuSeconds());
         row.kinetic_energy = kinetic_energy;
         row.max_overlap = max_overlap_ratio; // δ/min(r): the DEM tracks the ratio, not metres
         row.z_top = heights.z_top;

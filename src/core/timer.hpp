@@ -44,6 +44,7 @@ private:
 };
 
 double wallSeconds(); // monotonic seconds since an arbitrary origin
+double cpuSeconds();  // CPU time of this process since it started (all its threads), s
 
 // Progress of a long run: prints "t = 1.20 / 30.00 s (4.0 %), step 2400, wall 0:01:05,
 // ETA 0:25:12" at most once every `interval_seconds` of wall time.

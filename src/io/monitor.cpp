@@ -24,7 +24,7 @@ std::string shortestExact(Real value) {
 
 std::string monitorHeader() {
     return "time,wall_time,ksp_iterations,mass_imbalance,pressure_drop,kinetic_energy,"
-           "max_overlap,z_top,z_int";
+           "max_overlap,z_top,z_int,cpu_time";
 }
 
 std::string formatMonitorRow(const MonitorRow& row) {
@@ -32,7 +32,8 @@ std::string formatMonitorRow(const MonitorRow& row) {
            (row.ksp_iterations < 0 ? std::string("nan") : std::to_string(row.ksp_iterations)) +
            ',' + shortestExact(row.mass_imbalance) + ',' + shortestExact(row.pressure_drop) + ',' +
            shortestExact(row.kinetic_energy) + ',' + shortestExact(row.max_overlap) + ',' +
-           shortestExact(row.z_top) + ',' + shortestExact(row.z_int);
+           shortestExact(row.z_top) + ',' + shortestExact(row.z_int) + ',' +
+           shortestExact(row.cpu_time);
 }
 
 MonitorWriter::MonitorWriter(const parallel::Communicator& comm, std::string path, Mode mode)

@@ -10,6 +10,8 @@
 //   kinetic_energy  translational + rotational kinetic energy of the particles, J
 //   max_overlap     largest overlap over the smaller radius of the pair (δ/r), dimensionless
 //   z_top, z_int    bed top and layer interface heights, m (bed_heights.hpp)
+//   cpu_time        CPU time of all ranks since each started, summed, s (on a shared machine
+//                   the cost a run would have alone; MPI's busy waiting counts as CPU time)
 // A value that does not exist yet (no fluid solved) is NaN and written as `nan`.
 
 #include "core/types.hpp"
@@ -33,6 +35,7 @@ struct MonitorRow {
     Real max_overlap = missing;
     Real z_top = missing;
     Real z_int = missing;
+    Real cpu_time = missing;
 };
 
 // The header line, without the line end.

@@ -171,17 +171,21 @@ def box_fields(run_dir, times, nx=4, ny=4, nz=30, length=0.12, diameter=D):
     return 0.5 * (zs[1:] + zs[:-1])
 
 
-def monitor_csv(run_dir, times, pressure_drop, z_top=None, z_int=None, wall_time=None):
-    """wall_time: per row (default 0.1 s a row)."""
+def monitor_csv(run_dir, times, pressure_drop, z_top=None, z_int=None, wall_time=None,
+                cpu_time=None):
+    """wall_time: per row (default 0.1 s a row); cpu_time: per row, or None for a file written
+    before the column existed."""
     with open(os.path.join(run_dir, "monitor.csv"), "w", encoding="utf-8") as handle:
         handle.write("time,wall_time,ksp_iterations,mass_imbalance,pressure_drop,"
-                     "kinetic_energy,max_overlap,z_top,z_int\n")
+                     "kinetic_energy,max_overlap,z_top,z_int" +
+                     (",cpu_time" if cpu_time is not None else "") + "\n")
         for k, t in enumerate(times):
             top = "nan" if z_top is None else repr(float(z_top[k]))
             interface = "nan" if z_int is None else repr(float(z_int[k]))
             wall = 0.1 * k if wall_time is None else float(wall_time[k])
+            cpu = "" if cpu_time is None else f",{float(cpu_time[k])!r}"
             handle.write(f"{t!r},{wall!r},12,1e-14,{float(pressure_drop[k])!r},1e-6,1e-6,"
-                         f"{top},{interface}\n")
+                         f"{top},{interface}{cpu}\n")
         handle.write("20.5,99,1")  # a row cut short by a killed run
 
 

@@ -326,11 +326,12 @@ def test_stability_map_of_a_synthetic_study(tmp_path):
 # -------------------------------------------------------------------- speed against accuracy
 
 def sweep_point(sweep_dir, name, rng_seed, ramp, cost, ranks, extra="", restart_at=None,
-                done=True):
+                done=True, cpu_share=None):
     """A finished point of a synthetic sweep: a case-I bed at 0.164 m/s inverting over `ramp`
     s (t_inv = 0.9 ramp), monitor rows every 0.5 s costing `cost` wall s per simulated s
     (+ 5 s of start-up; a restart at `restart_at` starts its clock again with 1 s of
-    start-up), log.txt on `ranks` (one entry a run segment). Returns the known answers."""
+    start-up), log.txt on `ranks` (one entry a run segment); with `cpu_share`, cpu_time grows by
+    cpu_share · ranks · cost per simulated second (a shared machine). Returns the known answers."""
     folder = os.path.join(sweep_dir, name)
     text = synthetic.case_yaml(counts=(150, 150), velocity=0.164, name=name, extra=extra)
     info = synthetic.inversion_run(folder, ramp=ramp, end=8.0, dt=0.1, seed=rng_seed,
@@ -339,7 +340,9 @@ def sweep_point(sweep_dir, name, rng_seed, ramp, cost, ranks, extra="", restart_
     wall = 5.0 + cost * times
     if restart_at is not None:
         wall = np.where(times > restart_at, 1.0 + cost * (times - restart_at), wall)
-    synthetic.monitor_csv(folder, times, np.full(times.size, 1000.0), wall_time=wall)
+    cpu = None if cpu_share is None else 3.0 + cpu_share * ranks[-1] * (wall - 5.0)
+    synthetic.monitor_csv(folder, times, np.full(times.size, 1000.0), wall_time=wall,
+                          cpu_time=cpu)
     synthetic.log_txt(folder, ranks, name)
     if done:
         with open(os.path.join(folder, "DONE"), "w", encoding="utf-8") as handle:
@@ -364,7 +367,9 @@ def test_pareto_of_a_synthetic_sweep(tmp_path):
     seed = "dem:\n  insertion_seed: {}\n"
     # Ramps chosen so that t_inv = 0.9 ramp falls between snapshots (0.1 s apart).
     known = {
-        "base": (sweep_point(sweep_dir, "base", 11, 4.05, 100.0, [2], seed.format(1)), 100.0, 2),
+        # Each process got half a core: the CPU cost is half the core cost.
+        "base": (sweep_point(sweep_dir, "base", 11, 4.05, 100.0, [2], seed.format(1),
+                             cpu_share=0.5), 100.0, 2),
         "insertion_seed=2": (sweep_point(sweep_dir, "insertion_seed=2", 12, 4.25, 104.0, [2],
                                          seed.format(2)), 104.0, 2),
         "insertion_seed=3": (sweep_point(sweep_dir, "insertion_seed=3", 13, 3.85, 96.0, [2],
@@ -397,6 +402,10 @@ def test_pareto_of_a_synthetic_sweep(tmp_path):
         assert float(row["cost_s_per_s"]) == pytest.approx(cost, rel=1e-12), name
         assert float(row["core_cost_s_per_s"]) == pytest.approx(cost * ranks, rel=1e-12), name
         assert int(row["ranks"]) == ranks
+        if name == "base":
+            assert float(row["cpu_cost_s_per_s"]) == pytest.approx(0.5 * cost * ranks, rel=1e-12)
+        else:  # no cpu_time column: runs of older versions
+            assert row["cpu_cost_s_per_s"] == "nan", name
         # t_inv of a linear ramp to round-off; heights: means of order statistics.
         assert float(row["t_inv_s"]) == pytest.approx(answers["t_inv"], abs=1e-9), name
         for m in ("z_top", "z_int"):

@@ -8,6 +8,7 @@
 // Both print one line of key=value figures.
 
 #include "core/error.hpp"
+#include "core/timer.hpp"
 #include "dem/bed_metrics.hpp"
 #include "mesh/ogrid.hpp"
 #include "pack_scene.hpp"
@@ -20,7 +21,6 @@
 #include <fstream>
 #include <sstream>
 #include <string>
-#include <sys/resource.h>
 #include <vector>
 
 using namespace tubebed;
@@ -30,14 +30,6 @@ namespace {
 double seconds() {
     return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
         .count();
-}
-
-// CPU time of this process (user + system), s: robust against other load on the machine.
-double cpuSeconds() {
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
-           1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
 }
 
 std::vector<dem::BedSphere> bedOf(const particles::ParticleStore& s) {

@@ -108,14 +108,6 @@ long peakMemoryKiB() {
     return usage.ru_maxrss;
 }
 
-// CPU seconds (user + system) of this process so far.
-double cpuSeconds() {
-    rusage usage{};
-    getrusage(RUSAGE_SELF, &usage);
-    return static_cast<double>(usage.ru_utime.tv_sec + usage.ru_stime.tv_sec) +
-           1e-6 * static_cast<double>(usage.ru_utime.tv_usec + usage.ru_stime.tv_usec);
-}
-
 double median(std::vector<double> values) {
     if (values.empty())
         return 0.0;

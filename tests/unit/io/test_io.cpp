@@ -97,23 +97,25 @@ TEST(Monitor, RowsReadBackExactly) {
     row.kinetic_energy = 3.0e-7;
     row.max_overlap = 2.0e-6;
     row.z_top = 0.094;
+    row.cpu_time = 25.25;
     const std::string text = io::formatMonitorRow(row);
     std::istringstream fields(text);
     std::vector<std::string> cells;
     for (std::string cell; std::getline(fields, cell, ',');)
         cells.push_back(cell);
-    ASSERT_EQ(cells.size(), 9u);
+    ASSERT_EQ(cells.size(), 10u);
     std::istringstream header(io::monitorHeader());
     std::vector<std::string> names;
     for (std::string name; std::getline(header, name, ',');)
         names.push_back(name);
     EXPECT_EQ(names, (std::vector<std::string>{"time", "wall_time", "ksp_iterations",
                                                "mass_imbalance", "pressure_drop", "kinetic_energy",
-                                               "max_overlap", "z_top", "z_int"}));
+                                               "max_overlap", "z_top", "z_int", "cpu_time"}));
     EXPECT_EQ(std::strtod(cells[0].c_str(), nullptr), 0.1 + 0.2);
     EXPECT_EQ(cells[2], "17");
     EXPECT_EQ(std::strtod(cells[4].c_str(), nullptr), 1234.5678);
     EXPECT_EQ(cells[8], "nan"); // z_int not set
+    EXPECT_EQ(std::strtod(cells[9].c_str(), nullptr), 25.25);
     // A row with no pressure solve says so rather than claiming zero iterations.
     EXPECT_EQ(io::formatMonitorRow(io::MonitorRow{}).substr(0, 12), "nan,nan,nan,");
 }
