@@ -968,8 +968,8 @@ private:
 };
 
 // Set by SIGTERM / SIGUSR1 (what batch systems send before the time limit); the loops check it,
-// agreed over the ranks: the flow stage stops after a checkpoint, the settling stage (which
-// writes none) stops at its next monitor row.
+// agreed over the ranks: either stage stops after a checkpoint (the settling stage at its next
+// monitor row).
 volatile std::sig_atomic_t stop_requested = 0;
 
 extern "C" void requestStop(int) {
@@ -984,60 +984,6 @@ Real rmsSpeed(const parallel::Communicator& comm, const particles::ParticleStore
     comm.sumInPlace(std::span<double>(sums, 2));
     return sums[0] > 0 ? std::sqrt(sums[1] / sums[0]) : 0.0;
 }
-
-// The settling stage: still water until the rms particle speed falls below
-// time.rest_velocity (after a first 0.1 s, so that the insertion's free fall counts) or
-// time.settle has passed; its monitors in settling.csv. Returns false when a signal stopped it.
-bool settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
-            LoadBalancer& balancer, const parallel::Communicator& comm,
-            particles::ParticleStore& store, const std::string& run_dir, double wall_start) {
-    constexpr Real earliest_rest = 0.1; // s
-    const auto max_steps =
-        static_cast<std::int64_t>(std::ceil(c.time.settle / c.time.fluid_dt - 1e-9));
-    const auto check_every =
-        std::max<std::int64_t>(1, std::llround(c.output.monitor_interval / c.time.fluid_dt));
-    io::MonitorWriter monitor(comm, (std::filesystem::path(run_dir) / "settling.csv").string());
-    logInfo() << "settling stage: still water for up to " << c.time.settle
-              << " s, until the rms particle speed is below " << c.time.rest_velocity << " m/s";
-    ProgressReporter progress(0.0, c.time.settle);
-    for (std::int64_t step = 1; step <= max_steps; ++step) {
-        // Between steps, after the last one's output (a rebuilt loop has no contact forces yet).
-        if (step > 1)
-            balancer.afterStep(loop_holder, store);
-        const CouplingStepReport report = loop_holder->step();
-        const CoupledLoop& loop = *loop_holder;
-        if (step % check_every != 0 && step != max_steps)
-            continue;
-        if (comm.max(static_cast<int>(stop_requested)) != 0) {
-            logInfo() << "stopped at t = " << report.time
-                      << " s of the settling stage on request; the stage writes no checkpoint, "
-                         "so the next start settles again";
-            return false;
-        }
-        const Real speed = rmsSpeed(comm, store);
-        const io::MonitorRow row = monitorRow(comm, report, wall_start, &loop.dem(), &store);
-        monitor.write(row);
-        const io::BedHeights heights{row.z_top, row.z_int};
-        const std::string line = progress.update(report.time, static_cast<long>(step), false);
-        if (!line.empty())
-            logInfo() << "settling: " << line << ", rms particle speed " << speed << " m/s, z_top "
-                      << heights.z_top << " m, z_int " << heights.z_int << " m";
-        if (report.time >= earliest_rest && speed < c.time.rest_velocity) {
-            logInfo() << "settling stage: at rest after " << report.time
-                      << " s (rms particle speed " << speed << " m/s); z_top " << heights.z_top
-                      << " m, z_int " << heights.z_int << " m";
-            return true;
-        }
-    }
-    logWarning() << "settling stage: not at rest after time.settle = " << c.time.settle
-                 << " s (rms particle speed " << rmsSpeed(comm, store)
-                 << " m/s); the flow starts anyway";
-    return true;
-}
-
-} // namespace
-
-namespace {
 
 // Drops the rows of a CSV file (header kept) whose time (column `time_column`, from 0) is beyond
 // `time`: a restarted run writes them again. Rank 0 only.
@@ -1062,6 +1008,101 @@ void truncateRowsAfter(const std::string& path, int time_column, Real time) {
     std::ofstream(path, std::ios::trunc) << kept;
 }
 
+// A checkpoint of the settling stage: the loop's state marked so that a restart settles on.
+constexpr const char* settling_attribute = "settling";
+
+bool isSettlingCheckpoint(const io::CheckpointData& data) {
+    const auto found = data.attributes.find(settling_attribute);
+    return found != data.attributes.end() && found->second != 0;
+}
+
+void writeSettlingCheckpoint(const parallel::Communicator& comm, CoupledLoop& loop,
+                             const std::string& path, const char* why) {
+    ScopedTimer timer("output.checkpoint");
+    io::CheckpointData data = loop.checkpointData();
+    data.attributes[settling_attribute] = 1;
+    io::writeCheckpoint(comm, path, data);
+    loop.rebuildAsRestarted(); // as the restart from it does
+    logInfo() << "checkpoint at t = " << loop.time() << " s of the settling stage (" << why
+              << "): " << path;
+}
+
+// The settling stage: still water until the rms particle speed falls below
+// time.rest_velocity (after a first 0.1 s, so that the insertion's free fall counts) or
+// time.settle has passed; its monitors in settling.csv, a checkpoint every
+// output.checkpoint_interval. `resumed`: the loop comes from a settling checkpoint and goes on
+// from its time. Returns false when a signal stopped it (after a checkpoint).
+bool settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
+            LoadBalancer& balancer, const parallel::Communicator& comm,
+            particles::ParticleStore& store, const std::string& run_dir, double wall_start,
+            bool resumed) {
+    constexpr Real earliest_rest = 0.1; // s
+    const auto max_steps =
+        static_cast<std::int64_t>(std::ceil(c.time.settle / c.time.fluid_dt - 1e-9));
+    const auto check_every =
+        std::max<std::int64_t>(1, std::llround(c.output.monitor_interval / c.time.fluid_dt));
+    const auto checkpoint_every =
+        c.output.checkpoint_interval > 0
+            ? std::max<std::int64_t>(1,
+                                     std::llround(c.output.checkpoint_interval / c.time.fluid_dt))
+            : std::int64_t{0};
+    const std::filesystem::path folder(run_dir);
+    const std::string checkpoint_path = (folder / "checkpoint.h5").string();
+    const std::string monitor_path = (folder / "settling.csv").string();
+    const std::int64_t first_step = resumed ? loop_holder->fluid().stepCount() + 1 : 1;
+    if (resumed && comm.isRoot())
+        truncateRowsAfter(monitor_path, 0, loop_holder->time());
+    io::MonitorWriter monitor(comm, monitor_path,
+                              resumed ? io::MonitorWriter::Mode::append
+                                      : io::MonitorWriter::Mode::create);
+    if (resumed)
+        logInfo() << "settling stage continued at t = " << loop_holder->time() << " s";
+    else
+        logInfo() << "settling stage: still water for up to " << c.time.settle
+                  << " s, until the rms particle speed is below " << c.time.rest_velocity << " m/s";
+    ProgressReporter progress(loop_holder->time(), c.time.settle);
+    for (std::int64_t step = first_step; step <= max_steps; ++step) {
+        // Between steps, after the last one's output (a rebuilt loop has no contact forces yet).
+        if (step > first_step)
+            balancer.afterStep(loop_holder, store);
+        const CouplingStepReport report = loop_holder->step();
+        const CoupledLoop& loop = *loop_holder;
+        if (checkpoint_every > 0 && step % checkpoint_every == 0 && step != max_steps)
+            writeSettlingCheckpoint(comm, *loop_holder, checkpoint_path,
+                                    "every output.checkpoint_interval");
+        if (step % check_every != 0 && step != max_steps)
+            continue;
+        const Real speed = rmsSpeed(comm, store);
+        const io::MonitorRow row = monitorRow(comm, report, wall_start, &loop.dem(), &store);
+        monitor.write(row);
+        const io::BedHeights heights{row.z_top, row.z_int};
+        const std::string line = progress.update(report.time, static_cast<long>(step), false);
+        if (!line.empty())
+            logInfo() << "settling: " << line << ", rms particle speed " << speed << " m/s, z_top "
+                      << heights.z_top << " m, z_int " << heights.z_int << " m";
+        // After the row: the restart's rows follow it without a gap.
+        if (comm.max(static_cast<int>(stop_requested)) != 0) {
+            writeSettlingCheckpoint(comm, *loop_holder, checkpoint_path,
+                                    "stop requested by a signal");
+            logInfo() << "stopped at t = " << report.time
+                      << " s of the settling stage on request; continue with: tubebed run CASE "
+                         "--restart "
+                      << run_dir;
+            return false;
+        }
+        if (report.time >= earliest_rest && speed < c.time.rest_velocity) {
+            logInfo() << "settling stage: at rest after " << report.time
+                      << " s (rms particle speed " << speed << " m/s); z_top " << heights.z_top
+                      << " m, z_int " << heights.z_int << " m";
+            return true;
+        }
+    }
+    logWarning() << "settling stage: not at rest after time.settle = " << c.time.settle
+                 << " s (rms particle speed " << rmsSpeed(comm, store)
+                 << " m/s); the flow starts anyway";
+    return true;
+}
+
 } // namespace
 
 bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Communicator& comm,
@@ -1079,17 +1120,19 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
         start = io::readCheckpoint((std::filesystem::path(from_dir) / "settled.h5").string());
         logInfo() << "flow stage from the settled bed of " << from_dir << "/settled.h5";
     }
-    // A restart continues the run's files; --from starts new ones from the settled bed.
-    const bool restart = start.has_value() && from_dir.empty();
+    // A restart continues the run's files (from the settling stage: settling.csv, and the flow
+    // stage's files are new); --from starts new ones from the settled bed.
+    const bool resume_settling = start && from_dir.empty() && isSettlingCheckpoint(*start);
+    const bool restart = start.has_value() && from_dir.empty() && !resume_settling;
     LoadBalancer balancer(c, comm, domain);
     auto loop_holder =
         std::make_unique<CoupledLoop>(c, domain, comm, store, start ? &*start : nullptr);
-    const bool settled_here = !start && c.time.settle > 0;
+    const bool settled_here = (!start && c.time.settle > 0) || resume_settling;
     stop_requested = 0;
     std::signal(SIGTERM, requestStop);
     std::signal(SIGUSR1, requestStop);
     if (settled_here) {
-        if (!settle(c, loop_holder, balancer, comm, store, run_dir, wall_start)) {
+        if (!settle(c, loop_holder, balancer, comm, store, run_dir, wall_start, resume_settling)) {
             std::signal(SIGTERM, SIG_DFL);
             std::signal(SIGUSR1, SIG_DFL);
             return false;
@@ -1115,17 +1158,21 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
         output.writeParticles(0, 0.0, store, loop().dem());
         output.writeFields(0, 0.0, loop().fluid());
     }
-    if (settled_here) {
-        // The settled bed for runs started --from this one (after the t = 0 snapshot, whose
-        // contact network needs the pair list of the last force computation).
-        io::writeCheckpoint(comm, (folder / "settled.h5").string(), loop().checkpointData());
-        loop().rebuildAsRestarted(); // as a run started --from this file does
-    }
     const auto checkpoint_every =
         c.output.checkpoint_interval > 0
             ? std::max<std::int64_t>(
                   1, std::llround(c.output.checkpoint_interval / loop().fluidTimeStep()))
             : std::int64_t{0};
+    if (settled_here) {
+        // The settled bed for runs started --from this one (after the t = 0 snapshot, whose
+        // contact network needs the pair list of the last force computation); as the flow
+        // stage's first checkpoint too, so that a restart no longer settles.
+        const io::CheckpointData settled = loop().checkpointData();
+        io::writeCheckpoint(comm, (folder / "settled.h5").string(), settled);
+        if (checkpoint_every > 0)
+            io::writeCheckpoint(comm, checkpoint_path, settled);
+        loop().rebuildAsRestarted(); // as a run started --from this file does
+    }
     const auto writeCheckpoint = [&](const char* why) {
         ScopedTimer timer("output.checkpoint");
         output.updateSidecars();

@@ -169,10 +169,10 @@ Real inletVelocityAt(const config::Case& simulation_case, Real time);
 // files keep what they held up to the checkpoint). A settling stage ends by writing settled.h5
 // (a checkpoint of the settled bed at t = 0); from_dir non-empty: start from that file of
 // another run instead of settling (one settled bed for several flow rates). A checkpoint is written
-// every output.checkpoint_interval and when SIGTERM or SIGUSR1 arrives (the run then stops cleanly
-// after the step in progress: batch systems send these before the time limit; in the settling
-// stage, which writes no checkpoint, it stops at its next monitor row). Returns false when it
-// stopped so, true when it reached time.end.
+// every output.checkpoint_interval, in the settling stage too (a restart then settles on), and
+// when SIGTERM or SIGUSR1 arrives (the run then stops cleanly after the step in progress: batch
+// systems send these before the time limit; in the settling stage at its next monitor row).
+// Returns false when it stopped so, true when it reached time.end.
 bool runCoupled(const config::Case& simulation_case, const Domain& domain,
                 const parallel::Communicator& comm, particles::ParticleStore& store,
                 const std::string& run_dir, const std::string& restart_dir = "",

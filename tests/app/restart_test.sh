@@ -92,7 +92,8 @@ stop_test term TERM "$tubebed" run "$case_file"
 stop_test usr1 USR1 mpirun -n 2 "$tubebed" run "$case_file"
 
 # 3b. SIGUSR1 in the settling stage (a bed that never comes to rest): a clean stop with status 4
-#     and no checkpoint (the stage writes none; the next start settles again).
+#     after a checkpoint of the stage; the restart settles on from it (settling.csv continues,
+#     each time once, in order) and then runs the flow stage, with its t = 0 snapshot.
 "$tubebed" run "$case_file" -o "$work/settling-stop" --set time.settle=5 \
   --set time.rest_velocity=1.0e-9 >"$work/settling-stop.out" 2>&1 &
 pid=$!
@@ -106,7 +107,26 @@ wait "$pid" || status=$?
 [[ $status -eq 4 ]] || fail "USR1 in the settling stage: exit status $status (4 expected)"
 grep -q "of the settling stage on request" "$work/settling-stop/log.txt" ||
   fail "USR1 in the settling stage: no clean stop in the log"
-[[ ! -f "$work/settling-stop/checkpoint.h5" ]] || fail "USR1 in the settling stage: a checkpoint"
+[[ -f "$work/settling-stop/checkpoint.h5" ]] || fail "USR1 in the settling stage: no checkpoint"
+stopped_at=$(tail -n 1 "$work/settling-stop/settling.csv" | cut -d, -f1)
+run 1 --restart "$work/settling-stop" --set time.settle=0.3 --set time.rest_velocity=1.0e-9 \
+  --set time.end=0.02 >"$work/settling-restart.out" 2>&1 || fail "settling restart failed"
+grep -q "settling stage continued at t = " "$work/settling-stop/log.txt" ||
+  fail "settling restart: the stage did not continue"
+grep -q "100.0 %" "$work/settling-restart.out" || fail "settling restart: the flow did not finish"
+"$python" - "$work/settling-stop" "$stopped_at" <<'PY' || fail "settling restart: files"
+import sys, h5py, numpy as np
+run, stopped_at = sys.argv[1], float(sys.argv[2])
+t = np.genfromtxt(f"{run}/settling.csv", delimiter=",", names=True)["time"]
+with h5py.File(f"{run}/particles.h5", "r") as f:
+    first = min(f[k].attrs["time"] for k in f if k.startswith("step_"))
+# One row per monitor interval (0.005 s), none twice, none missing across the restart.
+even = bool(np.allclose(np.diff(t), 0.005, rtol=0, atol=1e-9))
+ok = even and t[0] < stopped_at < t[-1] and abs(t[-1] - 0.3) < 1e-9
+print(f"settling.csv: {t.size} rows from {t[0]} to {t[-1]} s, stopped at {stopped_at} s, "
+      f"evenly spaced: {even}; first snapshot at t = {first}")
+sys.exit(0 if ok and first == 0.0 else 1)
+PY
 
 # 4. SIGKILL while checkpointing every step: up to 4 tries to land inside a write (a .tmp
 #    left behind); either way the restart must work.

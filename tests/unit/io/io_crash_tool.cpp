@@ -212,9 +212,10 @@ int check(const fs::path& folder, const std::string& mode, int ranks) {
     std::string line;
     std::getline(monitor, line);
     expect(line == io::monitorHeader(), "monitor.csv header");
+    const auto commas = std::count(line.begin(), line.end(), ',');
     int rows = 0;
     while (std::getline(monitor, line))
-        rows += std::count(line.begin(), line.end(), ',') == 8 ? 1 : 0;
+        rows += std::count(line.begin(), line.end(), ',') == commas ? 1 : 0;
     expect(rows >= complete_before_kill, "monitor.csv rows");
     return failures == 0 ? 0 : 1;
 }
