@@ -4,11 +4,13 @@
 # one rank each, then charted by `python3 -m postproc pareto` (pareto.png, pareto.md and
 # pareto.csv in the output folder). README.md next to this file says what it runs.
 #
-# Usage: jobs/speed-accuracy/run.sh [--preview] [OUT_DIR]
+# Usage: jobs/speed-accuracy/run.sh [--preview] [--chart-only] [OUT_DIR]
 #   default: the paper's settings (grid.yaml around cases/paper/I-0.164.yaml; days here) into
-#            runs/speed-accuracy
+#            runs/speed-accuracy, published to cases/paper/SPEED-ACCURACY.md
 #   --preview: the preview settings (preview-grid.yaml around preview-base.yaml, 15 s of flow;
-#            about two hours here) into runs/speed-accuracy-preview
+#            about three hours here) into runs/speed-accuracy-preview, published to
+#            cases/preview/SPEED-ACCURACY.md
+#   --chart-only: run nothing, chart the points finished so far and publish them
 # Resumable: a point whose folder holds DONE is skipped, an interrupted one continues from
 # its checkpoint; run the same command again. The chart is drawn from the points finished so
 # far even when some failed (their status is listed).
@@ -19,17 +21,46 @@ cd "$root"
 source jobs/env.sh
 
 base=cases/paper/I-0.164.yaml grid=jobs/speed-accuracy/grid.yaml out=runs/speed-accuracy
-if [[ ${1:-} == --preview ]]; then
-  base=jobs/speed-accuracy/preview-base.yaml grid=jobs/speed-accuracy/preview-grid.yaml
-  out=runs/speed-accuracy-preview
-  shift
-fi
-out=${1:-$out}
+publish=cases/paper settings="the paper's settings (cases/paper/I-0.164.yaml)" chart_only=0
+command=jobs/speed-accuracy/run.sh
+while [[ $# -gt 0 ]]; do
+  case $1 in
+    --preview)
+      base=jobs/speed-accuracy/preview-base.yaml grid=jobs/speed-accuracy/preview-grid.yaml
+      out=runs/speed-accuracy-preview publish=cases/preview command+=" --preview"
+      settings="the preview settings (jobs/speed-accuracy/preview-base.yaml: cases/preview/quick.yaml over cases/paper/I-0.164.yaml, 15 s of flow)"
+      shift ;;
+    --chart-only) chart_only=1; shift ;;
+    -*) echo "run.sh: unknown option $1" >&2; exit 2 ;;
+    *) out=$1; publish=; shift ;;
+  esac
+done
 python=$(tubebed_python)
 status=0
-"$python" jobs/sweep.py "$base" "$grid" "$out" \
-  --one-at-a-time --local -j 2 -n 1 || status=$?
-# Exit status 2: the grid or a case was refused, nothing ran; 1: some point failed or stopped.
-[[ $status -eq 2 ]] && exit 2
+if [[ $chart_only -eq 0 ]]; then
+  "$python" jobs/sweep.py "$base" "$grid" "$out" \
+    --one-at-a-time --local -j 2 -n 1 || status=$?
+  # Exit status 2: the grid or a case was refused, nothing ran; 1: some point failed or stopped.
+  [[ $status -eq 2 ]] && exit 2
+fi
 "$python" -m postproc pareto "$out"
+# The committed copy follows the default folder's points (another OUT_DIR is not published).
+if [[ -n "$publish" ]]; then
+  finished=$(find "$out" -mindepth 2 -maxdepth 2 -name DONE | wc -l)
+  points=$(($(wc -l <"$out/points.csv") - 1))
+  mkdir -p "$publish/figures"
+  cp "$out/pareto.png" "$publish/figures/speed-accuracy.png"
+  {
+    echo "# Speed against accuracy at $settings"
+    echo
+    echo "Written by \`$command\`" \
+      "from the points in $out: $finished of $points finished. One setting changed at a time" \
+      "from the base ($grid says which and why); the presets drawn from it are in cases/presets/."
+    echo
+    echo "![error against cost](figures/speed-accuracy.png)"
+    echo
+    sed '1s/^# /## /' "$out/pareto.md"
+  } >"$publish/SPEED-ACCURACY.md"
+  echo "published: $publish/SPEED-ACCURACY.md ($finished of $points points)"
+fi
 exit "$status"
