@@ -19,10 +19,10 @@ monitor.csv, particles.h5 and DONE). For every finished point (DONE present):
   three (of those that exist).
 - the Pareto front: the points no other point beats in both cost and combined error (at most
   as costly and at most as wrong, and better in one), per panel.
-- run-to-run scatter: points whose cases differ only in dem.insertion_seed form a group; the
-  sample standard deviation of each metric over the group is printed and, for the combined
-  error, drawn as a shaded band (mean ± σ) on the chart: differences between points within
-  the band are noise.
+- run-to-run scatter: points whose cases differ only in dem.insertion_seed form a group (a
+  repeat of a seed counts once); the sample standard deviation of each metric over the group
+  is printed and, for the combined error, drawn as a shaded band (mean ± σ) on the chart:
+  differences between points within the band are noise.
 
 Writes into SWEEP_DIR (--out to change) pareto.png (combined error against cost, both log
 axes, one panel against the experiment and one against the reference point, each point
@@ -162,6 +162,7 @@ def analyse_point(sweep_dir, name, keys, args, experiment):
         return point
     run = Run(folder)
     point["signature"] = signature(run.case) if run.case else None
+    point["seed"] = (run.case or {}).get(SEED_KEY[0], {}).get(SEED_KEY[1])
     if not os.path.exists(os.path.join(folder, "DONE")):
         point["status"] = "unfinished"
         return point
@@ -213,14 +214,25 @@ def pareto_front(costs, errors):
 
 
 def scatter_groups(points):
-    """{group label: [point, ...]} of the finished points whose cases differ only in the seed."""
+    """{group label: [point, ...]} of the finished points whose cases differ only in the seed;
+    a repeat of a seed already in its group (the same case run again) counts once, the first."""
     by_signature = {}
     for p in points:
         if p["signature"] is not None:
             by_signature.setdefault(p["signature"], []).append(p)
     groups = {}
     for members in by_signature.values():
-        finished = [p for p in members if p["status"] == "finished"]
+        finished, seeds = [], set()
+        for p in members:
+            if p["status"] != "finished":
+                continue
+            if p.get("seed") in seeds:
+                first = next(o for o in finished if o.get("seed") == p.get("seed"))
+                p["note"] = (p["note"] + "; " if p["note"] else "") + \
+                    f"a repeat of {first['name']} (the same case), not counted in the scatter"
+                continue
+            seeds.add(p.get("seed"))
+            finished.append(p)
         if len(finished) >= 2:
             label = f"seed group {len(groups) + 1}"
             groups[label] = finished

@@ -18,6 +18,9 @@ mesh.spec:
 # 5e-4 s (limits 4.70e-5, 7.450e-6 and 2.966e-6 s: 11, 68 and 169 sub-steps).
 "species[1].youngs_modulus,species[2].youngs_modulus,time.dem_dt":
   - [3.0e+07, 7.1e+06, 4.545454545454545e-05]
+# The base again (seed 1), with monitor.csv's cpu_time: the first points ran before the column
+# existed, and on one rank a repeat must give the same bed (the cost may differ).
+dem.insertion_seed: [1]
 # Void fraction: the paper's model against the base's diffusion, and the diffusion bandwidth
 # (in diameters of the larger bead) around the base's 1.
 coupling.void_fraction: [big_particle]

@@ -363,7 +363,7 @@ def test_pareto_of_a_synthetic_sweep(tmp_path):
     with open(os.path.join(sweep_dir, "points.csv"), "w", encoding="utf-8") as handle:
         handle.write("name,coupling.bandwidth,dem.insertion_seed\nbase,,\nbandwidth=3,3,\n"
                      "bandwidth=1,1,\nvoid=big,,\ninsertion_seed=2,,2\ninsertion_seed=3,,3\n"
-                     "slow,,\nnever,,\n")
+                     "slow,,\nnever,,\ninsertion_seed=1,,1\n")
     seed = "dem:\n  insertion_seed: {}\n"
     # Ramps chosen so that t_inv = 0.9 ramp falls between snapshots (0.1 s apart).
     known = {
@@ -386,6 +386,8 @@ def test_pareto_of_a_synthetic_sweep(tmp_path):
                                  'coupling:\n  void_fraction: "big_particle"\n'), 30.0, 1),
     }
     sweep_point(sweep_dir, "slow", 17, 4.0, 1.0, [1], done=False)  # running: no DONE
+    # The base's case run again: the same bed, not a new realisation of the scatter.
+    sweep_point(sweep_dir, "insertion_seed=1", 11, 4.05, 100.0, [2], seed.format(1))
     out = run_cli("pareto", sweep_dir)
     assert os.path.getsize(os.path.join(sweep_dir, "pareto.png")) > 10000
     table = open(os.path.join(sweep_dir, "pareto.md"), encoding="utf-8").read()
@@ -440,6 +442,7 @@ def test_pareto_of_a_synthetic_sweep(tmp_path):
     # Seeds: base, insertion_seed=2 and =3 differ only in the seed: one group, sample σ.
     group = {r["name"] for r in rows.values() if r["scatter_group"]}
     assert group == {"base", "insertion_seed=2", "insertion_seed=3"}
+    assert "insertion_seed=1: a repeat of base" in table
     members = [known[n][0] for n in ("base", "insertion_seed=2", "insertion_seed=3")]
     for m, label in (("t_inv", "t_inv (s)"), ("z_top", "z_top/D")):
         sigma = np.std([a[m] for a in members], ddof=1)
