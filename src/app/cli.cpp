@@ -160,17 +160,23 @@ int runCommand(const CommandLine& line, const parallel::Communicator& comm) {
             std::cout << config::schemaMarkdown();
         return 0;
     }
+    std::string dem_step_choice;
     const config::Case simulation_case =
-        withDemStepResolved(config::loadCase(line.case_path, line.overrides));
+        withDemStepResolved(config::loadCase(line.case_path, line.overrides), &dem_step_choice);
     if (line.command == "check") {
         checkBeforeRun(simulation_case); // a case the run would refuse prints nothing but why
+        // Standard output is the resolved case, read back by tools: the choice as a comment.
         if (comm.rank() == 0)
-            std::cout << config::resolvedYaml(simulation_case) << std::flush;
+            std::cout << config::resolvedYaml(simulation_case)
+                      << (dem_step_choice.empty() ? "" : "# " + dem_step_choice + "\n")
+                      << std::flush;
         const std::string report = physicsReport(simulation_case, comm, line.measure_cost);
         if (comm.rank() == 0)
             std::cout << report;
         return 0;
     }
+    if (!dem_step_choice.empty())
+        logInfo() << dem_step_choice;
     if (line.command == "selftest") {
         const Domain domain = buildDomain(simulation_case, comm);
         runSelfTest(simulation_case, domain, comm);

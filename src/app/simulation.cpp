@@ -20,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <sstream>
 #include <vector>
 
 namespace tubebed::app {
@@ -68,7 +69,7 @@ dem::DemSettings contactSettingsFor(const config::Case& c) {
     return settings;
 }
 
-config::Case withDemStepResolved(config::Case c) {
+config::Case withDemStepResolved(config::Case c, std::string* how) {
     if (!c.time.dem_dt_auto)
         return c;
     dem::DemSettings settings = contactSettingsFor(c);
@@ -79,9 +80,13 @@ config::Case withDemStepResolved(config::Case c) {
         ++sub_steps;
     c.time.dem_dt = c.time.fluid_dt / static_cast<Real>(sub_steps);
     c.time.dem_dt_auto = false;
-    logInfo() << "time.dem_dt = auto: " << c.time.dem_dt << " s, " << sub_steps
-              << " sub-steps of time.fluid_dt = " << c.time.fluid_dt << " s (the step check allows "
-              << limit << " s)";
+    if (how != nullptr) {
+        std::ostringstream line;
+        line << "time.dem_dt = auto: " << c.time.dem_dt << " s, " << sub_steps
+             << " sub-steps of time.fluid_dt = " << c.time.fluid_dt << " s (the step check allows "
+             << limit << " s)";
+        *how = line.str();
+    }
     return c;
 }
 

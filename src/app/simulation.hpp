@@ -24,8 +24,9 @@ dem::DemSettings demSettingsFor(const config::Case& simulation_case, Real tube_r
 dem::DemSettings contactSettingsFor(const config::Case& simulation_case);
 
 // The case with `time.dem_dt: auto` replaced by the longest step that divides time.fluid_dt
-// into whole sub-steps and passes the start-up check; other cases come back unchanged.
-config::Case withDemStepResolved(config::Case simulation_case);
+// into whole sub-steps and passes the start-up check; other cases come back unchanged. `how`
+// (optional) receives a line saying what was chosen (empty when nothing was automatic).
+config::Case withDemStepResolved(config::Case simulation_case, std::string* how = nullptr);
 
 // Hands every owned particle to the rank owning its cell; a particle outside the tube is a fault.
 // Collective.

@@ -45,6 +45,14 @@ grep -q "largest allowed step" "$work/err" || fail "check: no step limit in: $(c
 expect_status 2 "fractional sub-steps" "$tubebed" check --no-cost "$source/cases/demo.yaml" \
   --set time.dem_dt=1.5e-5
 grep -q "whole multiple" "$work/err" || fail "check: no sub-step message in: $(cat "$work/err")"
+# time.dem_dt: auto: check prints the step it chose into a resolved case that reads back (tools
+# such as jobs/sweep.py keep check's standard output as the case file).
+expect_status 0 "automatic DEM step" "$tubebed" check --no-cost "$source/cases/paper/I-0.164.yaml" \
+  --set time.dem_dt=auto --set dem.stiffness_scale=1.0e-3
+grep -q "^  dem_dt: 1.8518518518518518e-05" "$work/out" ||
+  fail "check: the automatic step is not 5e-4 s / 27 at moduli / 1000"
+cp "$work/out" "$work/auto-resolved.yaml"
+expect_status 0 "automatic DEM step read back" "$tubebed" check --no-cost "$work/auto-resolved.yaml"
 expect_status 2 "bad --set value" "$tubebed" check "$source/cases/demo.yaml" --set fluid.density=-1
 grep -q "fluid.density" "$work/err" || fail "bad --set: message does not name the key"
 
