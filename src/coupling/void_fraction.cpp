@@ -63,9 +63,16 @@ struct Tallies {
     Real overhang = 0, outside = 0, truncated = 0;
 };
 
+// Adds `volume` to the particle's piece in located.cell (a new piece if it has none there yet:
+// pieces of one cell are summed in the order they come) and to the tally of where it lies.
 void addPiece(const Located& located, Real volume, std::vector<std::pair<GlobalId, Real>>& out,
               Tallies& tallies) {
-    out.emplace_back(located.cell, volume);
+    const auto same = std::find_if(out.begin(), out.end(),
+                                   [&](const auto& piece) { return piece.first == located.cell; });
+    if (same == out.end())
+        out.emplace_back(located.cell, volume);
+    else
+        same->second += volume;
     if (located.where == Where::overhang)
         tallies.overhang += volume;
     else if (located.where == Where::outside)
@@ -167,21 +174,9 @@ void VoidFraction::computeWeights(const particles::ParticleStore& store,
                                 q >= 0 && layer >= 0
                                     ? Located{layer * mesh.cellsPerLayer() + q, Where::inside}
                                     : locateForDeposit(mesh, x + radius * model.unit_points[k]);
-                            // Pieces of one cell are summed here, in point order: they all
-                            // weigh `share`, so the sum is the one sorting them gave.
-                            auto same =
-                                std::find_if(pieces.begin(), pieces.end(), [&](const auto& piece) {
-                                    return piece.first == located.cell;
-                                });
-                            if (same == pieces.end())
-                                addPiece(located, share, pieces, t);
-                            else {
-                                same->second += share;
-                                if (located.where == Where::overhang)
-                                    t.overhang += share;
-                                else if (located.where == Where::outside)
-                                    t.outside += share;
-                            }
+                            // Pieces of one cell are summed in point order: they all weigh
+                            // `share`, so the sum is the one sorting them gave.
+                            addPiece(located, share, pieces, t);
                         }
                         tallies.overhang += volume * t.overhang;
                         tallies.outside += volume * t.outside;
