@@ -15,7 +15,7 @@ monitor.csv, particles.h5 and DONE). For every finished point (DONE present):
   (as `inversion` defines it), against the experiment (the row of the point's bed and Ū in the
   table of `compare`; a table without a t_inv column, as the paper's Table 3, gives no t_inv
   error) and against a reference point (--reference NAME; default the finished point with the
-  largest cost: the finest). The combined error of a point is the largest magnitude of the
+  largest cost, by --cost where every finished point has it, else by wall time: the finest). The combined error of a point is the largest magnitude of the
   three (of those that exist).
 - the Pareto front: the points no other point beats in both cost and combined error (at most
   as costly and at most as wrong, and better in one), per panel.
@@ -271,8 +271,11 @@ def analyse(args):
             raise RunError(f"--reference {args.reference}: not a finished point of "
                            f"{args.run_dir} (finished: {', '.join(p['name'] for p in finished)})")
     else:
-        costly = [p for p in finished if math.isfinite(p[cost_key])]
-        reference = max(costly or finished, key=lambda p: p[cost_key] if costly else 0)
+        # The costliest by the chosen cost where every finished point has it, else by wall time:
+        # a point without a CPU clock must not move the reference of every error.
+        choose_by = cost_key if all(math.isfinite(p[cost_key]) for p in finished) else "cost"
+        costly = [p for p in finished if math.isfinite(p[choose_by])]
+        reference = max(costly or finished, key=lambda p: p[choose_by] if costly else 0)
     for p in points:
         for m in METRICS:
             p[f"{m}_vs_reference"] = (relative(p[m], reference[m]) if p["status"] == "finished"

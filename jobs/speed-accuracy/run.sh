@@ -22,7 +22,7 @@ source jobs/env.sh
 
 base=cases/paper/I-0.164.yaml grid=jobs/speed-accuracy/grid.yaml out=runs/speed-accuracy
 publish=cases/paper settings="the paper's settings (cases/paper/I-0.164.yaml)" chart_only=0
-command=jobs/speed-accuracy/run.sh
+command=jobs/speed-accuracy/run.sh given_out=
 while [[ $# -gt 0 ]]; do
   case $1 in
     --preview)
@@ -32,9 +32,13 @@ while [[ $# -gt 0 ]]; do
       shift ;;
     --chart-only) chart_only=1; shift ;;
     -*) echo "run.sh: unknown option $1" >&2; exit 2 ;;
-    *) out=$1; publish=; shift ;;
+    *) given_out=$1; shift ;;
   esac
 done
+# Another folder than the default is charted there, not published.
+if [[ -n "$given_out" && "$given_out" != "$out" ]]; then
+  out=$given_out publish=
+fi
 python=$(tubebed_python)
 status=0
 if [[ $chart_only -eq 0 ]]; then
@@ -46,8 +50,13 @@ fi
 "$python" -m postproc pareto "$out"
 # The committed copy follows the default folder's points (another OUT_DIR is not published).
 if [[ -n "$publish" ]]; then
-  finished=$(find "$out" -mindepth 2 -maxdepth 2 -name DONE | wc -l)
-  points=$(($(wc -l <"$out/points.csv") - 1))
+  # The grid's points (points.csv) and how many of them hold DONE; other folders (e.g. a preset
+  # run beside them) are charted but not counted.
+  points=0 finished=0
+  while IFS=, read -r name _; do
+    points=$((points + 1))
+    [[ -f "$out/$name/DONE" ]] && finished=$((finished + 1))
+  done < <(tail -n +2 "$out/points.csv")
   mkdir -p "$publish/figures"
   cp "$out/pareto.png" "$publish/figures/speed-accuracy.png"
   {

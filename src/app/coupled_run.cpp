@@ -851,12 +851,12 @@ namespace {
 // One monitor.csv row: the fluid columns from a step's report, the particle ones (kinetic
 // energy, overlap, bed heights) when there is a DEM. Collective.
 io::MonitorRow monitorRow(const parallel::Communicator& comm, const CouplingStepReport& report,
-                          double wall_start, const dem::DemSystem* dem,
+                          const RunStart& run_start, const dem::DemSystem* dem,
                           const particles::ParticleStore* store) {
     io::MonitorRow row;
     row.time = report.time;
-    row.wall_time = wallSeconds() - wall_start;
-    row.cpu_time = comm.sum(cpuSeconds());
+    row.wall_time = wallSeconds() - run_start.wall;
+    row.cpu_time = comm.sum(cpuSeconds() - run_start.cpu);
     row.ksp_iterations = report.fluid.pressureIterations();
     row.mass_imbalance = report.fluid.mass_imbalance;
     row.pressure_drop = report.fluid.inlet_pressure; // p_rgh is 0 on the outlet
@@ -877,8 +877,9 @@ public:
     // resume_after_step ≥ 0: a restarted run, whose files keep their snapshots up to that step.
     CoupledOutput(const config::Case& c, const parallel::Communicator& comm,
                   const std::string& run_dir, const mesh::Mesh& mesh, std::int64_t total_steps,
-                  bool with_particles, double wall_start, std::int64_t resume_after_step = -1)
-        : comm_(comm), wall_start_(wall_start),
+                  bool with_particles, const RunStart& run_start,
+                  std::int64_t resume_after_step = -1)
+        : comm_(comm), run_start_(run_start),
           particles_due_(outputCadence(c.output.particles_interval, c.time.fluid_dt, total_steps)),
           fields_due_(outputCadence(c.output.fields_interval, c.time.fluid_dt, total_steps)),
           monitor_due_(outputCadence(c.output.monitor_interval, c.time.fluid_dt, total_steps)),
@@ -954,12 +955,12 @@ public:
     void writeMonitor(const CouplingStepReport& report, const dem::DemSystem* dem,
                       const particles::ParticleStore* store) {
         ScopedTimer timer("output.monitor");
-        monitor_->write(monitorRow(comm_, report, wall_start_, dem, store));
+        monitor_->write(monitorRow(comm_, report, run_start_, dem, store));
     }
 
 private:
     const parallel::Communicator& comm_;
-    double wall_start_;
+    RunStart run_start_;
     OutputCadence particles_due_, fields_due_, monitor_due_;
     Real contacts_interval_ = 0, next_contacts_ = 0; // s
     std::unique_ptr<io::ParticleWriter> particles_;
@@ -1034,7 +1035,7 @@ void writeSettlingCheckpoint(const parallel::Communicator& comm, CoupledLoop& lo
 // from its time. Returns false when a signal stopped it (after a checkpoint).
 bool settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
             LoadBalancer& balancer, const parallel::Communicator& comm,
-            particles::ParticleStore& store, const std::string& run_dir, double wall_start,
+            particles::ParticleStore& store, const std::string& run_dir, const RunStart& run_start,
             bool resumed) {
     constexpr Real earliest_rest = 0.1; // s
     const auto max_steps =
@@ -1073,15 +1074,23 @@ bool settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
         if (step % check_every != 0 && step != max_steps)
             continue;
         const Real speed = rmsSpeed(comm, store);
-        const io::MonitorRow row = monitorRow(comm, report, wall_start, &loop.dem(), &store);
+        const io::MonitorRow row = monitorRow(comm, report, run_start, &loop.dem(), &store);
         monitor.write(row);
         const io::BedHeights heights{row.z_top, row.z_int};
         const std::string line = progress.update(report.time, static_cast<long>(step), false);
         if (!line.empty())
             logInfo() << "settling: " << line << ", rms particle speed " << speed << " m/s, z_top "
                       << heights.z_top << " m, z_int " << heights.z_int << " m";
-        // After the row: the restart's rows follow it without a gap.
-        if (comm.max(static_cast<int>(stop_requested)) != 0) {
+        if (report.time >= earliest_rest && speed < c.time.rest_velocity) {
+            logInfo() << "settling stage: at rest after " << report.time
+                      << " s (rms particle speed " << speed << " m/s); z_top " << heights.z_top
+                      << " m, z_int " << heights.z_int << " m";
+            return true;
+        }
+        // After the row (the restart's rows follow it without a gap) and the rest check (a bed
+        // at rest goes on to the flow stage, whose first step stops on the same request); at the
+        // stage's last step the flow stage stops too, so the restart never starts beyond it.
+        if (step != max_steps && comm.max(static_cast<int>(stop_requested)) != 0) {
             writeSettlingCheckpoint(comm, *loop_holder, checkpoint_path,
                                     "stop requested by a signal");
             logInfo() << "stopped at t = " << report.time
@@ -1089,12 +1098,6 @@ bool settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
                          "--restart "
                       << run_dir;
             return false;
-        }
-        if (report.time >= earliest_rest && speed < c.time.rest_velocity) {
-            logInfo() << "settling stage: at rest after " << report.time
-                      << " s (rms particle speed " << speed << " m/s); z_top " << heights.z_top
-                      << " m, z_int " << heights.z_int << " m";
-            return true;
         }
     }
     logWarning() << "settling stage: not at rest after time.settle = " << c.time.settle
@@ -1108,7 +1111,7 @@ bool settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
 bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Communicator& comm,
                 particles::ParticleStore& store, const std::string& run_dir,
                 const std::string& restart_dir, const std::string& from_dir) {
-    const double wall_start = wallSeconds();
+    const RunStart run_start;
     const std::filesystem::path folder(run_dir);
     const std::string checkpoint_path = (folder / "checkpoint.h5").string();
     std::optional<io::CheckpointData> start;
@@ -1132,7 +1135,7 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
     std::signal(SIGTERM, requestStop);
     std::signal(SIGUSR1, requestStop);
     if (settled_here) {
-        if (!settle(c, loop_holder, balancer, comm, store, run_dir, wall_start, resume_settling)) {
+        if (!settle(c, loop_holder, balancer, comm, store, run_dir, run_start, resume_settling)) {
             std::signal(SIGTERM, SIG_DFL);
             std::signal(SIGUSR1, SIG_DFL);
             return false;
@@ -1149,7 +1152,7 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
              {std::pair{"monitor.csv", 0}, std::pair{"coupling.csv", 1}})
             truncateRowsAfter((folder / name).string(), column, loop().time());
     MonitorFile steps_file(comm, run_dir, restart);
-    CoupledOutput output(c, comm, run_dir, domain.mesh, total_steps, true, wall_start,
+    CoupledOutput output(c, comm, run_dir, domain.mesh, total_steps, true, run_start,
                          restart ? first_step - 1 : -1);
     if (restart)
         output.resumeAt(loop().time());
@@ -1169,8 +1172,8 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
         // stage's first checkpoint too, so that a restart no longer settles.
         const io::CheckpointData settled = loop().checkpointData();
         io::writeCheckpoint(comm, (folder / "settled.h5").string(), settled);
-        if (checkpoint_every > 0)
-            io::writeCheckpoint(comm, checkpoint_path, settled);
+        if (checkpoint_every > 0 || std::filesystem::exists(checkpoint_path))
+            io::writeCheckpoint(comm, checkpoint_path, settled); // replaces a settling one
         loop().rebuildAsRestarted(); // as a run started --from this file does
     }
     const auto writeCheckpoint = [&](const char* why) {
@@ -1223,7 +1226,7 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
 
 void runFluid(const config::Case& c, const Domain& domain, const parallel::Communicator& comm,
               const std::string& run_dir) {
-    const double wall_start = wallSeconds();
+    const RunStart run_start;
     const fields::LocalMesh local(domain.mesh, domain.partition, domain.halo, comm);
     fluid::FluidSettings settings = fluidSettingsFor(c);
     settings.inlet_velocity = inletVelocityAt(c, 0.0);
@@ -1233,7 +1236,7 @@ void runFluid(const config::Case& c, const Domain& domain, const parallel::Commu
     MonitorFile steps_file(comm, run_dir);
     const auto total_steps =
         static_cast<std::int64_t>(std::ceil(c.time.end / c.time.fluid_dt - 1e-9));
-    CoupledOutput output(c, comm, run_dir, domain.mesh, total_steps, false, wall_start);
+    CoupledOutput output(c, comm, run_dir, domain.mesh, total_steps, false, run_start);
     output.writeFields(0, 0.0, solver);
     ProgressReporter progress(0.0, c.time.end);
     for (std::int64_t step = 1; step <= total_steps; ++step) {

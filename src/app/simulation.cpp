@@ -157,7 +157,7 @@ void Simulation::prepareRunDir() {
 }
 
 bool Simulation::run() {
-    const double wall_start = wallSeconds();
+    const RunStart run_start;
     if (!case_.physics.particles && !case_.physics.fluid)
         throw InputError(case_.source_path +
                          ": physics.fluid and physics.particles are both false: nothing to run");
@@ -178,8 +178,8 @@ bool Simulation::run() {
     else if (case_.physics.fluid)
         runFluid(case_, domain, comm_, run_dir_);
     else
-        runDem(domain, wall_start);
-    const double wall = wallSeconds() - wall_start;
+        runDem(domain, run_start);
+    const double wall = wallSeconds() - run_start.wall;
     logInfo() << "timers (rank 0):\n" << timers().summary(wall) << "wall time " << wall << " s";
     log().closeFile();
     return completed;
@@ -217,8 +217,8 @@ void reportRounding(const char* key, Real interval, Real time_step, const Output
 class DemOutput {
 public:
     DemOutput(const config::Case& c, const parallel::Communicator& comm, const std::string& run_dir,
-              Real time_step, std::int64_t total_steps, double wall_start)
-        : comm_(comm), wall_start_(wall_start),
+              Real time_step, std::int64_t total_steps, const RunStart& run_start)
+        : comm_(comm), run_start_(run_start),
           particles_due_(outputCadence(c.output.particles_interval, time_step, total_steps)),
           monitor_due_(outputCadence(c.output.monitor_interval, time_step, total_steps)) {
         ScopedTimer timer("output.open");
@@ -258,8 +258,8 @@ public:
         }();
         io::MonitorRow row; // the fluid columns keep their defaults: no fluid in this run
         row.time = dem.time();
-        row.wall_time = wallSeconds() - wall_start_;
-        row.cpu_time = comm_.sum(cpuSeconds());
+        row.wall_time = wallSeconds() - run_start_.wall;
+        row.cpu_time = comm_.sum(cpuSeconds() - run_start_.cpu);
         row.kinetic_energy = kinetic_energy;
         row.max_overlap = max_overlap_ratio; // δ/min(r): the DEM tracks the ratio, not metres
         row.z_top = heights.z_top;
@@ -269,7 +269,7 @@ public:
 
 private:
     const parallel::Communicator& comm_;
-    double wall_start_;
+    RunStart run_start_;
     OutputCadence particles_due_;
     OutputCadence monitor_due_;
     std::unique_ptr<io::ParticleWriter> particles_;
@@ -278,7 +278,7 @@ private:
 
 } // namespace
 
-void Simulation::runDem(const Domain& domain, double wall_start) {
+void Simulation::runDem(const Domain& domain, const RunStart& run_start) {
     const Real tube_radius = domain.mesh.wallRadius();
     const Real tube_length = domain.mesh.layerZ().back();
     const dem::DemSettings settings = demSettingsFor(case_, tube_radius, tube_length);
@@ -304,7 +304,7 @@ void Simulation::runDem(const Domain& domain, double wall_start) {
     const Real t_end = case_.time.end;
     const Real dt = dem.timeStep();
     const auto total_steps = static_cast<std::int64_t>(std::ceil(t_end / dt - 1e-9));
-    DemOutput output(case_, comm_, run_dir_, dt, total_steps, wall_start);
+    DemOutput output(case_, comm_, run_dir_, dt, total_steps, run_start);
     // The inserted bed at t = 0, with its forces, before the first step.
     output.writeParticles(0, dem, particles_);
     output.writeMonitor(dem, particles_, comm_.sum(dem.kineticEnergy()),

@@ -8,6 +8,7 @@
 
 #include "app/domain.hpp"
 #include "config/case.hpp"
+#include "core/timer.hpp"
 #include "dem/settings.hpp"
 #include "parallel/communicator.hpp"
 #include "particles/store.hpp"
@@ -54,7 +55,7 @@ public:
 
 private:
     void prepareRunDir();
-    void runDem(const Domain& domain, double wall_start);
+    void runDem(const Domain& domain, const RunStart& run_start);
 
     config::Case case_;
     const parallel::Communicator& comm_;

@@ -46,6 +46,13 @@ private:
 double wallSeconds(); // monotonic seconds since an arbitrary origin
 double cpuSeconds();  // CPU time of this process since it started (all its threads), s
 
+// Both clocks at the start of a run (a restarted run starts them again): what monitor.csv's
+// wall_time and cpu_time count from.
+struct RunStart {
+    double wall = wallSeconds();
+    double cpu = cpuSeconds();
+};
+
 // Progress of a long run: prints "t = 1.20 / 30.00 s (4.0 %), step 2400, wall 0:01:05,
 // ETA 0:25:12" at most once every `interval_seconds` of wall time.
 class ProgressReporter {

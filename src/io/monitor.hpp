@@ -10,8 +10,9 @@
 //   kinetic_energy  translational + rotational kinetic energy of the particles, J
 //   max_overlap     largest overlap over the smaller radius of the pair (δ/r), dimensionless
 //   z_top, z_int    bed top and layer interface heights, m (bed_heights.hpp)
-//   cpu_time        CPU time of all ranks since each started, summed, s (on a shared machine
-//                   the cost a run would have alone; MPI's busy waiting counts as CPU time)
+//   cpu_time        CPU time of all ranks since the run started, summed, s (on a shared
+//                   machine it grows with the run's own work, not with the others' load;
+//                   MPI's busy waiting counts as CPU time)
 // A value that does not exist yet (no fluid solved) is NaN and written as `nan`.
 
 #include "core/types.hpp"

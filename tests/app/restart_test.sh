@@ -97,8 +97,9 @@ stop_test usr1 USR1 mpirun -n 2 "$tubebed" run "$case_file"
 "$tubebed" run "$case_file" -o "$work/settling-stop" --set time.settle=5 \
   --set time.rest_velocity=1.0e-9 >"$work/settling-stop.out" 2>&1 &
 pid=$!
+# Two rows at least: the stop then comes after the first, which the check below needs.
 for _ in $(seq 1 600); do
-  grep -q "^[0-9]" "$work/settling-stop/settling.csv" 2>/dev/null && break
+  [[ $(grep -c "^[0-9]" "$work/settling-stop/settling.csv" 2>/dev/null) -ge 2 ]] && break
   sleep 0.1
 done
 status=0

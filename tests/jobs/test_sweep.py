@@ -224,8 +224,8 @@ def test_speed_accuracy_grid_is_runnable(tmp_path, base, grid_file):
     for name in names:
         limit, case = hertz_step_limit((tmp_path / name / "case.yaml").read_text())
         dem_dt, fluid_dt = case["time"]["dem_dt"], case["time"]["fluid_dt"]
-        # What `tubebed check --no-cost` does not test and a run's start refuses: the Hertz
-        # limit and a whole number of DEM sub-steps (coupled_run.cpp: 1e-6 relative).
+        # What a run's start refuses (check refuses it too; here from the grid's own numbers):
+        # the Hertz limit and a whole number of DEM sub-steps (coupled_run.cpp: 1e-6 relative).
         assert dem_dt <= limit, name
         ratio = fluid_dt / dem_dt
         assert abs(ratio - round(ratio)) <= 1e-6 * ratio, name
