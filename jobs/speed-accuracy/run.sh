@@ -11,6 +11,8 @@
 #            about three hours here) into runs/speed-accuracy-preview, published to
 #            cases/preview/SPEED-ACCURACY.md
 #   --chart-only: run nothing, chart the points finished so far and publish them
+#   --reference NAME, --cost wall|core|cpu: passed to `postproc pareto` (default: the costliest
+#            point, by wall time)
 # Resumable: a point whose folder holds DONE is skipped, an interrupted one continues from
 # its checkpoint; run the same command again. The chart is drawn from the points finished so
 # far even when some failed (their status is listed).
@@ -22,7 +24,8 @@ source jobs/env.sh
 
 base=cases/paper/I-0.164.yaml grid=jobs/speed-accuracy/grid.yaml out=runs/speed-accuracy
 publish=cases/paper settings="the paper's settings (cases/paper/I-0.164.yaml)" chart_only=0
-command=jobs/speed-accuracy/run.sh given_out=
+command=jobs/speed-accuracy/run.sh given_out=''
+pareto_args=()
 while [[ $# -gt 0 ]]; do
   case $1 in
     --preview)
@@ -31,6 +34,9 @@ while [[ $# -gt 0 ]]; do
       settings="the preview settings (jobs/speed-accuracy/preview-base.yaml: cases/preview/quick.yaml over cases/paper/I-0.164.yaml, 15 s of flow)"
       shift ;;
     --chart-only) chart_only=1; shift ;;
+    --reference | --cost)
+      [[ $# -ge 2 ]] || { echo "run.sh: $1 needs a value" >&2; exit 2; }
+      pareto_args+=("$1" "$2") command+=" $1 $2"; shift 2 ;;
     -*) echo "run.sh: unknown option $1" >&2; exit 2 ;;
     *) given_out=$1; shift ;;
   esac
@@ -47,7 +53,7 @@ if [[ $chart_only -eq 0 ]]; then
   # Exit status 2: the grid or a case was refused, nothing ran; 1: some point failed or stopped.
   [[ $status -eq 2 ]] && exit 2
 fi
-"$python" -m postproc pareto "$out"
+"$python" -m postproc pareto "$out" "${pareto_args[@]}"
 # The committed copy follows the default folder's points (another OUT_DIR is not published).
 if [[ -n "$publish" ]]; then
   # The grid's points (points.csv) and how many of them hold DONE; other folders (e.g. a preset
@@ -64,7 +70,9 @@ if [[ -n "$publish" ]]; then
     echo
     echo "Written by \`$command\`" \
       "from the points in $out: $finished of $points finished. One setting changed at a time" \
-      "from the base ($grid says which and why); the presets drawn from it are in cases/presets/."
+      "from the base ($grid says which and why); the presets drawn from it are in cases/presets/." \
+      "A point without a cost of the kind charted (e.g. run before monitor.csv had its cpu_time" \
+      "column) is in the table but not on the chart."
     echo
     echo "![error against cost](figures/speed-accuracy.png)"
     echo
