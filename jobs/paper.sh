@@ -93,7 +93,8 @@ run_one() {
     where=(-o "$dir" --from "$sibling")
   fi
   local status=0
-  mpirun -n "$ranks" "$tubebed" run "$(case_of "$name")" "${where[@]}" \
+  # --bind-to none: runs side by side (-j) would otherwise all bind their first rank to core 0.
+  mpirun --bind-to none -n "$ranks" "$tubebed" run "$(case_of "$name")" "${where[@]}" \
     "${overrides[@]}" >>"$dir/stdout.txt" 2>&1 || status=$?
   if [[ $status -eq 0 ]]; then
     echo "$((SECONDS - start))" >"$dir/DONE"

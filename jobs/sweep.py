@@ -294,8 +294,11 @@ def write_cases(base_case, grid, out_dir, one_at_a_time):
 
 
 def run_local(out_dir, names, jobs, ranks, settled_from=None):
+    # No binding: each mpirun would bind its first rank to core 0, so points side by side
+    # would share one core.
     env = dict(os.environ, OMPI_ALLOW_RUN_AS_ROOT="1", OMPI_ALLOW_RUN_AS_ROOT_CONFIRM="1",
-               OMPI_MCA_rmaps_base_oversubscribe="1", OMP_NUM_THREADS="1")
+               OMPI_MCA_rmaps_base_oversubscribe="1", OMP_NUM_THREADS="1",
+               OMPI_MCA_hwloc_base_binding_policy="none")
 
     def run(name):
         folder = os.path.join(out_dir, name)

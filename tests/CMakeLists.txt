@@ -1,8 +1,9 @@
 find_package(GTest REQUIRED)
 
-# Open MPI refuses to start as root without these; CI runs as root.
+# Open MPI refuses to start as root without these; CI runs as root. No binding: ctest runs tests
+# side by side, and each mpiexec would bind its first rank to the same core 0.
 set(TUBEBED_MPI_TEST_ENV OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
-                         OMPI_MCA_rmaps_base_oversubscribe=1)
+                         OMPI_MCA_rmaps_base_oversubscribe=1 OMPI_MCA_hwloc_base_binding_policy=none)
 
 # tubebed_test(name SOURCES ... DEPENDS module ... [RANKS n] [LABELS ...] [ARGS ...])
 # RANKS > 0 runs the test under mpiexec with tests/mpi/mpi_main.cpp as its main (label mpi).

@@ -23,7 +23,8 @@ printf 'base: [%s, %s]\nname: %s-%s\n' "$root/cases/paper/$case_name.yaml" \
 echo "== preset $preset on $case_name, $ranks ranks, $(date -u '+%Y-%m-%d %H:%M UTC') =="
 echo "load average before: $(cut -d' ' -f1-3 /proc/loadavg)"
 start=$(date +%s.%N)
-mpiexec -n "$ranks" "$build/bin/tubebed" run "$out/case-file.yaml" -o "$out/run" >"$out/stdout.txt" 2>&1
+# --bind-to none: several of these side by side would otherwise share core 0.
+mpiexec --bind-to none -n "$ranks" "$build/bin/tubebed" run "$out/case-file.yaml" -o "$out/run" >"$out/stdout.txt" 2>&1
 wall=$(echo "$(date +%s.%N) - $start" | bc)
 echo "load average after: $(cut -d' ' -f1-3 /proc/loadavg)"
 python=$(tubebed_python)
