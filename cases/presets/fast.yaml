@@ -1,6 +1,8 @@
 # Preset `fast`: cheap settings from the speed-against-accuracy study (cases/preview/
 # SPEED-ACCURACY.md) whose bed heights after the inversion stay within 10 % of the experiment
-# (measured on case I at 0.164 m/s: z_top -2.9 %, z_int +6.9 %; cases/presets/README.md).
+# on the study's case I at 0.164 m/s (z_top -2.4 %, z_int +6.7 %), and on 6 of the paper's 9
+# runs (means -0.8 % and +7.0 %; the interface at 0.137 m/s stands high: cases/presets/README.md).
+# Case II's 21 s take about 153 s on 2 ranks here, about 19 times less than the paper's settings.
 # Apply it after a case file with the real materials:
 #   base: [../paper/II-0.164.yaml, ../presets/fast.yaml]
 # Its keys, and why each:
