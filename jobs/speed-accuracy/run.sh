@@ -72,7 +72,8 @@ if [[ -n "$publish" ]]; then
       "from the points in $out: $finished of $points finished. One setting changed at a time" \
       "from the base ($grid says which and why); the presets drawn from it are in cases/presets/." \
       "A point without a cost of the kind charted (e.g. run before monitor.csv had its cpu_time" \
-      "column) is in the table but not on the chart."
+      "column) is in the table but not on the chart. How the points ran and what their costs" \
+      "mean: jobs/speed-accuracy/README.md."
     echo
     echo "![error against cost](figures/speed-accuracy.png)"
     echo
