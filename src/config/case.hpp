@@ -101,8 +101,8 @@ struct TimeConfig {
     Real fluid_dt = 0;
     Real dem_dt = 0;
     bool dem_dt_auto = false; // "auto": app::withDemStepResolved sets dem_dt before a run
-    Real settle = 0;        // s, longest settling stage in still water before t = 0
-    Real rest_velocity = 0; // m/s, rms particle speed at which the settling stage ends
+    Real settle = 0;          // s, longest settling stage in still water before t = 0
+    Real rest_velocity = 0;   // m/s, rms particle speed at which the settling stage ends
     bool operator==(const TimeConfig&) const = default;
 };
 
