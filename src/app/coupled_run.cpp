@@ -1009,6 +1009,13 @@ void truncateRowsAfter(const std::string& path, int time_column, Real time) {
     std::ofstream(path, std::ios::trunc) << kept;
 }
 
+// Fluid steps between periodic checkpoints (output.checkpoint_interval); 0: none.
+std::int64_t stepsBetweenCheckpoints(const config::Case& c, Real fluid_dt) {
+    return c.output.checkpoint_interval > 0
+               ? std::max<std::int64_t>(1, std::llround(c.output.checkpoint_interval / fluid_dt))
+               : std::int64_t{0};
+}
+
 // A checkpoint of the settling stage: the loop's state marked so that a restart settles on.
 constexpr const char* settling_attribute = "settling";
 
@@ -1042,11 +1049,7 @@ bool settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
         static_cast<std::int64_t>(std::ceil(c.time.settle / c.time.fluid_dt - 1e-9));
     const auto check_every =
         std::max<std::int64_t>(1, std::llround(c.output.monitor_interval / c.time.fluid_dt));
-    const auto checkpoint_every =
-        c.output.checkpoint_interval > 0
-            ? std::max<std::int64_t>(1,
-                                     std::llround(c.output.checkpoint_interval / c.time.fluid_dt))
-            : std::int64_t{0};
+    const std::int64_t checkpoint_every = stepsBetweenCheckpoints(c, c.time.fluid_dt);
     const std::filesystem::path folder(run_dir);
     const std::string checkpoint_path = (folder / "checkpoint.h5").string();
     const std::string monitor_path = (folder / "settling.csv").string();
@@ -1161,11 +1164,7 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
         output.writeParticles(0, 0.0, store, loop().dem());
         output.writeFields(0, 0.0, loop().fluid());
     }
-    const auto checkpoint_every =
-        c.output.checkpoint_interval > 0
-            ? std::max<std::int64_t>(
-                  1, std::llround(c.output.checkpoint_interval / loop().fluidTimeStep()))
-            : std::int64_t{0};
+    const std::int64_t checkpoint_every = stepsBetweenCheckpoints(c, loop().fluidTimeStep());
     if (settled_here) {
         // The settled bed for runs started --from this one (after the t = 0 snapshot, whose
         // contact network needs the pair list of the last force computation); as the flow
