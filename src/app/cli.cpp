@@ -175,9 +175,9 @@ int runCommand(const CommandLine& line, const parallel::Communicator& comm) {
             std::cout << report;
         return 0;
     }
-    if (!dem_step_choice.empty())
-        logInfo() << dem_step_choice;
     if (line.command == "selftest") {
+        if (!dem_step_choice.empty())
+            logInfo() << dem_step_choice;
         const Domain domain = buildDomain(simulation_case, comm);
         runSelfTest(simulation_case, domain, comm);
         return 0;
@@ -191,6 +191,8 @@ int runCommand(const CommandLine& line, const parallel::Communicator& comm) {
     if (line.verbose)
         log().setLevel(LogLevel::debug);
     Simulation simulation(simulation_case, comm, run_dir, line.restart_dir, line.from_dir);
+    if (!dem_step_choice.empty())
+        simulation.addStartNote(dem_step_choice);
     return simulation.run() ? 0 : exit_stopped;
 }
 

@@ -170,6 +170,8 @@ bool Simulation::run() {
     logInfo() << "tubebed " << TUBEBED_VERSION << ": case '" << case_.name << "' on "
               << comm_.size() << (comm_.size() == 1 ? " rank" : " ranks") << ", run folder "
               << run_dir_;
+    for (const std::string& note : start_notes_)
+        logInfo() << note;
     const Domain domain = buildDomain(case_, comm_);
     // A half that the scene switches off is not built.
     bool completed = true;

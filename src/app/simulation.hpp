@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <string>
+#include <vector>
 
 namespace tubebed::app {
 
@@ -50,6 +51,8 @@ public:
     // from_dir non-empty: start the flow stage from that run's settled bed (settled.h5).
     Simulation(config::Case simulation_case, const parallel::Communicator& comm,
                std::string run_dir, std::string restart_dir = "", std::string from_dir = "");
+    // A line for the run's log, written once log.txt is open (choices made before the run).
+    void addStartNote(std::string line) { start_notes_.push_back(std::move(line)); }
     // Returns false when a coupled run stopped on request (SIGTERM/SIGUSR1) before time.end.
     bool run();
 
@@ -62,6 +65,7 @@ private:
     std::string run_dir_;
     std::string restart_dir_;
     std::string from_dir_;
+    std::vector<std::string> start_notes_;
     particles::ParticleStore particles_;
 };
 

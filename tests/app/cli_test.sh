@@ -69,6 +69,10 @@ grep -q "scatter-add verified" "$work/out" || fail "selftest from a mesh file: $
 # A DEM-only run writes its run folder; a DEM step too long for the contact time is refused.
 expect_status 0 "DEM-only run" "$tubebed" run "$source/tests/cases/pour-small.yaml" -o "$work/run-dem" --set time.end=0.002
 [[ -s "$work/run-dem/case.yaml" && -s "$work/run-dem/log.txt" ]] || fail "run folder lacks case.yaml or log.txt"
+# The automatic DEM step is a choice the run made: its log keeps it beside the resolved case.
+expect_status 0 "DEM-only run, automatic step" "$tubebed" run "$source/tests/cases/pour-small.yaml" -o "$work/run-auto" \
+  --set time.end=0.002 --set time.dem_dt=auto
+grep -q "time.dem_dt = auto: " "$work/run-auto/log.txt" || fail "the automatic step is not in log.txt"
 expect_status 2 "too long a DEM step" "$tubebed" run "$source/tests/cases/pour-small.yaml" -o "$work/run-dt" --set time.dem_dt=5e-5
 grep -q "largest allowed step" "$work/err" || fail "too long a DEM step: no limit given: $(cat "$work/err")"
 
