@@ -717,6 +717,7 @@ void CoupledLoop::couple(CouplingStepReport& report) {
         if (two_way_) {
             last_void_fraction_ = vf;
             report.void_fraction = vf;
+            checkVirtualMassFeedback(vf);
             if (vf.cells_below_floor > 0 &&
                 void_fraction_->settings().model == coupling::VoidFractionModelKind::centroid)
                 throw Fault("the centroid void fraction fell below its floor " +
@@ -776,6 +777,41 @@ void CoupledLoop::couple(CouplingStepReport& report) {
                                                   fluid_->velocity());
         report.balance = last_balance_;
     }
+}
+
+void CoupledLoop::checkVirtualMassFeedback(const coupling::VoidFractionReport& report) {
+    // The fluid takes −C ρ_f V_p Du_f/Dt of each particle, with Du_f/Dt from its last step: a
+    // cell whose particles' added mass C ρ_f (1 − ε) V exceeds its own fluid mass ε ρ_f V feeds
+    // its acceleration back amplified, C (1 − ε)/ε > 1. A lone cell is held by its neighbours
+    // through the pressure (bandwidth 0.5 d ran stably at ε = 0.21, gain 1.8), but a layer of
+    // them is not: big_particle beads resting on the inlet (ε at its floor 0.1, gain 4.5)
+    // oscillated until two beads overlapped by a tenth of their radius; at gain 0.9 (C 0.1, or
+    // a floor of 0.35) the same bed settled. Hence a warning, with the figures, not a stop.
+    if (virtual_mass_feedback_warned_ || !force_settings_.virtual_mass)
+        return;
+    const auto& settings = void_fraction_->settings();
+    const Real eps = settings.model == coupling::VoidFractionModelKind::big_particle
+                         ? std::max(report.min_eps, settings.big_particle.alpha_min)
+                         : report.min_eps; // as the fluid sees it (only big_particle clips)
+    if (!(eps > 0 && eps < 1))
+        return;
+    const Real coefficient =
+        force_settings_.virtual_mass_coefficient *
+        (force_settings_.virtual_mass_form == coupling::VirtualMassForm::paper ? 1 - eps : 1.0);
+    const Real gain = coefficient * (1 - eps) / eps;
+    if (gain <= 1)
+        return;
+    virtual_mass_feedback_warned_ = true;
+    logWarning() << "virtual mass: cell " << report.min_eps_cell << " has eps = " << eps
+                 << ", where the particles' added mass is " << gain
+                 << " times the cell's fluid mass (criterion C_vm (1 - eps)/eps > 1): the "
+                    "fluid's reaction to it, lagged by a step, can grow into an oscillation "
+                    "where many cells are so dense ("
+                 << (settings.model == coupling::VoidFractionModelKind::big_particle
+                         ? "raise coupling.big_particle_alpha_min above C_vm/(1 + C_vm), use "
+                           "coupling.void_fraction: diffusion, or "
+                         : "widen coupling.bandwidth, or ")
+                 << "lower coupling.virtual_mass_coefficient)";
 }
 
 void CoupledLoop::checkExplicitStability() const {

@@ -113,6 +113,8 @@ private:
     void couple(CouplingStepReport& report);
     // Throws Fault (on every rank) when an explicit drag or added mass would be unstable.
     void checkExplicitStability() const;
+    // Warns (once) where the fluid's share of the virtual mass can make the fluid oscillate.
+    void checkVirtualMassFeedback(const coupling::VoidFractionReport& report);
     void migrateToOwners();
     void restoreParticles(const io::CheckpointData& data);
     void restoreFluid(const io::CheckpointData& data);
@@ -150,6 +152,7 @@ private:
     std::vector<coupling::ParticleState> states_;
     coupling::MomentumSources sources_;
     coupling::VoidFractionReport last_void_fraction_;
+    bool virtual_mass_feedback_warned_ = false;
     coupling::MomentumBalance last_balance_;
     std::unordered_map<GlobalId, Vec3> acceleration_; // mean dv/dt over the last fluid step
     fields::VectorField previous_velocity_;           // fluid u at the start of the last step

@@ -26,12 +26,24 @@ PairMaterial pairOf(const MaterialSettings& a, const MaterialSettings& b) {
                             m.restitution, m.friction, m.rolling_friction);
 }
 
-std::string describe(const particles::ParticleStore& s, std::size_t i) {
+std::string describe(const particles::ParticleStore& s, std::size_t i, Real gravity) {
     std::ostringstream out;
     out.precision(9);
     out << "particle " << s.id[i] << " (species " << s.species[i] << ") at (" << s.position[i].x()
         << ", " << s.position[i].y() << ", " << s.position[i].z() << ") m, velocity ("
         << s.velocity[i].x() << ", " << s.velocity[i].y() << ", " << s.velocity[i].z() << ") m/s";
+    // The fluid's force on an owned particle (a ghost's stays with its owner): when it dwarfs
+    // the weight, the coupling, not the contact step, drove the particle.
+    if (i < s.numOwned() && i < s.external_force.size()) {
+        const Vec3 fluid = s.external_force[i] - s.drag_coefficient[i] * s.velocity[i];
+        if (fluid.squaredNorm() > 0) {
+            out.precision(4);
+            out << ", fluid force (" << fluid.x() << ", " << fluid.y() << ", " << fluid.z()
+                << ") N";
+            if (gravity > 0)
+                out << " = " << fluid.norm() / (s.mass[i] * gravity) << " × its weight";
+        }
+    }
     return out.str();
 }
 
@@ -487,9 +499,10 @@ void DemSystem::checkImpact(Real effective_mass, Real effective_radius, Real eff
     out.precision(4);
     static const char* const wall_names[3] = {"the tube wall", "the bottom wall", "the top wall"};
     out << "DEM stopped at t = " << time_ << " s: a collision the step cannot resolve, between "
-        << describe(store_, i) << " and "
-        << (partner >= 0 ? describe(store_, static_cast<std::size_t>(partner))
-                         : std::string(wall_names[-1 - partner]))
+        << describe(store_, i, settings_.gravity.norm()) << " and "
+        << (partner >= 0
+                ? describe(store_, static_cast<std::size_t>(partner), settings_.gravity.norm())
+                : std::string(wall_names[-1 - partner]))
         << " at impact speed " << speed << " m/s: Hertz contact time " << contact_time
         << " s, dt/T_H = " << dt / contact_time
         << " > impact_guard_fraction = " << settings_.impact_guard_fraction
@@ -511,7 +524,7 @@ void DemSystem::checkGuards() const {
         if (!std::isfinite(sum))
             throw Fault("DEM stopped at t = " + std::to_string(time_) +
                         " s: non-finite position, velocity, spin, force or torque of " +
-                        describe(s, i));
+                        describe(s, i, settings_.gravity.norm()));
     }
 }
 
@@ -531,8 +544,8 @@ void DemSystem::reportOverlap() const {
         const Real overlap = s.radius[a] + s.radius[b] - (s.position[a] - s.position[b]).norm();
         const Real ratio = overlap / std::min(s.radius[a], s.radius[b]);
         if (ratio > limit) {
-            out << "\n  δ/r = " << ratio << " between " << describe(s, a) << " and "
-                << describe(s, b);
+            out << "\n  δ/r = " << ratio << " between " << describe(s, a, settings_.gravity.norm())
+                << " and " << describe(s, b, settings_.gravity.norm());
             ++reported;
         }
     }
@@ -545,8 +558,8 @@ void DemSystem::reportOverlap() const {
         const char* names[3] = {"tube wall", "bottom wall", "top wall"};
         for (int w = 0; w < 3; ++w)
             if (wall_overlaps[w] / r > limit) {
-                out << "\n  δ/r = " << wall_overlaps[w] / r << " between " << describe(s, i)
-                    << " and the " << names[w];
+                out << "\n  δ/r = " << wall_overlaps[w] / r << " between "
+                    << describe(s, i, settings_.gravity.norm()) << " and the " << names[w];
                 ++reported;
             }
     }

@@ -76,6 +76,17 @@ grep -q "time.dem_dt = auto: " "$work/run-auto/log.txt" || fail "the automatic s
 expect_status 2 "too long a DEM step" "$tubebed" run "$source/tests/cases/pour-small.yaml" -o "$work/run-dt" --set time.dem_dt=5e-5
 grep -q "largest allowed step" "$work/err" || fail "too long a DEM step: no limit given: $(cat "$work/err")"
 
+# The fluid's share of the virtual mass: big_particle's clip leaves cells at eps = 0.1, where it
+# is 4.5 times the cell's fluid mass (C_vm (1 - eps)/eps, the feedback that made such beds
+# oscillate); the diffusion model's densest cells stay near 0.4 (gain 0.75) and are not named.
+short_coupled=(--set time.settle=0.002 --set time.end=0.001)
+expect_status 0 "big_particle run" "$tubebed" run "$source/cases/demo.yaml" -o "$work/run-bp" \
+  --set coupling.void_fraction=big_particle "${short_coupled[@]}"
+grep -q "virtual mass: cell [0-9]* has eps = 0.1, .* 4.5 times" "$work/err" ||
+  fail "big_particle: no virtual-mass feedback warning: $(head -c 300 "$work/err")"
+expect_status 0 "diffusion run" "$tubebed" run "$source/cases/demo.yaml" -o "$work/run-diffusion" "${short_coupled[@]}"
+! grep -q "virtual mass: cell" "$work/err" || fail "diffusion: a virtual-mass warning at eps ~ 0.4"
+
 # --restart needs a checkpoint, and only coupled runs write one.
 mkdir -p "$work/no-checkpoint"
 expect_status 2 "restart without a checkpoint" "$tubebed" run "$source/cases/demo.yaml" --restart "$work/no-checkpoint"
