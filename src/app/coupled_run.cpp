@@ -780,13 +780,15 @@ void CoupledLoop::couple(CouplingStepReport& report) {
 }
 
 void CoupledLoop::checkVirtualMassFeedback(const coupling::VoidFractionReport& report) {
-    // The fluid takes −C ρ_f V_p Du_f/Dt of each particle, with Du_f/Dt from its last step: a
-    // cell whose particles' added mass C ρ_f (1 − ε) V exceeds its own fluid mass ε ρ_f V feeds
-    // its acceleration back amplified, C (1 − ε)/ε > 1. A lone cell is held by its neighbours
-    // through the pressure (bandwidth 0.5 d ran stably at ε = 0.21, gain 1.8), but a layer of
-    // them is not: big_particle beads resting on the inlet (ε at its floor 0.1, gain 4.5)
-    // oscillated until two beads overlapped by a tenth of their radius; at gain 0.9 (C 0.1, or
-    // a floor of 0.35) the same bed settled. Hence a warning, with the figures, not a stop.
+    // Where the particles' added mass C ρ_f (1 − ε) V exceeds the cell's own fluid mass ε ρ_f V,
+    // the virtual mass couples the accelerations of the two phases with a gain C (1 − ε)/ε > 1,
+    // and its explicit, lagged treatment can oscillate. Measured on the preview case I bed
+    // settling with big_particle: clipped at ε = 0.1, 0.15 and 0.25 (gain 4.5, 2.8, 1.5) the
+    // beds oscillated until two beads overlapped by a tenth of their radius; at 0.35 (0.93),
+    // with C = 0.1 at 0.1 (0.9) and without virtual mass they settled. Taking the fluid's share
+    // implicitly did not cure it, so the loop runs through the particles' force too. A lone
+    // dense cell is held by its neighbours (bandwidth 0.5 d ran at ε = 0.21, gain 1.8): a
+    // warning with the figures, not a stop.
     if (virtual_mass_feedback_warned_ || !force_settings_.virtual_mass)
         return;
     const auto& settings = void_fraction_->settings();
@@ -805,8 +807,8 @@ void CoupledLoop::checkVirtualMassFeedback(const coupling::VoidFractionReport& r
     logWarning() << "virtual mass: cell " << report.min_eps_cell << " has eps = " << eps
                  << ", where the particles' added mass is " << gain
                  << " times the cell's fluid mass (criterion C_vm (1 - eps)/eps > 1): the "
-                    "fluid's reaction to it, lagged by a step, can grow into an oscillation "
-                    "where many cells are so dense ("
+                    "virtual mass, lagged by a step, can grow into an oscillation where many "
+                    "cells are so dense ("
                  << (settings.model == coupling::VoidFractionModelKind::big_particle
                          ? "raise coupling.big_particle_alpha_min above C_vm/(1 + C_vm), use "
                            "coupling.void_fraction: diffusion, or "
