@@ -477,7 +477,10 @@ const Schema<Case>& caseSchema() {
                5.0, atLeast(1), "-",
                "big_particle: the particle volume is spread within R (porosity)^(1/3).");
         s.real("coupling.big_particle_alpha_min", TUBEBED_MEMBER(coupling.big_particle_alpha_min),
-               0.1, openBelow(0, 1), "-", "big_particle: lower clip of the void fraction.");
+               0.1, openBelow(0, 1), "-",
+               "big_particle: lower clip of the void fraction. With virtual mass, cells held "
+               "below C_vm/(1 + C_vm) (1/3 at C_vm = 0.5) can oscillate: the preview beds "
+               "did while settling at 0.1, 0.15 and 0.25 and settled at 0.35 (the run warns).");
         s.boolean("coupling.pressure_gradient_force",
                   TUBEBED_MEMBER(coupling.pressure_gradient_force), true,
                   "Pressure-gradient force -V_p grad p on the particles (with buoyancy).");
