@@ -7,7 +7,8 @@
 #     the pressure solver's tolerance (its iterates depend on the partition);
 #  3. SIGTERM (a lone process) or SIGUSR1 (through mpirun) during the flow stage leaves a fresh
 #     checkpoint and a clean exit (status 4, stopped before time.end), and the restart finishes
-#     the run;
+#     the run; in the settling stage too, whose restart after a kill ends bitwise the run never
+#     killed;
 #  4. SIGKILL while checkpointing every step (tried until it lands inside a checkpoint write,
 #     4 times at most): the restart starts from the last complete checkpoint and finishes;
 #  5. --from another run's settled bed: bitwise that run with the same case, the same t = 0 bed
@@ -127,6 +128,34 @@ ok = even and t[0] < stopped_at < t[-1] and abs(t[-1] - 0.3) < 1e-9
 print(f"settling.csv: {t.size} rows from {t[0]} to {t[-1]} s, stopped at {stopped_at} s, "
       f"evenly spaced: {even}; first snapshot at t = {first}")
 sys.exit(0 if ok and first == 0.0 else 1)
+PY
+# 3c. Killed in the settling stage after its first checkpoint (output.checkpoint_interval): the
+#     restart settles on from that checkpoint and ends bitwise the uninterrupted run, which wrote
+#     the same checkpoints (each rebuilds the pair lists and the pressure solver as a restart
+#     does): settling rows (bar the clocks), last snapshot, coupling.csv.
+settle_args=(--set time.settle=0.3 --set time.rest_velocity=1.0e-9 --set time.end=0.02)
+run 1 -o "$work/settling-whole" "${settle_args[@]}" >"$work/settling-whole.out" 2>&1 ||
+  fail "settling: the uninterrupted run failed"
+"$tubebed" run "$case_file" -o "$work/settling-killed" "${settle_args[@]}" >"$work/settling-killed.out" 2>&1 &
+pid=$!
+for _ in $(seq 1 600); do
+  grep -q "checkpoint at t = .* of the settling stage" "$work/settling-killed/log.txt" 2>/dev/null && break
+  sleep 0.1
+done
+kill -KILL "$pid"
+wait "$pid" 2>/dev/null || true
+grep -q "settling stage: at rest\|flow stage" "$work/settling-killed/log.txt" &&
+  fail "settling kill: the run left the settling stage before the kill"
+run 1 --restart "$work/settling-killed" "${settle_args[@]}" >"$work/settling-killed-restart.out" 2>&1 ||
+  fail "settling kill: the restart failed"
+compare "$work/settling-whole" "$work/settling-killed" bitwise || fail "settling kill: the restart differs"
+"$python" - "$work/settling-whole" "$work/settling-killed" <<'PY' || fail "settling kill: settling.csv differs"
+import sys, numpy as np
+a, b = (np.genfromtxt(f"{d}/settling.csv", delimiter=",", names=True) for d in sys.argv[1:3])
+physical = [n for n in a.dtype.names if n not in ("wall_time", "cpu_time")]
+same = a.shape == b.shape and all(np.array_equal(a[n], b[n]) for n in physical)
+print(f"settling.csv: {a.size} and {b.size} rows, {', '.join(physical)} bitwise equal: {same}")
+sys.exit(0 if same else 1)
 PY
 
 # 4. SIGKILL while checkpointing every step: up to 4 tries to land inside a write (a .tmp
