@@ -32,6 +32,9 @@ coupling.drag: [di_felice]
 # start-up check allows: 0.1 of the alumina-alumina Hertz time at 1 m/s, 1.871e-5 s) and 80,
 # against the base's 40.
 time.dem_dt: [1.8518518518518518e-05, 6.25e-06]
+# Pressure tolerance (normalised residual) against the base's 1e-6: the coupled steps take
+# 13-19 pressure V-cycles, most of them on the final corrector, whose residual starts near 1e-2.
+fluid.pressure_tolerance: [1.0e-5, 1.0e-4]
 # The costlier values of the axes above.
 time.fluid_dt: [2.5e-4]
 "species[1].youngs_modulus,species[2].youngs_modulus,time.dem_dt":
