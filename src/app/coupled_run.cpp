@@ -420,6 +420,7 @@ Vec3 vec3At(const std::vector<double>& flat, std::size_t i) {
 } // namespace
 
 io::CheckpointData CoupledLoop::checkpointData() const {
+    dem_->storeHistory(); // the shear history lives in the pair list between rebuilds
     io::CheckpointData data;
     data.case_yaml = config::resolvedYaml(case_);
     const std::size_t n = store_.numOwned();
@@ -482,6 +483,7 @@ io::CheckpointData CoupledLoop::checkpointData() const {
 }
 
 void CoupledLoop::rebuildAsRestarted() {
+    dem_->storeHistory();
     migrateToOwners();
     const Real range = dem_->interactionRange();
     *ghosts_ = parallel::GhostPlan::build(comm_, store_, *regions_, range);
@@ -631,6 +633,7 @@ void CoupledLoop::demSubSteps() {
             dem_->beginStep();
         }
         if (comm_.max(dem_->needsRebuild() ? 1 : 0) != 0) {
+            dem_->storeHistory();
             migrateToOwners();
             ScopedTimer timer("dem.ghosts");
             *ghosts_ = parallel::GhostPlan::build(comm_, store_, *regions_, range);

@@ -102,6 +102,7 @@ double calibrateDem(const config::Case& c, const Domain& domain,
             start = wallSeconds();
         dem.beginStep();
         if (comm.max(dem.needsRebuild() ? 1 : 0) != 0) {
+            dem.storeHistory();
             migrateToOwners(domain, comm, store);
             ghosts = parallel::GhostPlan::build(comm, store, regions, range);
             dem.rebuildNeighbours();

@@ -319,6 +319,7 @@ void Simulation::runDem(const Domain& domain, const RunStart& run_start) {
             dem.beginStep();
         }
         if (comm_.max(dem.needsRebuild() ? 1 : 0) != 0) {
+            dem.storeHistory();
             migrateToOwners(domain, comm_, particles_);
             ScopedTimer timer("dem.ghosts");
             ghosts = parallel::GhostPlan::build(comm_, particles_, regions, range);

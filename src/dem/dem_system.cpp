@@ -172,6 +172,7 @@ void DemSystem::step() {
     TUBEBED_ASSERT(store_.numGhosts() == 0);
     beginStep();
     if (needsRebuild()) {
+        storeHistory();
         sortOwned();
         rebuildNeighbours();
     }
@@ -221,10 +222,14 @@ void DemSystem::updateParticleConstants() {
     inverse_mass_.resize(n);
     inverse_inertia_.resize(n);
     wall_slot_.resize(3 * n);
+    wall_shear_.resize(3 * n);
     for (std::size_t i = 0; i < n; ++i) {
-        for (std::size_t w = 0; w < 3; ++w)
-            wall_slot_[3 * i + w] =
-                static_cast<std::int8_t>(store_.findHistory(i, -1 - static_cast<GlobalId>(w)));
+        for (std::size_t w = 0; w < 3; ++w) {
+            const int slot = store_.findHistory(i, -1 - static_cast<GlobalId>(w));
+            wall_slot_[3 * i + w] = static_cast<std::int8_t>(slot);
+            wall_shear_[3 * i + w] =
+                slot >= 0 ? store_.historyDisplacement(i, slot) : Vec3::Zero().eval();
+        }
         const auto sp = static_cast<std::size_t>(store_.species[i] - 1);
         inverse_mass_[i] = 1 / (store_.mass[i] * species_mass_factor_[sp]);
         inverse_inertia_[i] = 1 / store_.inertia[i];
@@ -250,8 +255,28 @@ void DemSystem::updatePairConstants() {
                 s.radius[i], s.mass[i]);
 }
 
+void DemSystem::storeHistory() const {
+    auto& s = store_;
+    const std::size_t num_owned = s.numOwned();
+    for (const Pair& pair : pairs_) {
+        const auto a = static_cast<std::size_t>(pair.i);
+        const auto b = static_cast<std::size_t>(pair.j);
+        if (a < num_owned && pair.slot_i >= 0)
+            s.historyDisplacement(a, pair.slot_i) = pair.shear;
+        if (b < num_owned && pair.slot_j >= 0)
+            s.historyDisplacement(b, pair.slot_j) = pair.shear;
+    }
+    for (std::size_t k = 0; k < wall_slot_.size() && k / 3 < num_owned; ++k)
+        if (wall_slot_[k] >= 0)
+            s.historyDisplacement(k / 3, wall_slot_[k]) = wall_shear_[k];
+    history_stored_ = true;
+}
+
 void DemSystem::rebuildNeighbours() {
     auto& s = store_;
+    if (!history_stored_)
+        throw InternalError("DemSystem::rebuildNeighbours: the contact history of the last step "
+                            "is still in the pair list (call storeHistory() before migrating)");
     verlet_.build(s, settings_.skin);
     updateParticleConstants();
     ++statistics_.rebuilds;
@@ -265,7 +290,7 @@ void DemSystem::rebuildNeighbours() {
         auto [a, b] = candidates[p];
         if (s.id[static_cast<std::size_t>(b)] < s.id[static_cast<std::size_t>(a)])
             std::swap(a, b);
-        Pair pair{a, b, -1, -1, {}};
+        Pair pair{a, b, -1, -1, Vec3::Zero(), {}};
         const auto ia = static_cast<std::size_t>(a);
         const auto ib = static_cast<std::size_t>(b);
         if (ia < num_owned) {
@@ -280,6 +305,10 @@ void DemSystem::rebuildNeighbours() {
                 keep[ib * particles::history_capacity + static_cast<std::size_t>(pair.slot_j)] = 1;
             ++count[ib + 1];
         }
+        if (pair.slot_i >= 0)
+            pair.shear = s.historyDisplacement(ia, pair.slot_i);
+        else if (pair.slot_j >= 0)
+            pair.shear = s.historyDisplacement(ib, pair.slot_j);
         pairs_[p] = pair;
     }
     // History with particles that are no longer candidates cannot be a live contact.
@@ -353,10 +382,12 @@ void DemSystem::computeForcesWith() {
                 continue; // too far to have touched last step: no history to clear
             const GlobalId wall_id = -1 - w;
             std::int8_t& slot = wall_slot_[3 * i + static_cast<std::size_t>(w)];
+            Vec3& shear = wall_shear_[3 * i + static_cast<std::size_t>(w)];
             if (overlap <= 0) {
                 if (slot >= 0) {
                     s.eraseHistory(i, wall_id);
                     slot = -1;
+                    shear = Vec3::Zero();
                 }
                 continue;
             }
@@ -375,6 +406,7 @@ void DemSystem::computeForcesWith() {
             k.relative_spin = s.omega[i];
             if (slot < 0) {
                 slot = static_cast<std::int8_t>(s.insertHistory(i, wall_id));
+                shear = Vec3::Zero();
                 ++statistics_.wall_contacts_started;
                 const Real v_n = k.relative_velocity.dot(normal);
                 statistics_.impact_energy += 0.5 * k.effective_mass * v_n * v_n;
@@ -383,7 +415,6 @@ void DemSystem::computeForcesWith() {
                     wall_table_[static_cast<std::size_t>(w) * num_species_ + sp].effective_youngs,
                     v_n, i, -1 - w);
             }
-            Vec3& shear = s.historyDisplacement(i, slot);
             const PairConstants& c = wall_constants_[3 * i + static_cast<std::size_t>(w)];
             const ContactForce f = Contact::force(k, c, dt, shear);
             force += f.normal + f.tangential;
@@ -411,6 +442,7 @@ void DemSystem::computeForcesWith() {
                 if (b < num_owned && pair.slot_j >= 0)
                     s.eraseHistory(b, s.id[a]);
                 pair.slot_i = pair.slot_j = -1;
+                pair.shear = Vec3::Zero();
             }
             active_[p] = 0;
             continue;
@@ -436,6 +468,7 @@ void DemSystem::computeForcesWith() {
                 pair.slot_i = static_cast<std::int8_t>(s.insertHistory(a, s.id[b]));
             if (owned_b)
                 pair.slot_j = static_cast<std::int8_t>(s.insertHistory(b, s.id[a]));
+            pair.shear = Vec3::Zero();
             if (owned_a) {
                 const Real v_n = k.relative_velocity.dot(normal);
                 const Real m_eff = s.mass[a] * s.mass[b] / (s.mass[a] + s.mass[b]);
@@ -446,13 +479,7 @@ void DemSystem::computeForcesWith() {
                             static_cast<std::ptrdiff_t>(b));
             }
         }
-        Vec3 shear =
-            owned_a ? s.historyDisplacement(a, pair.slot_i) : s.historyDisplacement(b, pair.slot_j);
-        const ContactForce f = Contact::force(k, pair.constants, dt, shear);
-        if (owned_a)
-            s.historyDisplacement(a, pair.slot_i) = shear;
-        if (owned_b)
-            s.historyDisplacement(b, pair.slot_j) = shear;
+        const ContactForce f = Contact::force(k, pair.constants, dt, pair.shear);
         const Vec3 lever = normal.cross(f.tangential);
         const Vec3 rolling = Rolling::torque(k, pair.constants, f.normal.dot(normal));
         PairResult& out = results_[p];
@@ -483,6 +510,7 @@ void DemSystem::computeForcesWith() {
         s.torque[i] = torque;
     }
     statistics_.largest_overlap_ratio = largest_ratio;
+    history_stored_ = false;
 }
 
 void DemSystem::checkImpact(Real effective_mass, Real effective_radius, Real effective_youngs,

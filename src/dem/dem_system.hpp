@@ -7,6 +7,7 @@
 //   loop:
 //     dem.beginStep();                      // half kick + drift of the owned particles
 //     if (any rank's dem.needsRebuild()) {  // someone moved more than skin/2
+//         dem.storeHistory();               // the pair list's shear history into the store
 //         migrate; [dem.sortOwned();] build ghosts (distance interactionRange());
 //         dem.rebuildNeighbours();
 //     } else {
@@ -18,8 +19,11 @@
 // is evaluated with the lower global id as "i", from identical inputs, and each particle sums
 // its contacts in ascending partner id, so every owned particle gets bit-for-bit the force it
 // would get on one rank, whatever the partition. The shear history of a pair is kept by both
-// particles, in that same orientation. Gravity, stand-in drag, walls and the external force
-// (store.external_force, set by the coupling) are applied per particle.
+// particles, in that same orientation. Between rebuilds the shear displacements live in the
+// pair list (and a per-particle list for the walls), read and written in the order of the
+// loops, not in the store's 16 slots a particle; storeHistory() writes them back, so the store
+// is current only after it (migration, reordering, checkpoints). Gravity, stand-in drag, walls and
+// the external force (store.external_force, set by the coupling) are applied per particle.
 //
 // Velocity Verlet: v ← v + ½Δt a; x ← x + Δt v; forces(x, v); v ← v + ½Δt a, with
 // a = (F + F_ext)/(m + m_added) and the same for spins with the torques (I = 2/5 m r²).
@@ -77,6 +81,10 @@ public:
     void beginStep();
     // Local: has an owned particle moved more than half the skin since the last rebuild?
     bool needsRebuild() const;
+    // Writes the shear history the pair list carries into the store's history columns. Before
+    // the store's particles move, are reordered or have their history read; rebuildNeighbours()
+    // refuses to run without it after a step. Idempotent.
+    void storeHistory() const;
     void rebuildNeighbours();
     void finishStep();
     // One whole step for a single rank without ghosts (sorts the particles at each rebuild).
@@ -113,6 +121,7 @@ private:
         LocalIndex j = 0;
         std::int8_t slot_i = -1; // history slot in i (if owned) / j (if owned), −1 none
         std::int8_t slot_j = -1;
+        Vec3 shear = Vec3::Zero(); // δ_t of a live contact (the store's copy: storeHistory)
         PairConstants constants;
     };
     struct PairResult {
@@ -172,7 +181,9 @@ private:
     std::vector<Real> inverse_inertia_;
     std::vector<PairConstants> wall_constants_; // 3 per owned particle: tube, bottom, top
     std::vector<std::int8_t> wall_slot_;        // their history slots, −1 none
+    std::vector<Vec3> wall_shear_;              // their δ_t (the store's copy: storeHistory)
     std::vector<Real> wall_force_;              // |F| of the 3 wall contacts per owned particle
+    mutable bool history_stored_ = true;        // the store's history is the pair list's
 };
 
 } // namespace tubebed::dem

@@ -37,6 +37,7 @@ public:
     void step() {
         dem_.beginStep();
         if (comm_.max(dem_.needsRebuild() ? 1 : 0) != 0) {
+            dem_.storeHistory();
             redistribute();
             dem_.rebuildNeighbours();
         } else {
