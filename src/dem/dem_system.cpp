@@ -239,12 +239,41 @@ void DemSystem::updateParticleConstants() {
 template <typename Contact>
 void DemSystem::updatePairConstants() {
     const auto& s = store_;
-    for (Pair& pair : pairs_) {
-        const auto a = static_cast<std::size_t>(pair.i);
-        const auto b = static_cast<std::size_t>(pair.j);
-        pair.constants = Contact::constants(pairMaterial(s.species[a], s.species[b]),
-                                            s.radius[a] * s.radius[b] / (s.radius[a] + s.radius[b]),
-                                            s.mass[a] * s.mass[b] / (s.mass[a] + s.mass[b]));
+    auto constantsOf = [&](std::size_t species_a, Real radius_a, Real mass_a, std::size_t species_b,
+                           Real radius_b, Real mass_b) {
+        return Contact::constants(pairMaterial(static_cast<std::int32_t>(species_a),
+                                               static_cast<std::int32_t>(species_b)),
+                                  radius_a * radius_b / (radius_a + radius_b),
+                                  mass_a * mass_b / (mass_a + mass_b));
+    };
+    bool uniform = true; // every particle has its species' radius and mass, bit for bit
+    for (std::size_t i = 0; i < s.size() && uniform; ++i) {
+        const auto& species = settings_.species[static_cast<std::size_t>(s.species[i] - 1)];
+        uniform = s.radius[i] == species.radius() && s.mass[i] == species.mass();
+    }
+    pair_constants_.clear();
+    if (uniform) {
+        for (std::size_t a = 1; a <= num_species_; ++a)
+            for (std::size_t b = 1; b <= num_species_; ++b) {
+                const auto& sa = settings_.species[a - 1];
+                const auto& sb = settings_.species[b - 1];
+                pair_constants_.push_back(
+                    constantsOf(a, sa.radius(), sa.mass(), b, sb.radius(), sb.mass()));
+            }
+        for (Pair& pair : pairs_)
+            pair.constants = static_cast<std::uint32_t>(
+                static_cast<std::size_t>(s.species[static_cast<std::size_t>(pair.i)] - 1) *
+                    num_species_ +
+                static_cast<std::size_t>(s.species[static_cast<std::size_t>(pair.j)] - 1));
+    } else {
+        for (Pair& pair : pairs_) {
+            const auto a = static_cast<std::size_t>(pair.i);
+            const auto b = static_cast<std::size_t>(pair.j);
+            pair.constants = static_cast<std::uint32_t>(pair_constants_.size());
+            pair_constants_.push_back(
+                constantsOf(static_cast<std::size_t>(s.species[a]), s.radius[a], s.mass[a],
+                            static_cast<std::size_t>(s.species[b]), s.radius[b], s.mass[b]));
+        }
     }
     wall_constants_.resize(3 * s.numOwned());
     wall_force_.assign(3 * s.numOwned(), 0.0);
@@ -290,7 +319,7 @@ void DemSystem::rebuildNeighbours() {
         auto [a, b] = candidates[p];
         if (s.id[static_cast<std::size_t>(b)] < s.id[static_cast<std::size_t>(a)])
             std::swap(a, b);
-        Pair pair{a, b, -1, -1, Vec3::Zero(), {}};
+        Pair pair{a, b, -1, -1, 0, Vec3::Zero()};
         const auto ia = static_cast<std::size_t>(a);
         const auto ib = static_cast<std::size_t>(b);
         if (ia < num_owned) {
@@ -479,9 +508,10 @@ void DemSystem::computeForcesWith() {
                             static_cast<std::ptrdiff_t>(b));
             }
         }
-        const ContactForce f = Contact::force(k, pair.constants, dt, pair.shear);
+        const PairConstants& constants = pair_constants_[pair.constants];
+        const ContactForce f = Contact::force(k, constants, dt, pair.shear);
         const Vec3 lever = normal.cross(f.tangential);
-        const Vec3 rolling = Rolling::torque(k, pair.constants, f.normal.dot(normal));
+        const Vec3 rolling = Rolling::torque(k, constants, f.normal.dot(normal));
         PairResult& out = results_[p];
         out.force = f.normal + f.tangential;
         out.torque_i = -arm_a * lever + rolling;
@@ -614,7 +644,7 @@ Real DemSystem::contactEnergy() const {
         if (overlap <= 0)
             continue;
         const Real share = (a < num_owned ? 0.5 : 0.0) + (b < num_owned ? 0.5 : 0.0);
-        e += share * HertzMindlin::normalEnergy(overlap, pair.constants);
+        e += share * HertzMindlin::normalEnergy(overlap, pair_constants_[pair.constants]);
     }
     for (std::size_t i = 0; i < num_owned; ++i) {
         const Vec3& x = s.position[i];

@@ -121,8 +121,8 @@ private:
         LocalIndex j = 0;
         std::int8_t slot_i = -1; // history slot in i (if owned) / j (if owned), −1 none
         std::int8_t slot_j = -1;
-        Vec3 shear = Vec3::Zero(); // δ_t of a live contact (the store's copy: storeHistory)
-        PairConstants constants;
+        std::uint32_t constants = 0; // entry of pair_constants_
+        Vec3 shear = Vec3::Zero();   // δ_t of a live contact (the store's copy: storeHistory)
     };
     struct PairResult {
         Vec3 force = Vec3::Zero(); // on i
@@ -179,6 +179,9 @@ private:
     std::vector<Accumulation> accumulation_;
     std::vector<Real> inverse_mass_; // 1/(m + m_added) of the owned particles
     std::vector<Real> inverse_inertia_;
+    // The law's constants of the pairs: one per species pair when every particle of a species
+    // has its radius and mass (a small table the loop keeps in cache), else one per pair.
+    std::vector<PairConstants> pair_constants_;
     std::vector<PairConstants> wall_constants_; // 3 per owned particle: tube, bottom, top
     std::vector<std::int8_t> wall_slot_;        // their history slots, −1 none
     std::vector<Vec3> wall_shear_;              // their δ_t (the store's copy: storeHistory)
