@@ -275,13 +275,22 @@ void DemSystem::updatePairConstants() {
                             static_cast<std::size_t>(s.species[b]), s.radius[b], s.mass[b]));
         }
     }
-    wall_constants_.resize(3 * s.numOwned());
     wall_force_.assign(3 * s.numOwned(), 0.0);
-    for (std::size_t i = 0; i < s.numOwned(); ++i)
+    uniform_species_ = uniform;
+    wall_constants_.clear();
+    if (uniform) {
         for (std::size_t w = 0; w < 3; ++w)
-            wall_constants_[3 * i + w] = Contact::constants(
-                wall_table_[w * num_species_ + static_cast<std::size_t>(s.species[i] - 1)],
-                s.radius[i], s.mass[i]);
+            for (std::size_t sp = 0; sp < num_species_; ++sp)
+                wall_constants_.push_back(Contact::constants(wall_table_[w * num_species_ + sp],
+                                                             settings_.species[sp].radius(),
+                                                             settings_.species[sp].mass()));
+    } else {
+        for (std::size_t i = 0; i < s.numOwned(); ++i)
+            for (std::size_t w = 0; w < 3; ++w)
+                wall_constants_.push_back(Contact::constants(
+                    wall_table_[w * num_species_ + static_cast<std::size_t>(s.species[i] - 1)],
+                    s.radius[i], s.mass[i]));
+    }
 }
 
 void DemSystem::storeHistory() const {
@@ -444,7 +453,7 @@ void DemSystem::computeForcesWith() {
                     wall_table_[static_cast<std::size_t>(w) * num_species_ + sp].effective_youngs,
                     v_n, i, -1 - w);
             }
-            const PairConstants& c = wall_constants_[3 * i + static_cast<std::size_t>(w)];
+            const PairConstants& c = wallConstants(i, static_cast<std::size_t>(w));
             const ContactForce f = Contact::force(k, c, dt, shear);
             force += f.normal + f.tangential;
             wall_force_[3 * i + static_cast<std::size_t>(w)] = (f.normal + f.tangential).norm();
@@ -654,8 +663,8 @@ Real DemSystem::contactEnergy() const {
             r - (x.z() - walls_.bottom), r - (walls_.top - x.z())};
         for (int w = 0; w < 3; ++w)
             if (wall_overlaps[w] > 0)
-                e += HertzMindlin::normalEnergy(
-                    wall_overlaps[w], wall_constants_[3 * i + static_cast<std::size_t>(w)]);
+                e += HertzMindlin::normalEnergy(wall_overlaps[w],
+                                                wallConstants(i, static_cast<std::size_t>(w)));
     }
     return e;
 }

@@ -182,11 +182,19 @@ private:
     // The law's constants of the pairs: one per species pair when every particle of a species
     // has its radius and mass (a small table the loop keeps in cache), else one per pair.
     std::vector<PairConstants> pair_constants_;
-    std::vector<PairConstants> wall_constants_; // 3 per owned particle: tube, bottom, top
-    std::vector<std::int8_t> wall_slot_;        // their history slots, −1 none
-    std::vector<Vec3> wall_shear_;              // their δ_t (the store's copy: storeHistory)
-    std::vector<Real> wall_force_;              // |F| of the 3 wall contacts per owned particle
-    mutable bool history_stored_ = true;        // the store's history is the pair list's
+    // Likewise for the walls: per wall and species, else 3 per owned particle (tube, bottom, top).
+    std::vector<PairConstants> wall_constants_;
+    bool uniform_species_ = false;
+    const PairConstants& wallConstants(std::size_t particle, std::size_t wall) const {
+        return uniform_species_
+                   ? wall_constants_[wall * num_species_ +
+                                     static_cast<std::size_t>(store_.species[particle] - 1)]
+                   : wall_constants_[3 * particle + wall];
+    }
+    std::vector<std::int8_t> wall_slot_; // their history slots, −1 none
+    std::vector<Vec3> wall_shear_;       // their δ_t (the store's copy: storeHistory)
+    std::vector<Real> wall_force_;       // |F| of the 3 wall contacts per owned particle
+    mutable bool history_stored_ = true; // the store's history is the pair list's
 };
 
 } // namespace tubebed::dem
