@@ -18,7 +18,7 @@ PAPER = sorted(p for p in glob.glob(os.path.join(ROOT, "cases", "paper", "*.yaml
 
 
 def test_there_are_presets_and_paper_cases():
-    assert [os.path.basename(p) for p in PRESETS] == ["fast.yaml"]
+    assert [os.path.basename(p) for p in PRESETS] == ["faithful.yaml", "fast.yaml"]
     assert len(PAPER) == 9
 
 
@@ -47,6 +47,12 @@ def test_preset_applies_to_every_paper_case(tmp_path, preset):
         assert abs(ratio - round(ratio)) <= 1e-6 * ratio, name
         # The preset's keys arrive; the case's bed and inflow are its own.
         assert fluid_dt == wanted["time"]["fluid_dt"]
-        assert case["coupling"]["drag"] == wanted["coupling"]["drag"]
+        for section, keys in wanted.items():
+            if section in ("mesh", "time"):
+                continue  # merged into the spec; dem_dt resolved from auto (checked above)
+            for key, value in keys.items():
+                assert case[section][key] == value, (name, section, key)
+        for key, value in wanted["mesh"]["spec"].items():
+            assert case["mesh"]["spec"][key] == value, (name, key)
         assert case["fluid"]["inlet_velocity"] == own["fluid"]["inlet_velocity"], name
         assert [s["count"] for s in case["species"]] == [s["count"] for s in own["species"]]
