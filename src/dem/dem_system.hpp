@@ -191,7 +191,7 @@ private:
                                      static_cast<std::size_t>(store_.species[particle] - 1)]
                    : wall_constants_[3 * particle + wall];
     }
-    std::vector<std::int8_t> wall_slot_; // their history slots, −1 none
+    std::vector<std::int8_t> wall_slot_; // history slots of the 3 wall contacts, −1 none
     std::vector<Vec3> wall_shear_;       // their δ_t (the store's copy: storeHistory)
     std::vector<Real> wall_force_;       // |F| of the 3 wall contacts per owned particle
     mutable bool history_stored_ = true; // the store's history is the pair list's
