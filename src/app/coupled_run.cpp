@@ -3,6 +3,7 @@
 #include "app/coupled_run.hpp"
 
 #include "app/load_balance.hpp"
+#include "app/run_state.hpp"
 #include "app/simulation.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -18,7 +19,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <csignal>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -403,82 +403,21 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
 
 CoupledLoop::~CoupledLoop() = default;
 
-namespace {
-
-std::vector<double> flatten(const std::vector<Vec3>& values, std::size_t count) {
-    std::vector<double> flat(3 * count);
-    for (std::size_t i = 0; i < count; ++i)
-        for (int k = 0; k < 3; ++k)
-            flat[3 * i + static_cast<std::size_t>(k)] = values[i][k];
-    return flat;
-}
-
-Vec3 vec3At(const std::vector<double>& flat, std::size_t i) {
-    return Vec3(flat[3 * i], flat[3 * i + 1], flat[3 * i + 2]);
-}
-
-} // namespace
-
 io::CheckpointData CoupledLoop::checkpointData() const {
     dem_->storeHistory(); // the shear history lives in the pair list between rebuilds
     io::CheckpointData data;
     data.case_yaml = config::resolvedYaml(case_);
-    const std::size_t n = store_.numOwned();
-    const auto cap = static_cast<std::size_t>(particles::history_capacity);
-    std::vector<std::int64_t> ids(store_.id.begin(),
-                                  store_.id.begin() + static_cast<std::ptrdiff_t>(n));
-    std::vector<std::int64_t> species(store_.species.begin(),
-                                      store_.species.begin() + static_cast<std::ptrdiff_t>(n));
-    data.integers["particle_id"] = comm_.allgatherv(std::span<const std::int64_t>(ids));
-    data.integers["particle_species"] = comm_.allgatherv(std::span<const std::int64_t>(species));
-    data.integers["particle_history_partner"] =
-        comm_.allgatherv(std::span<const std::int64_t>(store_.history_partner.data(), n * cap));
-    data.reals["particle_radius"] =
-        comm_.allgatherv(std::span<const double>(store_.radius.data(), n));
-    data.reals["particle_mass"] = comm_.allgatherv(std::span<const double>(store_.mass.data(), n));
-    data.reals["particle_inertia"] =
-        comm_.allgatherv(std::span<const double>(store_.inertia.data(), n));
-    const std::pair<const char*, const std::vector<Vec3>*> vectors[] = {
-        {"particle_position", &store_.position},
-        {"particle_velocity", &store_.velocity},
-        {"particle_omega", &store_.omega},
-        {"particle_force", &store_.force},
-        {"particle_torque", &store_.torque},
-        {"particle_external_force", &store_.external_force}};
-    for (const auto& [name, column] : vectors)
-        data.reals[name] = comm_.allgatherv(std::span<const double>(flatten(*column, n)));
-    data.reals["particle_drag_coefficient"] =
-        comm_.allgatherv(std::span<const double>(store_.drag_coefficient.data(), n));
-    data.reals["particle_history_displacement"] =
-        comm_.allgatherv(std::span<const double>(flatten(store_.history_displacement, n * cap)));
-
-    // Fluid: zero-filled global arrays, each entry written by one rank, summed.
-    const mesh::Mesh& mesh = domain_.mesh;
-    const auto cells = static_cast<std::size_t>(mesh.numCells());
-    fluid::FluidSolver::State state;
-    state.velocity.assign(cells, Vec3::Zero());
-    state.pressure.assign(cells, 0.0);
-    state.eps.assign(cells, 0.0);
-    state.face_flux.assign(static_cast<std::size_t>(mesh.numFaces()), 0.0);
-    fluid_->exportState(state);
+    markRunKind(data, RunKind::coupled);
+    addParticleArrays(comm_, store_, data);
+    addFluidArrays(comm_, domain_.mesh, *fluid_, data);
+    // Du_f/Dt needs the velocity of the step before.
+    const auto cells = static_cast<std::size_t>(domain_.mesh.numCells());
     std::vector<Vec3> previous(cells, Vec3::Zero());
     for (std::size_t c = 0; c < idx(local_->numOwned()); ++c)
         previous[idx(local_->cell_global[c])] = previous_velocity_[c];
-    std::vector<double> velocity = flatten(state.velocity, cells);
     std::vector<double> before = flatten(previous, cells);
-    for (std::vector<double>* values :
-         {&velocity, &before, &state.pressure, &state.eps, &state.face_flux})
-        comm_.sumInPlace(std::span<double>(*values));
-    data.reals["fluid_velocity"] = std::move(velocity);
+    comm_.sumInPlace(std::span<double>(before));
     data.reals["fluid_previous_velocity"] = std::move(before);
-    data.reals["fluid_pressure"] = std::move(state.pressure);
-    data.reals["fluid_eps"] = std::move(state.eps);
-    data.reals["fluid_face_flux"] = std::move(state.face_flux);
-    data.attributes["time"] = state.time;
-    data.attributes["step"] = static_cast<double>(state.step);
-    data.attributes["inlet_velocity"] = state.inlet_velocity;
-    data.attributes["cells"] = static_cast<double>(cells);
-    data.attributes["particles"] = static_cast<double>(data.integers["particle_id"].size());
     return data;
 }
 
@@ -492,80 +431,15 @@ void CoupledLoop::rebuildAsRestarted() {
 }
 
 void CoupledLoop::restoreParticles(const io::CheckpointData& data) {
-    const std::string where = "checkpoint.h5";
-    const auto& ids = data.integer("particle_id", where);
-    const auto& species = data.integer("particle_species", where);
-    const auto& partners = data.integer("particle_history_partner", where);
-    const auto& radius = data.real("particle_radius", where);
-    const auto& mass = data.real("particle_mass", where);
-    const auto& inertia = data.real("particle_inertia", where);
-    const auto& position = data.real("particle_position", where);
-    const auto& velocity = data.real("particle_velocity", where);
-    const auto& omega = data.real("particle_omega", where);
-    const auto& force = data.real("particle_force", where);
-    const auto& torque = data.real("particle_torque", where);
-    const auto& external = data.real("particle_external_force", where);
-    const auto& displacement = data.real("particle_history_displacement", where);
-    // Checkpoints written before the semi-implicit drag existed hold no β: the drag was explicit.
-    const auto drag_found = data.reals.find("particle_drag_coefficient");
-    const std::vector<double>* drag =
-        drag_found == data.reals.end() ? nullptr : &drag_found->second;
-    const auto cap = static_cast<std::size_t>(particles::history_capacity);
-    if (store_.size() != 0)
-        throw InternalError("restart: the particle store must start empty");
-    for (std::size_t p = 0; p < ids.size(); ++p) {
-        const Vec3 x = vec3At(position, p);
-        if (domain_.ownerOf(x) != comm_.rank())
-            continue;
-        particles::NewParticle particle;
-        particle.id = ids[p];
-        particle.species = static_cast<std::int32_t>(species[p]);
-        particle.radius = radius[p];
-        particle.mass = mass[p];
-        particle.inertia = inertia[p];
-        particle.position = x;
-        particle.velocity = vec3At(velocity, p);
-        particle.omega = vec3At(omega, p);
-        const auto i = static_cast<std::size_t>(store_.addOwned(particle));
-        store_.force[i] = vec3At(force, p);
-        store_.torque[i] = vec3At(torque, p);
-        store_.external_force[i] = vec3At(external, p);
-        store_.drag_coefficient[i] = drag != nullptr ? (*drag)[p] : 0.0;
-        for (std::size_t k = 0; k < cap; ++k) {
-            store_.history_partner[i * cap + k] = partners[p * cap + k];
-            store_.history_displacement[i * cap + k] = vec3At(displacement, p * cap + k);
-        }
-    }
-    const std::int64_t restored = comm_.sum(static_cast<std::int64_t>(store_.numOwned()));
-    if (restored != static_cast<std::int64_t>(ids.size()))
-        throw InputError(where + ": " +
-                         std::to_string(ids.size() - static_cast<std::size_t>(restored)) +
-                         " of its " + std::to_string(ids.size()) +
-                         " particles lie outside this case's tube (a different mesh?)");
-    logInfo() << "restart: " << restored << " particles from the checkpoint";
+    requireRunKind(data, RunKind::coupled, "checkpoint.h5");
+    restoreParticleArrays(data, domain_, comm_, store_);
 }
 
 void CoupledLoop::restoreFluid(const io::CheckpointData& data) {
-    const std::string where = "checkpoint.h5";
-    const auto cells = static_cast<std::size_t>(domain_.mesh.numCells());
-    if (static_cast<std::size_t>(data.attribute("cells", where)) != cells)
-        throw InputError(where + ": the checkpoint has " +
-                         std::to_string(static_cast<long long>(data.attribute("cells", where))) +
-                         " cells, the case's mesh " + std::to_string(cells));
-    fluid::FluidSolver::State state;
-    const auto& velocity = data.real("fluid_velocity", where);
-    state.velocity.resize(cells);
-    for (std::size_t c = 0; c < cells; ++c)
-        state.velocity[c] = vec3At(velocity, c);
-    state.pressure = data.real("fluid_pressure", where);
-    state.eps = data.real("fluid_eps", where);
-    state.face_flux = data.real("fluid_face_flux", where);
-    state.time = data.attribute("time", where);
-    state.step = std::lround(data.attribute("step", where));
-    state.inlet_velocity = data.attribute("inlet_velocity", where);
+    const fluid::FluidSolver::State state = fluidStateFrom(data, domain_.mesh);
     fluid_->importState(state);
     inlet_velocity_ = state.inlet_velocity;
-    const auto& before = data.real("fluid_previous_velocity", where);
+    const auto& before = data.real("fluid_previous_velocity", "checkpoint.h5");
     previous_velocity_.assign(idx(local_->numLocal()), Vec3::Zero());
     for (std::size_t c = 0; c < previous_velocity_.size(); ++c) {
         const auto g = idx(local_->cell_global[c]);
@@ -1009,15 +883,6 @@ private:
     std::unique_ptr<io::MonitorWriter> monitor_;
 };
 
-// Set by SIGTERM / SIGUSR1 (what batch systems send before the time limit); the loops check it,
-// agreed over the ranks: either stage stops after a checkpoint (the settling stage at its next
-// monitor row).
-volatile std::sig_atomic_t stop_requested = 0;
-
-extern "C" void requestStop(int) {
-    stop_requested = 1;
-}
-
 // Root-mean-square speed of all particles, m/s. Collective.
 Real rmsSpeed(const parallel::Communicator& comm, const particles::ParticleStore& store) {
     double sums[2] = {static_cast<double>(store.numOwned()), 0.0};
@@ -1025,36 +890,6 @@ Real rmsSpeed(const parallel::Communicator& comm, const particles::ParticleStore
         sums[1] += store.velocity[i].squaredNorm();
     comm.sumInPlace(std::span<double>(sums, 2));
     return sums[0] > 0 ? std::sqrt(sums[1] / sums[0]) : 0.0;
-}
-
-// Drops the rows of a CSV file (header kept) whose time (column `time_column`, from 0) is beyond
-// `time`: a restarted run writes them again. Rank 0 only.
-void truncateRowsAfter(const std::string& path, int time_column, Real time) {
-    std::ifstream in(path);
-    if (!in)
-        return;
-    std::string line, kept;
-    bool header = true;
-    while (std::getline(in, line)) {
-        const char* value = line.c_str();
-        for (int k = 0; k < time_column && value != nullptr; ++k) {
-            value = std::strchr(value, ',');
-            value = value != nullptr ? value + 1 : nullptr;
-        }
-        if (!header && value != nullptr && std::strtod(value, nullptr) > time * (1 + 1e-12))
-            break;
-        kept += line + "\n";
-        header = false;
-    }
-    in.close();
-    std::ofstream(path, std::ios::trunc) << kept;
-}
-
-// Fluid steps between periodic checkpoints (output.checkpoint_interval); 0: none.
-std::int64_t stepsBetweenCheckpoints(const config::Case& c, Real fluid_dt) {
-    return c.output.checkpoint_interval > 0
-               ? std::max<std::int64_t>(1, std::llround(c.output.checkpoint_interval / fluid_dt))
-               : std::int64_t{0};
 }
 
 // A checkpoint of the settling stage: the loop's state marked so that a restart settles on.
@@ -1090,7 +925,8 @@ bool settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
         static_cast<std::int64_t>(std::ceil(c.time.settle / c.time.fluid_dt - 1e-9));
     const auto check_every =
         std::max<std::int64_t>(1, std::llround(c.output.monitor_interval / c.time.fluid_dt));
-    const std::int64_t checkpoint_every = stepsBetweenCheckpoints(c, c.time.fluid_dt);
+    const std::int64_t checkpoint_every =
+        stepsBetweenCheckpoints(c.output.checkpoint_interval, c.time.fluid_dt);
     const std::filesystem::path folder(run_dir);
     const std::string checkpoint_path = (folder / "checkpoint.h5").string();
     const std::string monitor_path = (folder / "settling.csv").string();
@@ -1134,7 +970,7 @@ bool settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
         // After the row (the restart's rows follow it without a gap) and the rest check (a bed
         // at rest goes on to the flow stage, whose first step stops on the same request); at the
         // stage's last step the flow stage stops too, so the restart never starts beyond it.
-        if (step != max_steps && comm.max(static_cast<int>(stop_requested)) != 0) {
+        if (step != max_steps && stopRequested(comm)) {
             writeSettlingCheckpoint(comm, *loop_holder, checkpoint_path,
                                     "stop requested by a signal");
             logInfo() << "stopped at t = " << report.time
@@ -1175,15 +1011,10 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
     auto loop_holder =
         std::make_unique<CoupledLoop>(c, domain, comm, store, start ? &*start : nullptr);
     const bool settled_here = (!start && c.time.settle > 0) || resume_settling;
-    stop_requested = 0;
-    std::signal(SIGTERM, requestStop);
-    std::signal(SIGUSR1, requestStop);
+    const StopSignals stop_signals;
     if (settled_here) {
-        if (!settle(c, loop_holder, balancer, comm, store, run_dir, run_start, resume_settling)) {
-            std::signal(SIGTERM, SIG_DFL);
-            std::signal(SIGUSR1, SIG_DFL);
+        if (!settle(c, loop_holder, balancer, comm, store, run_dir, run_start, resume_settling))
             return false;
-        }
         loop_holder->restartClock();
     }
     // The loop of the moment: a rebalance replaces it.
@@ -1205,7 +1036,8 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
         output.writeParticles(0, 0.0, store, loop().dem());
         output.writeFields(0, 0.0, loop().fluid());
     }
-    const std::int64_t checkpoint_every = stepsBetweenCheckpoints(c, loop().fluidTimeStep());
+    const std::int64_t checkpoint_every =
+        stepsBetweenCheckpoints(c.output.checkpoint_interval, loop().fluidTimeStep());
     if (settled_here) {
         // The settled bed for runs started --from this one (after the t = 0 snapshot, whose
         // contact network needs the pair list of the last force computation); as the flow
@@ -1249,7 +1081,7 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
                           << report.fluid.inlet_pressure << " Pa, mean particle height "
                           << report.mean_particle_height << " m";
         }
-        if (comm.max(static_cast<int>(stop_requested)) != 0) {
+        if (stopRequested(comm)) {
             writeCheckpoint("stop requested by a signal");
             logInfo() << "stopped at t = " << loop().time()
                       << " s on request; continue with: tubebed run CASE --restart " << run_dir;
@@ -1259,27 +1091,59 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
         if (checkpoint_every > 0 && step % checkpoint_every == 0 && step != total_steps)
             writeCheckpoint("every output.checkpoint_interval");
     }
-    std::signal(SIGTERM, SIG_DFL);
-    std::signal(SIGUSR1, SIG_DFL);
     return completed;
 }
 
-void runFluid(const config::Case& c, const Domain& domain, const parallel::Communicator& comm,
-              const std::string& run_dir) {
+bool runFluid(const config::Case& c, const Domain& domain, const parallel::Communicator& comm,
+              const std::string& run_dir, const std::string& restart_dir) {
     const RunStart run_start;
+    const std::filesystem::path folder(run_dir);
+    const std::string checkpoint_path = (folder / "checkpoint.h5").string();
     const fields::LocalMesh local(domain.mesh, domain.partition, domain.halo, comm);
     fluid::FluidSettings settings = fluidSettingsFor(c);
     settings.inlet_velocity = inletVelocityAt(c, 0.0);
     fluid::FluidSolver solver(local, settings);
-    const Vec3 axis = -c.gravity.normalized();
-    solver.setVelocity(fields::VectorField(idx(local.numLocal()), settings.inlet_velocity * axis));
-    MonitorFile steps_file(comm, run_dir);
+    const bool restart = !restart_dir.empty();
+    if (restart) {
+        const std::string path = (std::filesystem::path(restart_dir) / "checkpoint.h5").string();
+        const io::CheckpointData start = io::readCheckpoint(path);
+        requireRunKind(start, RunKind::fluid_only, path);
+        solver.importState(fluidStateFrom(start, domain.mesh));
+        logInfo() << "restart from " << path << " at t = " << solver.time() << " s";
+    } else {
+        const Vec3 axis = -c.gravity.normalized();
+        solver.setVelocity(
+            fields::VectorField(idx(local.numLocal()), settings.inlet_velocity * axis));
+    }
     const auto total_steps =
         static_cast<std::int64_t>(std::ceil(c.time.end / c.time.fluid_dt - 1e-9));
-    CoupledOutput output(c, comm, run_dir, domain.mesh, total_steps, false, run_start);
-    output.writeFields(0, 0.0, solver);
-    ProgressReporter progress(0.0, c.time.end);
-    for (std::int64_t step = 1; step <= total_steps; ++step) {
+    const std::int64_t first_step = restart ? solver.stepCount() + 1 : 1;
+    if (restart && comm.isRoot())
+        for (const auto& [name, column] :
+             {std::pair{"monitor.csv", 0}, std::pair{"coupling.csv", 1}})
+            truncateRowsAfter((folder / name).string(), column, solver.time());
+    MonitorFile steps_file(comm, run_dir, restart);
+    CoupledOutput output(c, comm, run_dir, domain.mesh, total_steps, false, run_start,
+                         restart ? first_step - 1 : -1);
+    if (!restart)
+        output.writeFields(0, 0.0, solver);
+    const std::int64_t checkpoint_every =
+        stepsBetweenCheckpoints(c.output.checkpoint_interval, c.time.fluid_dt);
+    const auto writeCheckpoint = [&](const char* why) {
+        ScopedTimer timer("output.checkpoint");
+        output.updateSidecars();
+        io::CheckpointData data;
+        data.case_yaml = config::resolvedYaml(c);
+        markRunKind(data, RunKind::fluid_only);
+        addFluidArrays(comm, domain.mesh, solver, data);
+        io::writeCheckpoint(comm, checkpoint_path, data);
+        solver.resetPressureSolver(); // as the restart from it starts
+        logInfo() << "checkpoint at t = " << solver.time() << " s (" << why
+                  << "): " << checkpoint_path;
+    };
+    const StopSignals stop_signals;
+    ProgressReporter progress(solver.time(), c.time.end);
+    for (std::int64_t step = first_step; step <= total_steps; ++step) {
         solver.setInletVelocity(inletVelocityAt(c, solver.time() + c.time.fluid_dt));
         CouplingStepReport report;
         {
@@ -1293,14 +1157,23 @@ void runFluid(const config::Case& c, const Domain& domain, const parallel::Commu
         logDebug() << report.fluid.format();
         if (output.fieldsDue(step))
             output.writeFields(step, report.time, solver);
-        if (!output.monitorDue(step))
-            continue;
-        output.writeMonitor(report, nullptr, nullptr);
-        const std::string line =
-            progress.update(report.time, static_cast<long>(step), step == total_steps);
-        if (!line.empty())
-            logInfo() << line << ": " << report.fluid.format();
+        if (output.monitorDue(step)) {
+            output.writeMonitor(report, nullptr, nullptr);
+            const std::string line =
+                progress.update(report.time, static_cast<long>(step), step == total_steps);
+            if (!line.empty())
+                logInfo() << line << ": " << report.fluid.format();
+        }
+        if (stopRequested(comm)) {
+            writeCheckpoint("stop requested by a signal");
+            logInfo() << "stopped at t = " << solver.time()
+                      << " s on request; continue with: tubebed run CASE --restart " << run_dir;
+            return false;
+        }
+        if (checkpoint_every > 0 && step % checkpoint_every == 0 && step != total_steps)
+            writeCheckpoint("every output.checkpoint_interval");
     }
+    return true;
 }
 
 } // namespace tubebed::app

@@ -181,8 +181,11 @@ bool runCoupled(const config::Case& simulation_case, const Domain& domain,
                 const std::string& run_dir, const std::string& restart_dir = "",
                 const std::string& from_dir = "");
 
-// A fluid-only run (physics.particles: false): the PISO loop with ε = 1, monitors as above.
-void runFluid(const config::Case& simulation_case, const Domain& domain,
-              const parallel::Communicator& comm, const std::string& run_dir);
+// A fluid-only run (physics.particles: false): the PISO loop with ε = 1, monitors as above,
+// checkpoints every output.checkpoint_interval and on SIGTERM/SIGUSR1 (then it returns false);
+// restart_dir non-empty: continues that run from its checkpoint.h5.
+bool runFluid(const config::Case& simulation_case, const Domain& domain,
+              const parallel::Communicator& comm, const std::string& run_dir,
+              const std::string& restart_dir = "");
 
 } // namespace tubebed::app

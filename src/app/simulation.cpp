@@ -1,6 +1,7 @@
 #include "app/simulation.hpp"
 
 #include "app/coupled_run.hpp"
+#include "app/run_state.hpp"
 #include "config/case.hpp"
 #include "core/error.hpp"
 #include "core/log.hpp"
@@ -161,11 +162,10 @@ bool Simulation::run() {
     if (!case_.physics.particles && !case_.physics.fluid)
         throw InputError(case_.source_path +
                          ": physics.fluid and physics.particles are both false: nothing to run");
-    if ((!restart_dir_.empty() || !from_dir_.empty()) &&
-        !(case_.physics.fluid && case_.physics.particles))
-        throw InputError(case_.source_path + ": --restart and --from are for coupled runs only (" +
-                         std::string(case_.physics.fluid ? "fluid-only" : "DEM-only") +
-                         " runs write no checkpoints yet)");
+    if (!from_dir_.empty() && !(case_.physics.fluid && case_.physics.particles))
+        throw InputError(case_.source_path +
+                         ": --from starts a coupled run's flow stage; this is a " +
+                         std::string(case_.physics.fluid ? "fluid-only" : "DEM-only") + " run");
     prepareRunDir();
     logInfo() << "tubebed " << TUBEBED_VERSION << ": case '" << case_.name << "' on "
               << comm_.size() << (comm_.size() == 1 ? " rank" : " ranks") << ", run folder "
@@ -178,9 +178,9 @@ bool Simulation::run() {
     if (case_.physics.fluid && case_.physics.particles)
         completed = runCoupled(case_, domain, comm_, particles_, run_dir_, restart_dir_, from_dir_);
     else if (case_.physics.fluid)
-        runFluid(case_, domain, comm_, run_dir_);
+        completed = runFluid(case_, domain, comm_, run_dir_, restart_dir_);
     else
-        runDem(domain, run_start);
+        completed = runDem(domain, run_start);
     const double wall = wallSeconds() - run_start.wall;
     logInfo() << "timers (rank 0):\n" << timers().summary(wall) << "wall time " << wall << " s";
     log().closeFile();
@@ -218,8 +218,10 @@ void reportRounding(const char* key, Real interval, Real time_step, const Output
 // The run's output: particle snapshots and monitor rows, each at its own integer cadence.
 class DemOutput {
 public:
+    // resume_after_step ≥ 0: a restarted run, whose files keep their snapshots up to that step.
     DemOutput(const config::Case& c, const parallel::Communicator& comm, const std::string& run_dir,
-              Real time_step, std::int64_t total_steps, const RunStart& run_start)
+              Real time_step, std::int64_t total_steps, const RunStart& run_start,
+              std::int64_t resume_after_step = -1)
         : comm_(comm), run_start_(run_start),
           particles_due_(outputCadence(c.output.particles_interval, time_step, total_steps)),
           monitor_due_(outputCadence(c.output.monitor_interval, time_step, total_steps)) {
@@ -229,13 +231,22 @@ public:
         reportRounding("output.monitor_interval", c.output.monitor_interval, time_step,
                        monitor_due_);
         const std::filesystem::path folder(run_dir);
-        particles_ = std::make_unique<io::ParticleWriter>(comm, (folder / "particles.h5").string(),
-                                                          config::resolvedYaml(c));
-        monitor_ = std::make_unique<io::MonitorWriter>(comm, (folder / "monitor.csv").string());
+        const std::string particles_path = (folder / "particles.h5").string();
+        const std::string yaml = config::resolvedYaml(c);
+        const bool resume = resume_after_step >= 0;
+        particles_ = resume ? std::make_unique<io::ParticleWriter>(comm, particles_path, yaml,
+                                                                   resume_after_step)
+                            : std::make_unique<io::ParticleWriter>(comm, particles_path, yaml);
+        monitor_ = std::make_unique<io::MonitorWriter>(comm, (folder / "monitor.csv").string(),
+                                                       resume ? io::MonitorWriter::Mode::append
+                                                              : io::MonitorWriter::Mode::create);
         if (c.output.contacts_interval > 0)
             logInfo() << "output.contacts_interval = " << c.output.contacts_interval
                       << " s: particles.h5 gets no contact lists in DEM-only runs yet";
     }
+
+    // Before a checkpoint: the sidecar lists every snapshot written so far.
+    void updateSidecar() { particles_->updateSidecar(); }
 
     bool particlesDue(std::int64_t step) const { return particles_due_.due(step); }
     bool monitorDue(std::int64_t step) const { return monitor_due_.due(step); }
@@ -280,52 +291,93 @@ private:
 
 } // namespace
 
-void Simulation::runDem(const Domain& domain, const RunStart& run_start) {
+bool Simulation::runDem(const Domain& domain, const RunStart& run_start) {
     const Real tube_radius = domain.mesh.wallRadius();
     const Real tube_length = domain.mesh.layerZ().back();
     const dem::DemSettings settings = demSettingsFor(case_, tube_radius, tube_length);
     const dem::TubeWalls walls{tube_radius, domain.mesh.layerZ().front(), tube_length};
     dem::DemSystem dem(settings, walls, particles_);
     logInfo() << dem.timeStepReport().format();
-    {
+    const std::filesystem::path folder(run_dir_);
+    const std::string checkpoint_path = (folder / "checkpoint.h5").string();
+    const bool restart = !restart_dir_.empty();
+    if (restart) {
+        const std::string path = (std::filesystem::path(restart_dir_) / "checkpoint.h5").string();
+        const io::CheckpointData start = io::readCheckpoint(path);
+        requireRunKind(start, RunKind::dem_only, path);
+        restoreParticleArrays(start, domain, comm_, particles_);
+        dem.setClock(start.attribute("time", path), std::llround(start.attribute("step", path)));
+        logInfo() << "restart from " << path << " at t = " << dem.time() << " s";
+    } else {
         ScopedTimer timer("dem.insert");
         // One rank draws the whole bed, so that the bed does not depend on the rank count.
         if (comm_.rank() == 0)
             dem::DemSystem::insertParticles(particles_, settings, walls, 0);
-        migrateToOwners(domain, comm_, particles_);
     }
+    migrateToOwners(domain, comm_, particles_);
     const std::int64_t total = comm_.sum(static_cast<std::int64_t>(particles_.numOwned()));
-    logInfo() << "dem: " << total << " particles inserted";
+    if (!restart)
+        logInfo() << "dem: " << total << " particles inserted";
 
     const Real range = dem.interactionRange();
     const parallel::GhostRegions regions(comm_, domain.partition, domain.cell_boxes, range);
     parallel::GhostPlan ghosts = parallel::GhostPlan::build(comm_, particles_, regions, range);
     dem.rebuildNeighbours();
-    dem.initialize();
+    // A restart keeps the forces of the checkpoint: computing them again would also advance
+    // the tangential springs a second time.
+    if (!restart)
+        dem.initialize();
 
     const Real t_end = case_.time.end;
     const Real dt = dem.timeStep();
     const auto total_steps = static_cast<std::int64_t>(std::ceil(t_end / dt - 1e-9));
-    DemOutput output(case_, comm_, run_dir_, dt, total_steps, run_start);
-    // The inserted bed at t = 0, with its forces, before the first step.
-    output.writeParticles(0, dem, particles_);
-    output.writeMonitor(dem, particles_, comm_.sum(dem.kineticEnergy()),
-                        comm_.max(dem.statistics().largest_overlap_ratio));
-    ProgressReporter progress(0.0, t_end);
+    const std::int64_t first_step = restart ? dem.statistics().steps + 1 : 1;
+    if (restart && comm_.isRoot())
+        truncateRowsAfter((folder / "monitor.csv").string(), 0, dem.time());
+    DemOutput output(case_, comm_, run_dir_, dt, total_steps, run_start,
+                     restart ? first_step - 1 : -1);
+    if (!restart) {
+        // The inserted bed at t = 0, with its forces, before the first step.
+        output.writeParticles(0, dem, particles_);
+        output.writeMonitor(dem, particles_, comm_.sum(dem.kineticEnergy()),
+                            comm_.max(dem.statistics().largest_overlap_ratio));
+    }
     std::int64_t rebuilds = 0;
-    for (std::int64_t step = 1; step <= total_steps; ++step) {
+    const auto rebuild = [&] {
+        dem.storeHistory();
+        migrateToOwners(domain, comm_, particles_);
+        ScopedTimer timer("dem.ghosts");
+        ghosts = parallel::GhostPlan::build(comm_, particles_, regions, range);
+        dem.rebuildNeighbours();
+        ++rebuilds;
+    };
+    const std::int64_t checkpoint_every =
+        stepsBetweenCheckpoints(case_.output.checkpoint_interval, dt);
+    const auto writeCheckpoint = [&](const char* why) {
+        ScopedTimer timer("output.checkpoint");
+        output.updateSidecar();
+        dem.storeHistory(); // the shear history lives in the pair list between rebuilds
+        io::CheckpointData data;
+        data.case_yaml = config::resolvedYaml(case_);
+        markRunKind(data, RunKind::dem_only);
+        addParticleArrays(comm_, particles_, data);
+        data.attributes["time"] = dem.time();
+        data.attributes["step"] = static_cast<double>(dem.statistics().steps);
+        io::writeCheckpoint(comm_, checkpoint_path, data);
+        rebuild(); // as the restart from it does
+        logInfo() << "checkpoint at t = " << dem.time() << " s (" << why
+                  << "): " << checkpoint_path;
+    };
+    const StopSignals stop_signals;
+    ProgressReporter progress(dem.time(), t_end);
+    for (std::int64_t step = first_step; step <= total_steps; ++step) {
         {
             ScopedTimer timer("dem.step");
             dem.beginStep();
         }
-        if (comm_.max(dem.needsRebuild() ? 1 : 0) != 0) {
-            dem.storeHistory();
-            migrateToOwners(domain, comm_, particles_);
-            ScopedTimer timer("dem.ghosts");
-            ghosts = parallel::GhostPlan::build(comm_, particles_, regions, range);
-            dem.rebuildNeighbours();
-            ++rebuilds;
-        } else {
+        if (comm_.max(dem.needsRebuild() ? 1 : 0) != 0)
+            rebuild();
+        else {
             ScopedTimer timer("dem.ghosts");
             ghosts.gather(particles_);
         }
@@ -344,8 +396,19 @@ void Simulation::runDem(const Domain& domain, const RunStart& run_start) {
             if (!line.empty())
                 logInfo() << line << ", kinetic energy " << kinetic << " J, max overlap/r "
                           << overlap << ", rebuilds " << rebuilds;
+            // Where a monitor row was just written: the restart's rows follow it without a gap.
+            if (step != total_steps && stopRequested(comm_)) {
+                writeCheckpoint("stop requested by a signal");
+                logInfo() << "stopped at t = " << dem.time()
+                          << " s on request; continue with: tubebed run CASE --restart "
+                          << run_dir_;
+                return false;
+            }
         }
+        if (checkpoint_every > 0 && step % checkpoint_every == 0 && step != total_steps)
+            writeCheckpoint("every output.checkpoint_interval");
     }
+    return true;
 }
 
 } // namespace tubebed::app

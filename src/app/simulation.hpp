@@ -47,18 +47,18 @@ OutputCadence outputCadence(Real interval, Real time_step, std::int64_t total_st
 
 class Simulation {
 public:
-    // restart_dir non-empty: continue that run (coupled runs), from its checkpoint.h5;
+    // restart_dir non-empty: continue that run from its checkpoint.h5 (any kind of run);
     // from_dir non-empty: start the flow stage from that run's settled bed (settled.h5).
     Simulation(config::Case simulation_case, const parallel::Communicator& comm,
                std::string run_dir, std::string restart_dir = "", std::string from_dir = "");
     // A line for the run's log, written once log.txt is open (choices made before the run).
     void addStartNote(std::string line) { start_notes_.push_back(std::move(line)); }
-    // Returns false when a coupled run stopped on request (SIGTERM/SIGUSR1) before time.end.
+    // Returns false when the run stopped on request (SIGTERM/SIGUSR1) before time.end.
     bool run();
 
 private:
     void prepareRunDir();
-    void runDem(const Domain& domain, const RunStart& run_start);
+    bool runDem(const Domain& domain, const RunStart& run_start);
 
     config::Case case_;
     const parallel::Communicator& comm_;

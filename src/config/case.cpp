@@ -541,8 +541,8 @@ const Schema<Case>& caseSchema() {
                greaterThan(0), "s", "Simulated time between rows of monitor.csv.");
         s.real("output.checkpoint_interval", TUBEBED_MEMBER(output.checkpoint_interval), 1.0,
                atLeast(0), "s",
-               "Coupled runs: simulated time between checkpoints (checkpoint.h5, for "
-               "`tubebed run CASE --restart RUN_DIR`); 0: only when SIGTERM or SIGUSR1 "
+               "Simulated time between checkpoints (checkpoint.h5, for `tubebed run CASE "
+               "--restart RUN_DIR`), in every kind of run; 0: only when SIGTERM or SIGUSR1 "
                "arrives, which always writes one and stops the run cleanly.");
         s.real("output.contacts_interval", TUBEBED_MEMBER(output.contacts_interval), 0.1,
                atLeast(0), "s",

@@ -99,6 +99,11 @@ public:
     Real interactionRange() const { return 2 * largest_radius_ + settings_.skin; }
     Real timeStep() const { return settings_.time_step; }
     Real time() const { return time_; }
+    // A restart: the clock of the run it continues (time and steps taken).
+    void setClock(Real time, std::int64_t steps) {
+        time_ = time;
+        statistics_.steps = steps;
+    }
     const TimeStepReport& timeStepReport() const { return time_step_report_; }
     const DemStatistics& statistics() const { return statistics_; }
     const DemSettings& settings() const { return settings_; }

@@ -122,5 +122,15 @@ set_tests_properties(app_coupled_restart PROPERTIES
   LABELS "app;mpi;restart" PROCESSORS 2 TIMEOUT 900 ENVIRONMENT "${postproc_env}"
   FAIL_REGULAR_EXPRESSION "FAIL:")
 
+# Checkpoint and restart of DEM-only and fluid-only runs: bitwise from the halfway checkpoint,
+# clean stops on SIGUSR1 and SIGTERM, kinds of run kept apart (the script says what each checks).
+add_test(NAME app_single_physics_restart
+         COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/restart_single_physics_test.sh
+                 $<TARGET_FILE:tubebed> ${PROJECT_SOURCE_DIR}
+                 ${CMAKE_CURRENT_BINARY_DIR}/restart-single ${TUBEBED_PYTHON})
+set_tests_properties(app_single_physics_restart PROPERTIES
+  LABELS "app;mpi;restart" PROCESSORS 2 TIMEOUT 600 ENVIRONMENT "${postproc_env}"
+  FAIL_REGULAR_EXPRESSION "FAIL:")
+
 # time.dem_dt: auto and dem.stiffness_scale, resolved before a run (no MPI needed).
 tubebed_test(test_app_dem_step SOURCES test_dem_step.cpp DEPENDS app)

@@ -87,12 +87,15 @@ grep -q "virtual mass: cell [0-9]* has eps = 0.1, .* 4.5 times" "$work/err" ||
 expect_status 0 "diffusion run" "$tubebed" run "$source/cases/demo.yaml" -o "$work/run-diffusion" "${short_coupled[@]}"
 ! grep -q "virtual mass: cell" "$work/err" || fail "diffusion: a virtual-mass warning at eps ~ 0.4"
 
-# --restart needs a checkpoint, and only coupled runs write one.
+# --restart needs a checkpoint (a DEM-only run without output.checkpoint_interval, never
+# stopped, wrote none), and --from a coupled case.
 mkdir -p "$work/no-checkpoint"
 expect_status 2 "restart without a checkpoint" "$tubebed" run "$source/cases/demo.yaml" --restart "$work/no-checkpoint"
 grep -q "no checkpoint there" "$work/err" || fail "restart without a checkpoint: $(cat "$work/err")"
-expect_status 2 "restart of a DEM-only run" "$tubebed" run "$source/tests/cases/pour-small.yaml" --restart "$work/run-dem"
-grep -q "coupled runs only" "$work/err" || fail "restart of a DEM-only run: $(cat "$work/err")"
+expect_status 2 "restart of a DEM-only run without a checkpoint" "$tubebed" run "$source/tests/cases/pour-small.yaml" --restart "$work/run-dem"
+grep -q "run-dem/checkpoint.h5: no checkpoint there" "$work/err" || fail "restart of a DEM-only run: $(cat "$work/err")"
+expect_status 2 "--from in a DEM-only run" "$tubebed" run "$source/tests/cases/pour-small.yaml" --from "$work/run-dem"
+grep -q "from starts a coupled run's flow stage; this is a DEM-only run" "$work/err" || fail "--from in a DEM-only run: $(cat "$work/err")"
 
 if [[ $failures -gt 0 ]]; then
   echo "$failures check(s) failed"
