@@ -16,6 +16,7 @@
 #include "particles/insertion.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -224,7 +225,8 @@ public:
               std::int64_t resume_after_step = -1)
         : comm_(comm), run_start_(run_start),
           particles_due_(outputCadence(c.output.particles_interval, time_step, total_steps)),
-          monitor_due_(outputCadence(c.output.monitor_interval, time_step, total_steps)) {
+          monitor_due_(outputCadence(c.output.monitor_interval, time_step, total_steps)),
+          contacts_interval_(c.output.contacts_interval) {
         ScopedTimer timer("output.open");
         reportRounding("output.particles_interval", c.output.particles_interval, time_step,
                        particles_due_);
@@ -240,9 +242,12 @@ public:
         monitor_ = std::make_unique<io::MonitorWriter>(comm, (folder / "monitor.csv").string(),
                                                        resume ? io::MonitorWriter::Mode::append
                                                               : io::MonitorWriter::Mode::create);
-        if (c.output.contacts_interval > 0)
-            logInfo() << "output.contacts_interval = " << c.output.contacts_interval
-                      << " s: particles.h5 gets no contact lists in DEM-only runs yet";
+    }
+
+    // A restarted run: the next contact network falls due after `time`.
+    void resumeAt(Real time) {
+        while (contacts_interval_ > 0 && next_contacts_ <= time + 1e-9 * contacts_interval_)
+            next_contacts_ += contacts_interval_;
     }
 
     // Before a checkpoint: the sidecar lists every snapshot written so far.
@@ -251,11 +256,22 @@ public:
     bool particlesDue(std::int64_t step) const { return particles_due_.due(step); }
     bool monitorDue(std::int64_t step) const { return monitor_due_.due(step); }
 
+    // With the contact network when output.contacts_interval has passed since the last one.
     // Collective.
     void writeParticles(std::int64_t step, const dem::DemSystem& dem,
                         const particles::ParticleStore& store) {
         ScopedTimer timer("output.particles");
-        particles_->write(step, dem.time(), store);
+        const Real time = dem.time();
+        if (contacts_interval_ > 0 && time >= next_contacts_ - 1e-9 * contacts_interval_) {
+            std::vector<std::array<GlobalId, 2>> pairs;
+            std::vector<Real> force;
+            dem.contacts(pairs, force);
+            const io::ContactList list{pairs, force};
+            particles_->write(step, time, store, &list);
+            while (next_contacts_ <= time + 1e-9 * contacts_interval_)
+                next_contacts_ += contacts_interval_;
+        } else
+            particles_->write(step, time, store);
         logDebug() << "particles.h5: snapshot " << particles_->snapshots() << " (step " << step
                    << ", t = " << dem.time() << " s)";
     }
@@ -285,6 +301,7 @@ private:
     RunStart run_start_;
     OutputCadence particles_due_;
     OutputCadence monitor_due_;
+    Real contacts_interval_ = 0, next_contacts_ = 0; // s
     std::unique_ptr<io::ParticleWriter> particles_;
     std::unique_ptr<io::MonitorWriter> monitor_;
 };
@@ -336,7 +353,9 @@ bool Simulation::runDem(const Domain& domain, const RunStart& run_start) {
         truncateRowsAfter((folder / "monitor.csv").string(), 0, dem.time());
     DemOutput output(case_, comm_, run_dir_, dt, total_steps, run_start,
                      restart ? first_step - 1 : -1);
-    if (!restart) {
+    if (restart)
+        output.resumeAt(dem.time());
+    else {
         // The inserted bed at t = 0, with its forces, before the first step.
         output.writeParticles(0, dem, particles_);
         output.writeMonitor(dem, particles_, comm_.sum(dem.kineticEnergy()),

@@ -2,7 +2,8 @@
 # Checkpoint and restart of the runs with one half of the physics: a DEM-only pour
 # (tests/cases/pour-small.yaml) and a fluid-only flow (the demo tube without its particles).
 #  1. restarted from its halfway checkpoint on 2 ranks, each ends bitwise the uninterrupted
-#     run: the DEM's last particle snapshot and monitor.csv (bar the clocks), the fluid's last
+#     run: the DEM's last particle snapshot with its contact network (each contact once, between
+#     beads that overlap) and monitor.csv (bar the clocks), the fluid's last
 #     fields and coupling.csv; the files hold each snapshot once;
 #  2. SIGUSR1 through mpirun (DEM-only) and SIGTERM to a lone process (fluid-only) stop with
 #     status 4 after a checkpoint, and the restart (on 1 rank) finishes the run with its monitor
@@ -37,6 +38,21 @@ sa, va = last(f"{a}/{h5}", names)
 sb, vb = last(f"{b}/{h5}", names)
 same_steps = sa == sb and len(set(sb)) == len(sb)
 same = all(np.array_equal(x, y) for x, y in zip(va, vb))
+if kind == "dem":  # the contact network, each contact once, between beads that overlap
+    (ca, pa, ra), (cb, _, _) = (last(f"{d}/{h5}", ["contacts", "position", "radius"])[1]
+                                for d in (a, b))
+    with h5py.File(f"{a}/{h5}", "r") as f:
+        ids = np.sort(f[sa[-1]]["id"][()])  # the rows of pa and ra, in id order
+    pairs = ca[(ca["id_a"] >= 0) & (ca["id_b"] >= 0)]
+    gap = (np.linalg.norm(pa[np.searchsorted(ids, pairs["id_a"])] -
+                          pa[np.searchsorted(ids, pairs["id_b"])], axis=1) -
+           ra[np.searchsorted(ids, pairs["id_a"])] - ra[np.searchsorted(ids, pairs["id_b"])])
+    keys = {tuple(sorted(k)) for k in zip(ca["id_a"], ca["id_b"])}
+    network = (np.array_equal(ca, cb) and len(pairs) >= 20 and len(keys) == len(ca)
+               and bool(np.all(gap < 0)) and bool(np.all(ca["force"] > 0)))
+    print(f"contacts: {len(ca)} ({len(pairs)} between beads), each once, overlapping, "
+          f"equal after the restart: {network}")
+    same = same and network
 ra, rb = (np.genfromtxt(f"{d}/{rows}", delimiter=",", names=True) for d in (a, b))
 physical = [n for n in ra.dtype.names if n not in ("wall_time", "cpu_time")]
 same_rows = ra.shape == rb.shape and all(np.array_equal(ra[n], rb[n], equal_nan=True)
@@ -48,14 +64,15 @@ PY
 }
 
 # 1. restart from the halfway checkpoint, 2 ranks
-dem_args=(--set output.checkpoint_interval=0.025 --set output.particles_interval=0.01)
+dem_args=(--set time.end=0.15 --set output.checkpoint_interval=0.075 --set output.particles_interval=0.01
+  --set output.contacts_interval=0.01)
 mpirun -n 2 "$tubebed" run "$dem_case" -o "$work/dem-full" "${dem_args[@]}" >"$work/dem-full.out" 2>&1 ||
   fail "DEM: the uninterrupted run failed"
 [[ -f "$work/dem-full/checkpoint.h5" ]] || fail "DEM: no checkpoint at output.checkpoint_interval"
 cp -r "$work/dem-full" "$work/dem-restart"
 mpirun -n 2 "$tubebed" run "$dem_case" --restart "$work/dem-restart" "${dem_args[@]}" \
   >"$work/dem-restart.out" 2>&1 || fail "DEM: the restart failed"
-grep -q "restart from .* at t = 0.025 s" "$work/dem-restart/log.txt" || fail "DEM: no restart in the log"
+grep -q "restart from .* at t = 0.075 s" "$work/dem-restart/log.txt" || fail "DEM: no restart in the log"
 compare dem "$work/dem-full" "$work/dem-restart" || fail "DEM: the restart differs"
 
 mpirun -n 2 "$tubebed" run "$fluid_case" -o "$work/fluid-full" "${fluid_only[@]}" >"$work/fluid-full.out" 2>&1 ||
