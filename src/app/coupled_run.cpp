@@ -431,7 +431,7 @@ void CoupledLoop::rebuildAsRestarted() {
 }
 
 void CoupledLoop::restoreParticles(const io::CheckpointData& data) {
-    requireRunKind(data, RunKind::coupled, "checkpoint.h5");
+    requireRunKind(data, RunKind::coupled, "the checkpoint");
     restoreParticleArrays(data, domain_, comm_, store_);
 }
 
@@ -817,11 +817,11 @@ public:
                                                               : io::MonitorWriter::Mode::create);
     }
 
-    // A restarted run: the next contact network falls due after `time`.
-    void resumeAt(Real time) {
-        while (contacts_interval_ > 0 && next_contacts_ <= time + 1e-9 * contacts_interval_)
-            next_contacts_ += contacts_interval_;
+    // A restarted run: the next contact network falls due when the checkpoint says.
+    void resumeAt(const io::CheckpointData& checkpoint) {
+        next_contacts_ = nextContactsFrom(checkpoint, contacts_interval_);
     }
+    Real nextContactsTime() const { return next_contacts_; }
 
     // Before a checkpoint: the sidecars list every snapshot written so far.
     void updateSidecars() {
@@ -1030,7 +1030,7 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
     CoupledOutput output(c, comm, run_dir, domain.mesh, total_steps, true, run_start,
                          restart ? first_step - 1 : -1);
     if (restart)
-        output.resumeAt(loop().time());
+        output.resumeAt(*start);
     else {
         // The bed before the inflow acts, at t = 0.
         output.writeParticles(0, 0.0, store, loop().dem());
@@ -1051,7 +1051,9 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
     const auto writeCheckpoint = [&](const char* why) {
         ScopedTimer timer("output.checkpoint");
         output.updateSidecars();
-        io::writeCheckpoint(comm, checkpoint_path, loop().checkpointData());
+        io::CheckpointData data = loop().checkpointData();
+        data.attributes[next_contacts_attribute] = output.nextContactsTime();
+        io::writeCheckpoint(comm, checkpoint_path, data);
         loop().rebuildAsRestarted();
         logInfo() << "checkpoint at t = " << loop().time() << " s (" << why
                   << "): " << checkpoint_path;

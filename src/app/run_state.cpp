@@ -94,6 +94,17 @@ void requireRunKind(const io::CheckpointData& data, RunKind kind, const std::str
                          " run (physics.fluid and physics.particles must match the run's)");
 }
 
+Real nextContactsFrom(const io::CheckpointData& checkpoint, Real contacts_interval) {
+    const auto found = checkpoint.attributes.find(next_contacts_attribute);
+    if (found != checkpoint.attributes.end())
+        return found->second;
+    const Real time = checkpoint.attribute("time", "checkpoint.h5");
+    Real next = 0;
+    while (contacts_interval > 0 && next <= time + 1e-9 * contacts_interval)
+        next += contacts_interval;
+    return next;
+}
+
 std::vector<double> flatten(const std::vector<Vec3>& values, std::size_t count) {
     std::vector<double> flat(3 * count);
     for (std::size_t i = 0; i < count; ++i)

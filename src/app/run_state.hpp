@@ -58,6 +58,13 @@ void addFluidArrays(const parallel::Communicator& comm, const mesh::Mesh& mesh,
 // The state addFluidArrays wrote; InputError when the mesh's cell count differs.
 fluid::FluidSolver::State fluidStateFrom(const io::CheckpointData& data, const mesh::Mesh& mesh);
 
+// When the next contact network falls due (output.contacts_interval): written into the flow's
+// checkpoints, since the network goes with the first particle snapshot at or after each interval.
+inline constexpr const char* next_contacts_attribute = "next_contacts_time";
+// The time a checkpoint holds; for one without it (a settled bed, the settling stage, files
+// from before the attribute), the first interval after its time.
+Real nextContactsFrom(const io::CheckpointData& checkpoint, Real contacts_interval);
+
 // Interleaved x, y, z of the first `count` vectors, and the vector at index i of such an array.
 std::vector<double> flatten(const std::vector<Vec3>& values, std::size_t count);
 inline Vec3 vec3At(const std::vector<double>& flat, std::size_t i) {

@@ -22,6 +22,7 @@
 #include <filesystem>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <vector>
 
@@ -167,6 +168,14 @@ bool Simulation::run() {
         throw InputError(case_.source_path +
                          ": --from starts a coupled run's flow stage; this is a " +
                          std::string(case_.physics.fluid ? "fluid-only" : "DEM-only") + " run");
+    if (!restart_dir_.empty()) {
+        // Refused before the run folder, the one to continue, is touched.
+        const std::string path = (std::filesystem::path(restart_dir_) / "checkpoint.h5").string();
+        const RunKind kind = !case_.physics.fluid       ? RunKind::dem_only
+                             : !case_.physics.particles ? RunKind::fluid_only
+                                                        : RunKind::coupled;
+        requireRunKind(io::readCheckpoint(path), kind, path);
+    }
     prepareRunDir();
     logInfo() << "tubebed " << TUBEBED_VERSION << ": case '" << case_.name << "' on "
               << comm_.size() << (comm_.size() == 1 ? " rank" : " ranks") << ", run folder "
@@ -244,11 +253,11 @@ public:
                                                               : io::MonitorWriter::Mode::create);
     }
 
-    // A restarted run: the next contact network falls due after `time`.
-    void resumeAt(Real time) {
-        while (contacts_interval_ > 0 && next_contacts_ <= time + 1e-9 * contacts_interval_)
-            next_contacts_ += contacts_interval_;
+    // A restarted run: the next contact network falls due when the checkpoint says.
+    void resumeAt(const io::CheckpointData& checkpoint) {
+        next_contacts_ = nextContactsFrom(checkpoint, contacts_interval_);
     }
+    Real nextContactsTime() const { return next_contacts_; }
 
     // Before a checkpoint: the sidecar lists every snapshot written so far.
     void updateSidecar() { particles_->updateSidecar(); }
@@ -318,12 +327,13 @@ bool Simulation::runDem(const Domain& domain, const RunStart& run_start) {
     const std::filesystem::path folder(run_dir_);
     const std::string checkpoint_path = (folder / "checkpoint.h5").string();
     const bool restart = !restart_dir_.empty();
+    std::optional<io::CheckpointData> start;
     if (restart) {
         const std::string path = (std::filesystem::path(restart_dir_) / "checkpoint.h5").string();
-        const io::CheckpointData start = io::readCheckpoint(path);
-        requireRunKind(start, RunKind::dem_only, path);
-        restoreParticleArrays(start, domain, comm_, particles_);
-        dem.setClock(start.attribute("time", path), std::llround(start.attribute("step", path)));
+        start = io::readCheckpoint(path);
+        requireRunKind(*start, RunKind::dem_only, path);
+        restoreParticleArrays(*start, domain, comm_, particles_);
+        dem.setClock(start->attribute("time", path), std::llround(start->attribute("step", path)));
         logInfo() << "restart from " << path << " at t = " << dem.time() << " s";
     } else {
         ScopedTimer timer("dem.insert");
@@ -354,7 +364,7 @@ bool Simulation::runDem(const Domain& domain, const RunStart& run_start) {
     DemOutput output(case_, comm_, run_dir_, dt, total_steps, run_start,
                      restart ? first_step - 1 : -1);
     if (restart)
-        output.resumeAt(dem.time());
+        output.resumeAt(*start);
     else {
         // The inserted bed at t = 0, with its forces, before the first step.
         output.writeParticles(0, dem, particles_);
@@ -382,6 +392,7 @@ bool Simulation::runDem(const Domain& domain, const RunStart& run_start) {
         addParticleArrays(comm_, particles_, data);
         data.attributes["time"] = dem.time();
         data.attributes["step"] = static_cast<double>(dem.statistics().steps);
+        data.attributes[next_contacts_attribute] = output.nextContactsTime();
         io::writeCheckpoint(comm_, checkpoint_path, data);
         rebuild(); // as the restart from it does
         logInfo() << "checkpoint at t = " << dem.time() << " s (" << why

@@ -87,8 +87,8 @@ grep -q "virtual mass: cell [0-9]* has eps = 0.1, .* 4.5 times" "$work/err" ||
 expect_status 0 "diffusion run" "$tubebed" run "$source/cases/demo.yaml" -o "$work/run-diffusion" "${short_coupled[@]}"
 ! grep -q "virtual mass: cell" "$work/err" || fail "diffusion: a virtual-mass warning at eps ~ 0.4"
 
-# --restart needs a checkpoint (a DEM-only run without output.checkpoint_interval, never
-# stopped, wrote none), and --from a coupled case.
+# --restart needs a checkpoint (the DEM-only run above ended at 0.002 s, before its first
+# output.checkpoint_interval, and was not stopped: it wrote none), and --from a coupled case.
 mkdir -p "$work/no-checkpoint"
 expect_status 2 "restart without a checkpoint" "$tubebed" run "$source/cases/demo.yaml" --restart "$work/no-checkpoint"
 grep -q "no checkpoint there" "$work/err" || fail "restart without a checkpoint: $(cat "$work/err")"

@@ -8,7 +8,8 @@
 #  2. SIGUSR1 through mpirun (DEM-only) and SIGTERM to a lone process (fluid-only) stop with
 #     status 4 after a checkpoint, and the restart (on 1 rank) finishes the run with its monitor
 #     rows evenly spaced across the stop;
-#  3. a checkpoint restarted by a case of another kind of run is refused, naming both kinds.
+#  3. a checkpoint restarted by a case of another kind of run is refused, naming both kinds,
+#     before the run folder is touched.
 # Usage: restart_single_physics_test.sh TUBEBED SOURCE_DIR WORK_DIR PYTHON
 set -euo pipefail
 tubebed=$1 source=$2 work=$3 python=$4
@@ -24,31 +25,38 @@ compare() { # compare KIND DIR_A DIR_B: the last snapshot and the monitor rows, 
   "$python" - "$@" <<'PY'
 import sys, h5py, numpy as np
 kind, a, b = sys.argv[1:4]
-def last(path, names):
+def last(path, names):  # the snapshot names, their times, and the last one's columns by id
     with h5py.File(path, "r") as f:
         steps = sorted(k for k in f if k.startswith("step_"))
+        times = [float(f[k].attrs["time"]) for k in steps]
         g = f[steps[-1]]
         order = np.argsort(g["id"][()]) if "id" in g else slice(None)
-        return steps, [g[n][()][order] for n in names]
+        return (steps, times), [g[n][()][order] for n in names]
+def contacts(path):  # the last snapshot's contact list, sorted by its pair of ids
+    with h5py.File(path, "r") as f:
+        c = f[sorted(k for k in f if k.startswith("step_"))[-1]]["contacts"][()]
+        return c[np.lexsort((c["id_b"], c["id_a"]))]
 if kind == "dem":
     h5, names, rows, clocks = "particles.h5", ["position", "velocity"], "monitor.csv", True
 else:
     h5, names, rows, clocks = "fields.h5", ["U", "p"], "coupling.csv", False
 sa, va = last(f"{a}/{h5}", names)
 sb, vb = last(f"{b}/{h5}", names)
-same_steps = sa == sb and len(set(sb)) == len(sb)
+same_steps = sa == sb and len(set(sb[1])) == len(sb[1])  # no snapshot time twice
 same = all(np.array_equal(x, y) for x, y in zip(va, vb))
 if kind == "dem":  # the contact network, each contact once, between beads that overlap
-    (ca, pa, ra), (cb, _, _) = (last(f"{d}/{h5}", ["contacts", "position", "radius"])[1]
-                                for d in (a, b))
-    with h5py.File(f"{a}/{h5}", "r") as f:
-        ids = np.sort(f[sa[-1]]["id"][()])  # the rows of pa and ra, in id order
+    ca, cb = contacts(f"{a}/{h5}"), contacts(f"{b}/{h5}")
+    ids, pa, ra = last(f"{a}/{h5}", ["id", "position", "radius"])[1]  # rows in id order
     pairs = ca[(ca["id_a"] >= 0) & (ca["id_b"] >= 0)]
     gap = (np.linalg.norm(pa[np.searchsorted(ids, pairs["id_a"])] -
                           pa[np.searchsorted(ids, pairs["id_b"])], axis=1) -
            ra[np.searchsorted(ids, pairs["id_a"])] - ra[np.searchsorted(ids, pairs["id_b"])])
+    with_contacts = [[k for k in h5py.File(f"{d}/{h5}", "r") if "contacts" in h5py.File(
+        f"{d}/{h5}", "r")[k]] for d in (a, b)]
+    print(f"snapshots with a contact network: {with_contacts[0]} and {with_contacts[1]}")
     keys = {tuple(sorted(k)) for k in zip(ca["id_a"], ca["id_b"])}
-    network = (np.array_equal(ca, cb) and len(pairs) >= 20 and len(keys) == len(ca)
+    network = (np.array_equal(ca, cb) and len(with_contacts[0]) == 3
+               and with_contacts[0] == with_contacts[1] and len(pairs) >= 20 and len(keys) == len(ca)
                and bool(np.all(gap < 0)) and bool(np.all(ca["force"] > 0)))
     print(f"contacts: {len(ca)} ({len(pairs)} between beads), each once, overlapping, "
           f"equal after the restart: {network}")
@@ -57,15 +65,17 @@ ra, rb = (np.genfromtxt(f"{d}/{rows}", delimiter=",", names=True) for d in (a, b
 physical = [n for n in ra.dtype.names if n not in ("wall_time", "cpu_time")]
 same_rows = ra.shape == rb.shape and all(np.array_equal(ra[n], rb[n], equal_nan=True)
                                          for n in physical)
-print(f"{kind}: {len(sa)} and {len(sb)} snapshots (same steps: {same_steps}), last bitwise "
+print(f"{kind}: {len(sa[0])} and {len(sb[0])} snapshots (same steps: {same_steps}), last bitwise "
       f"equal: {same}; {rows}: {ra.size} and {rb.size} rows, equal: {same_rows}")
 sys.exit(0 if same_steps and same and same_rows else 1)
 PY
 }
 
 # 1. restart from the halfway checkpoint, 2 ranks
-dem_args=(--set time.end=0.15 --set output.checkpoint_interval=0.075 --set output.particles_interval=0.01
-  --set output.contacts_interval=0.01)
+# Contacts every 0.075 s go with the snapshots at 0.08 and 0.15: the one at 0.08 falls due at the
+# checkpoint (0.075) but is written after it.
+dem_args=(--set time.end=0.15 --set output.checkpoint_interval=0.075 --set output.particles_interval=0.02
+  --set output.contacts_interval=0.075)
 mpirun -n 2 "$tubebed" run "$dem_case" -o "$work/dem-full" "${dem_args[@]}" >"$work/dem-full.out" 2>&1 ||
   fail "DEM: the uninterrupted run failed"
 [[ -f "$work/dem-full/checkpoint.h5" ]] || fail "DEM: no checkpoint at output.checkpoint_interval"
@@ -124,11 +134,15 @@ extra=("${fluid_only[@]}")
 stop_test fluid-term TERM coupling.csv 0.2 "$fluid_case"
 
 # 3. the kinds of run do not mix
+#    The refusal comes before the run folder is touched: its case.yaml and log.txt stay as they were.
 status=0
-"$tubebed" run "$fluid_case" --restart "$work/dem-full" -o "$work/mixed" >"$work/mixed.out" 2>&1 || status=$?
+cp "$work/dem-full/case.yaml" "$work/dem-full/log.txt" "$work/"
+"$tubebed" run "$fluid_case" --restart "$work/dem-full" >"$work/mixed.out" 2>&1 || status=$?
 [[ $status -eq 2 ]] || fail "mixed kinds: exit status $status (2 expected: an input error)"
 grep -q "a checkpoint of a DEM-only run; this case is a coupled run" "$work/mixed.out" ||
   fail "mixed kinds: the error does not name both kinds"
+{ cmp -s "$work/case.yaml" "$work/dem-full/case.yaml" && cmp -s "$work/log.txt" "$work/dem-full/log.txt"; } ||
+  fail "mixed kinds: the refused restart changed the run folder"
 
 echo "single-physics restart tests: $failures failure(s)"
 exit $((failures > 0))
