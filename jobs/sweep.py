@@ -35,7 +35,7 @@ base case resolved with the point's values by `tubebed check`, so it is validate
 self-contained and lists every key. OUT_DIR/points.csv lists the points: the name
 and one column per case key (empty where the point keeps the base value).
 --local runs them here, N at a time, each on RANKS ranks (skipping points whose folder holds
-DONE: the sweep resumes where it stopped, and an interrupted coupled point continues from its
+DONE: the sweep resumes where it stopped, and an interrupted point continues from its
 checkpoint); --slurm submits one job array (one task a point)
 through jobs/slurm/run-case.sbatch. Without either, the cases are only written.
 --from RUN_DIR starts every point's flow from the settled bed of RUN_DIR (its settled.h5, as
@@ -306,7 +306,7 @@ def run_local(out_dir, names, jobs, ranks, settled_from=None):
             return name, 0, 0.0, "skipped (DONE)"
         start = time.time()
         with open(os.path.join(folder, "stdout.txt"), "a") as out:
-            # An interrupted coupled point continues from its checkpoint.
+            # An interrupted point continues from its checkpoint.
             if os.path.exists(os.path.join(folder, "checkpoint.h5")):
                 where = ["--restart", folder]
             else:
