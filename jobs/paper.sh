@@ -4,8 +4,8 @@
 # experiment (python3 -m postproc compare) into runs/paper/post/ and runs/paper/RESULTS.md
 # (copied to cases/paper/RESULTS.md; the preview's to cases/preview/RESULTS.md).
 #
-# Usage: jobs/paper.sh [-j N] [-n RANKS] [--slurm | --results] [--only PATTERN] [--preview]
-#                      [--out DIR] [--set KEY=VALUE]...
+# Usage: jobs/paper.sh [-j N] [-n RANKS] [--slurm | --results] [--only PATTERN]
+#                      [--preview | --preset NAME] [--out DIR] [--set KEY=VALUE]...
 #   -j N          runs side by side (local; default 1)
 #   -n RANKS      MPI ranks per run (default 2)
 #   --slurm       submit each run with jobs/slurm/run-case.sbatch instead of running it here
@@ -14,6 +14,8 @@
 #   --only PAT    only the runs whose name matches the shell pattern PAT (e.g. 'I-*')
 #   --preview     the quick preview instead (cases/preview/quick.yaml over each run's file:
 #                 softened moduli, 8 000 cells; about 20 minutes a run) into runs/paper-preview/
+#   --preset NAME the preset cases/presets/NAME.yaml over each run's file (cases/presets/README.md)
+#                 into runs/paper-NAME/, its RESULTS.md copied to cases/presets/results-NAME/
 #   --set K=V     passed to every run (e.g. --set time.end=5 for a short campaign)
 #   --out DIR     the campaign's folder (default runs/paper, or runs/paper-preview), e.g. for a
 #                 variant: --set coupling.drag=di_felice --out runs/paper-di-felice
@@ -27,7 +29,7 @@ cd "$root"
 # shellcheck source=jobs/env.sh
 source jobs/env.sh
 
-jobs=1 ranks=2 slurm=0 only='*' preview=0 results_only=0 out=
+jobs=1 ranks=2 slurm=0 only='*' preview=0 preset='' results_only=0 out=''
 overrides=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -36,32 +38,44 @@ while [[ $# -gt 0 ]]; do
     --slurm) slurm=1; shift ;;
     --only) only=$2; shift 2 ;;
     --preview) preview=1; shift ;;
+    --preset) preset=$2; shift 2 ;;
     --results) results_only=1; shift ;;
     --out) out=$2; shift 2 ;;
     --set) overrides+=(--set "$2"); shift 2 ;;
-    -h | --help) sed -n '2,23p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,25p' "$0"; exit 0 ;;
     *) echo "paper.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
 
+if [[ -n "$preset" ]]; then
+  [[ $preview -eq 0 ]] || { echo "paper.sh: --preview and --preset exclude each other" >&2; exit 2; }
+  [[ -f "cases/presets/$preset.yaml" ]] || {
+    echo "paper.sh: no preset cases/presets/$preset.yaml (--preset takes its name)" >&2
+    exit 2
+  }
+fi
 tubebed=${TUBEBED_BIN:-$root/build/bin/tubebed}
 [[ -x "$tubebed" ]] || { echo "paper.sh: no $tubebed; run jobs/quickstart.sh or build first" >&2; exit 1; }
 if [[ -z "$out" ]]; then
   out=runs/paper
   [[ $preview -eq 1 ]] && out=runs/paper-preview
+  [[ -n "$preset" ]] && out=runs/paper-$preset
 fi
 mkdir -p "$out"
 
-# The case file of a run: the paper's own, or (--preview) one that takes it and the preview's
-# settings as its bases.
+# The case file of a run: the paper's own, or one that takes it and the preview's settings
+# (--preview) or a preset (--preset) as its bases.
 case_of() {
-  if [[ $preview -eq 0 ]]; then
+  local settings=
+  [[ $preview -eq 1 ]] && settings=$root/cases/preview/quick.yaml
+  [[ -n "$preset" ]] && settings=$root/cases/presets/$preset.yaml
+  if [[ -z "$settings" ]]; then
     echo "cases/paper/$1.yaml"
     return
   fi
   mkdir -p "$out/cases"
-  printf 'base: [%s, %s]\nname: %s\n' "$root/cases/paper/$1.yaml" \
-    "$root/cases/preview/quick.yaml" "$1" >"$out/cases/$1.yaml"
+  printf 'base: [%s, %s]\nname: %s\n' "$root/cases/paper/$1.yaml" "$settings" "$1" \
+    >"$out/cases/$1.yaml"
   echo "$out/cases/$1.yaml"
 }
 
@@ -162,6 +176,9 @@ fi
   if [[ $preview -eq 1 ]]; then
     echo "# The paper's runs at the preview settings (cases/preview/quick.yaml) against the" \
       "experiment"
+  elif [[ -n "$preset" ]]; then
+    echo "# The paper's runs with the preset $preset (cases/presets/$preset.yaml) against the" \
+      "experiment"
   else
     echo "# The paper's runs against the experiment"
   fi
@@ -194,13 +211,15 @@ fi
   tail -n +5 "$out/post/equilibrium.md"
 } >"$out/RESULTS.md"
 # The committed copies follow the runs: cases/paper/RESULTS.md for the paper's own settings,
-# cases/preview/RESULTS.md for the preview (each with its small figures in figures/ there).
+# cases/preview/RESULTS.md for the preview, cases/presets/results-NAME/RESULTS.md for a preset
+# (each with its small figures in figures/ there).
 publish=
-[[ $preview -eq 0 && "$out" == runs/paper ]] && publish=cases/paper
+[[ $preview -eq 0 && -z "$preset" && "$out" == runs/paper ]] && publish=cases/paper
 [[ $preview -eq 1 && "$out" == runs/paper-preview ]] && publish=cases/preview
+[[ -n "$preset" && "$out" == "runs/paper-$preset" ]] && publish=cases/presets/results-$preset
 if [[ -n "$publish" ]]; then
-  cp "$out/RESULTS.md" "$publish/RESULTS.md"
   mkdir -p "$publish/figures"
+  cp "$out/RESULTS.md" "$publish/RESULTS.md"
   for figure in compare equilibrium II-0.137/profiles II-0.164/profiles II-0.137/contacts \
     II-0.164/contacts; do
     [[ -f "$out/post/$figure.png" ]] || continue
