@@ -798,7 +798,7 @@ public:
           particles_due_(outputCadence(c.output.particles_interval, c.time.fluid_dt, total_steps)),
           fields_due_(outputCadence(c.output.fields_interval, c.time.fluid_dt, total_steps)),
           monitor_due_(outputCadence(c.output.monitor_interval, c.time.fluid_dt, total_steps)),
-          contacts_interval_(c.output.contacts_interval) {
+          contacts_(c.output.contacts_interval) {
         ScopedTimer timer("output.open");
         const std::filesystem::path folder(run_dir);
         const std::string yaml = config::resolvedYaml(c);
@@ -818,10 +818,9 @@ public:
     }
 
     // A restarted run: the next contact network falls due when the checkpoint says.
-    void resumeAt(const io::CheckpointData& checkpoint) {
-        next_contacts_ = nextContactsFrom(checkpoint, contacts_interval_);
-    }
-    Real nextContactsTime() const { return next_contacts_; }
+    void resumeAt(const io::CheckpointData& checkpoint) { contacts_.resumeFrom(checkpoint); }
+    // What a checkpoint needs of the output: when the next contact network falls due.
+    void addTo(io::CheckpointData& data) const { contacts_.addTo(data); }
 
     // Before a checkpoint: the sidecars list every snapshot written so far.
     void updateSidecars() {
@@ -838,19 +837,7 @@ public:
     void writeParticles(std::int64_t step, Real time, const particles::ParticleStore& store,
                         const dem::DemSystem& dem) {
         ScopedTimer timer("output.particles");
-        const bool with_contacts =
-            contacts_interval_ > 0 && time >= next_contacts_ - 1e-9 * contacts_interval_;
-        if (!with_contacts) {
-            particles_->write(step, time, store);
-            return;
-        }
-        std::vector<std::array<GlobalId, 2>> pairs;
-        std::vector<Real> force;
-        dem.contacts(pairs, force);
-        const io::ContactList list{pairs, force};
-        particles_->write(step, time, store, &list);
-        while (next_contacts_ <= time + 1e-9 * contacts_interval_)
-            next_contacts_ += contacts_interval_;
+        contacts_.write(*particles_, step, time, store, dem);
     }
 
     void writeFields(std::int64_t step, Real time, const fluid::FluidSolver& fluid) {
@@ -877,7 +864,7 @@ private:
     const parallel::Communicator& comm_;
     RunStart run_start_;
     OutputCadence particles_due_, fields_due_, monitor_due_;
-    Real contacts_interval_ = 0, next_contacts_ = 0; // s
+    ContactNetworkCadence contacts_;
     std::unique_ptr<io::ParticleWriter> particles_;
     std::unique_ptr<io::FieldWriter> fields_;
     std::unique_ptr<io::MonitorWriter> monitor_;
@@ -1052,7 +1039,7 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
         ScopedTimer timer("output.checkpoint");
         output.updateSidecars();
         io::CheckpointData data = loop().checkpointData();
-        data.attributes[next_contacts_attribute] = output.nextContactsTime();
+        output.addTo(data);
         io::writeCheckpoint(comm, checkpoint_path, data);
         loop().rebuildAsRestarted();
         logInfo() << "checkpoint at t = " << loop().time() << " s (" << why

@@ -4,6 +4,7 @@
 #include "core/log.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <csignal>
 #include <cstdlib>
@@ -94,15 +95,40 @@ void requireRunKind(const io::CheckpointData& data, RunKind kind, const std::str
                          " run (physics.fluid and physics.particles must match the run's)");
 }
 
-Real nextContactsFrom(const io::CheckpointData& checkpoint, Real contacts_interval) {
+namespace {
+constexpr const char* next_contacts_attribute = "next_contacts_time";
+}
+
+void ContactNetworkCadence::write(io::ParticleWriter& writer, std::int64_t step, Real time,
+                                  const particles::ParticleStore& store,
+                                  const dem::DemSystem& dem) {
+    if (!(interval_ > 0 && time >= next_ - 1e-9 * interval_)) {
+        writer.write(step, time, store);
+        return;
+    }
+    std::vector<std::array<GlobalId, 2>> pairs;
+    std::vector<Real> force;
+    dem.contacts(pairs, force);
+    const io::ContactList list{pairs, force};
+    writer.write(step, time, store, &list);
+    while (next_ <= time + 1e-9 * interval_)
+        next_ += interval_;
+}
+
+void ContactNetworkCadence::addTo(io::CheckpointData& data) const {
+    data.attributes[next_contacts_attribute] = next_;
+}
+
+void ContactNetworkCadence::resumeFrom(const io::CheckpointData& checkpoint) {
     const auto found = checkpoint.attributes.find(next_contacts_attribute);
-    if (found != checkpoint.attributes.end())
-        return found->second;
+    if (found != checkpoint.attributes.end()) {
+        next_ = found->second;
+        return;
+    }
     const Real time = checkpoint.attribute("time", "checkpoint.h5");
-    Real next = 0;
-    while (contacts_interval > 0 && next <= time + 1e-9 * contacts_interval)
-        next += contacts_interval;
-    return next;
+    next_ = 0;
+    while (interval_ > 0 && next_ <= time + 1e-9 * interval_)
+        next_ += interval_;
 }
 
 std::vector<double> flatten(const std::vector<Vec3>& values, std::size_t count) {

@@ -5,8 +5,10 @@
 // CSV rows that a restart writes again.
 
 #include "app/domain.hpp"
+#include "dem/dem_system.hpp"
 #include "fluid/fluid_solver.hpp"
 #include "io/checkpoint.hpp"
+#include "io/particle_writer.hpp"
 #include "parallel/communicator.hpp"
 #include "particles/store.hpp"
 
@@ -58,12 +60,23 @@ void addFluidArrays(const parallel::Communicator& comm, const mesh::Mesh& mesh,
 // The state addFluidArrays wrote; InputError when the mesh's cell count differs.
 fluid::FluidSolver::State fluidStateFrom(const io::CheckpointData& data, const mesh::Mesh& mesh);
 
-// When the next contact network falls due (output.contacts_interval): written into the flow's
-// checkpoints, since the network goes with the first particle snapshot at or after each interval.
-inline constexpr const char* next_contacts_attribute = "next_contacts_time";
-// The time a checkpoint holds; for one without it (a settled bed, the settling stage, files
-// from before the attribute), the first interval after its time.
-Real nextContactsFrom(const io::CheckpointData& checkpoint, Real contacts_interval);
+// Particle snapshots with the contact network every output.contacts_interval: the network goes
+// with the first snapshot at or after each interval, so when the next one falls due is part of
+// a run's state (the checkpoint attribute next_contacts_time).
+class ContactNetworkCadence {
+public:
+    explicit ContactNetworkCadence(Real contacts_interval) : interval_(contacts_interval) {}
+    // One snapshot, with the contact network when it is due. Collective.
+    void write(io::ParticleWriter& writer, std::int64_t step, Real time,
+               const particles::ParticleStore& store, const dem::DemSystem& dem);
+    // A checkpoint's state: written into it, and taken back on a restart (a checkpoint without
+    // it, of a settled bed or from before the attribute: the first interval after its time).
+    void addTo(io::CheckpointData& data) const;
+    void resumeFrom(const io::CheckpointData& checkpoint);
+
+private:
+    Real interval_ = 0, next_ = 0; // s
+};
 
 // Interleaved x, y, z of the first `count` vectors, and the vector at index i of such an array.
 std::vector<double> flatten(const std::vector<Vec3>& values, std::size_t count);

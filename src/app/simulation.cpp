@@ -235,7 +235,7 @@ public:
         : comm_(comm), run_start_(run_start),
           particles_due_(outputCadence(c.output.particles_interval, time_step, total_steps)),
           monitor_due_(outputCadence(c.output.monitor_interval, time_step, total_steps)),
-          contacts_interval_(c.output.contacts_interval) {
+          contacts_(c.output.contacts_interval) {
         ScopedTimer timer("output.open");
         reportRounding("output.particles_interval", c.output.particles_interval, time_step,
                        particles_due_);
@@ -254,10 +254,9 @@ public:
     }
 
     // A restarted run: the next contact network falls due when the checkpoint says.
-    void resumeAt(const io::CheckpointData& checkpoint) {
-        next_contacts_ = nextContactsFrom(checkpoint, contacts_interval_);
-    }
-    Real nextContactsTime() const { return next_contacts_; }
+    void resumeAt(const io::CheckpointData& checkpoint) { contacts_.resumeFrom(checkpoint); }
+    // What a checkpoint needs of the output: when the next contact network falls due.
+    void addTo(io::CheckpointData& data) const { contacts_.addTo(data); }
 
     // Before a checkpoint: the sidecar lists every snapshot written so far.
     void updateSidecar() { particles_->updateSidecar(); }
@@ -270,17 +269,7 @@ public:
     void writeParticles(std::int64_t step, const dem::DemSystem& dem,
                         const particles::ParticleStore& store) {
         ScopedTimer timer("output.particles");
-        const Real time = dem.time();
-        if (contacts_interval_ > 0 && time >= next_contacts_ - 1e-9 * contacts_interval_) {
-            std::vector<std::array<GlobalId, 2>> pairs;
-            std::vector<Real> force;
-            dem.contacts(pairs, force);
-            const io::ContactList list{pairs, force};
-            particles_->write(step, time, store, &list);
-            while (next_contacts_ <= time + 1e-9 * contacts_interval_)
-                next_contacts_ += contacts_interval_;
-        } else
-            particles_->write(step, time, store);
+        contacts_.write(*particles_, step, dem.time(), store, dem);
         logDebug() << "particles.h5: snapshot " << particles_->snapshots() << " (step " << step
                    << ", t = " << dem.time() << " s)";
     }
@@ -310,7 +299,7 @@ private:
     RunStart run_start_;
     OutputCadence particles_due_;
     OutputCadence monitor_due_;
-    Real contacts_interval_ = 0, next_contacts_ = 0; // s
+    ContactNetworkCadence contacts_;
     std::unique_ptr<io::ParticleWriter> particles_;
     std::unique_ptr<io::MonitorWriter> monitor_;
 };
@@ -392,7 +381,7 @@ bool Simulation::runDem(const Domain& domain, const RunStart& run_start) {
         addParticleArrays(comm_, particles_, data);
         data.attributes["time"] = dem.time();
         data.attributes["step"] = static_cast<double>(dem.statistics().steps);
-        data.attributes[next_contacts_attribute] = output.nextContactsTime();
+        output.addTo(data);
         io::writeCheckpoint(comm_, checkpoint_path, data);
         rebuild(); // as the restart from it does
         logInfo() << "checkpoint at t = " << dem.time() << " s (" << why
