@@ -3,8 +3,8 @@
 // place that decides when to communicate (STYLE.md b1); the modules it drives never call MPI.
 //
 // DEM-only scenes (physics.fluid: false) run here: insertion, the DEM with migration and ghosts
-// across ranks, particles.h5 snapshots, monitor.csv and progress; fluid-only and coupled scenes
-// run in coupled_run.
+// across ranks, particles.h5 snapshots with contact networks, monitor.csv, progress, checkpoints
+// and restarts; fluid-only and coupled scenes run in coupled_run.
 
 #include "app/domain.hpp"
 #include "config/case.hpp"
