@@ -21,6 +21,12 @@ species:
     restitution: 0.5
     friction: 0.5
     count: 150
+    # Held where it was inserted until the aluminum layer below has landed (0.5 s for 250 beads),
+    # as the experiment poured its layers one after the other: released together, the faster
+    # alumina overtakes the last aluminum beads and mixes into the interface (9-18 beads on the
+    # wrong side at rest, z_int,ini 1.44 D in case III against 1.25 D in case I with the same
+    # aluminum layer; held, 0-1 bead and the same z_int,ini in cases II and IV).
+    release_time: 0.6
   - name: aluminum       # species 2, starts at the bottom
     diameter: 0.0048
     density: 2760
@@ -31,7 +37,7 @@ species:
     count: 150
 
 time:
-  settle: 2.0            # s, at most: free fall and settling in still water (ends at rest)
+  settle: 3.0            # s, at most: free fall and settling in still water (ends at rest)
   rest_velocity: 0.005   # m/s, rms particle speed of "at rest"
   end: 30.0              # s of flow after the inflow starts (the paper: at least 30 s)
   fluid_dt: 5.0e-4       # s, as the paper

@@ -44,6 +44,7 @@ for config in "${configs[@]}"; do
     # shellcheck disable=SC2086
     mpiexec -n "$ranks" "$root/$build/bin/tubebed" run "$case_file" -o "$work/run-$tag" \
         "${from_args[@]}" --set time.settle=0 --set "time.end=$sim_time" \
+        --set 'species[1].release_time=0' \
         --set output.particles_interval=0.01 --set output.fields_interval=0.1 \
         --set "parallel.balance=$balance" ${EXTRA:-} >"$work/out-$tag.txt" 2>&1
     sed -n '/^timers/,$p' "$work/out-$tag.txt"

@@ -898,7 +898,8 @@ void writeSettlingCheckpoint(const parallel::Communicator& comm, CoupledLoop& lo
 }
 
 // The settling stage: still water until the rms particle speed falls below
-// time.rest_velocity (after a first 0.1 s, so that the insertion's free fall counts) or
+// time.rest_velocity (no earlier than 0.1 s after the insertion and after the last species'
+// release, so that a free fall counts, not a bed held still) or
 // time.settle has passed; its monitors in settling.csv, a checkpoint every
 // output.checkpoint_interval. `resumed`: the loop comes from a settling checkpoint and goes on
 // from its time. Returns false when a signal stopped it (after a checkpoint).
@@ -906,7 +907,10 @@ bool settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
             LoadBalancer& balancer, const parallel::Communicator& comm,
             particles::ParticleStore& store, const std::string& run_dir, const RunStart& run_start,
             bool resumed) {
-    constexpr Real earliest_rest = 0.1; // s
+    constexpr Real free_fall_time = 0.1; // s
+    Real earliest_rest = free_fall_time;
+    for (const config::Species& species : c.species)
+        earliest_rest = std::max(earliest_rest, species.release_time + free_fall_time);
     const auto max_steps =
         static_cast<std::int64_t>(std::ceil(c.time.settle / c.time.fluid_dt - 1e-9));
     const auto check_every =

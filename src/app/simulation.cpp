@@ -42,6 +42,7 @@ dem::DemSettings contactSettingsFor(const config::Case& c) {
         s.material.friction = species.friction;
         s.material.rolling_friction = species.rolling_friction;
         s.drag_coefficient = species.drag_coefficient;
+        s.release_time = species.release_time;
         settings.species.push_back(s);
     }
     const auto wallMaterial = [stiffness](const std::optional<config::WallMaterial>& wall) {

@@ -108,6 +108,11 @@ const Schema<Species>& speciesSchema() {
                "species are stacked from the bottom, the last species lowest.");
         s.real("insert_z_max", TUBEBED_MEMBER(insert_z_max), 0.0, atLeast(0), "m",
                "Top of the insertion zone; see insert_z_min.");
+        s.real("release_time", TUBEBED_MEMBER(release_time), 0.0, atLeast(0), "s",
+               "The species' particles are held still where they were inserted until this time "
+               "after the insertion, so that the layer below lands before this one falls (the "
+               "experiment's sequential pour). Coupled runs end the settling stage no earlier "
+               "than 0.1 s after the last release.");
         return s;
     }();
     return schema;
@@ -604,6 +609,13 @@ void checkAcrossKeys(const Case& c, const Document& document,
                  label + ".insert_z_max = " + formatReal(species.insert_z_max) +
                      " must exceed insert_z_min = " + formatReal(species.insert_z_min) +
                      " by at least the diameter " + formatReal(species.diameter) + " (m)");
+        }
+        if (c.time.settle > 0 && species.release_time >= c.time.settle) {
+            const std::string label = "species[" + std::to_string(i + 1) + "]";
+            fail(document, lineFor(key_lines, label + ".release_time"),
+                 label + ".release_time = " + formatReal(species.release_time) +
+                     " must be shorter than time.settle = " + formatReal(c.time.settle) +
+                     " (s): the settling stage would end with the species still held");
         }
     }
 

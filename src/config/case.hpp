@@ -74,6 +74,7 @@ struct Species {
     Real friction = 0;
     Real rolling_friction = 0;
     Real drag_coefficient = 0; // N·s/m, the stand-in drag of DEM-only scenes
+    Real release_time = 0;     // s after insertion; held still until then
     int count = 0;
     Real insert_z_min = 0; // m; insert_z_min = insert_z_max = 0: stacked automatically
     Real insert_z_max = 0;

@@ -5,6 +5,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 #include <type_traits>
 
@@ -145,6 +146,8 @@ void DemSystem::beginStep() {
     // v(t+½Δt) = v + ½Δt a(t); x(t+Δt) = x + Δt v(t+½Δt). The forces then see v(t+½Δt),
     // as in LIGGGHTS: the shear displacement grows by v_t Δt with the mid-step velocity, which
     // keeps it second order like the positions.
+    if (time_ >= next_release_) // a released species starts this step from rest, exactly
+        updateInverseMasses();
     kick<false>();
     const Real dt = settings_.time_step;
     Real* __restrict x = store_.position.data()->data();
@@ -230,9 +233,22 @@ void DemSystem::updateParticleConstants() {
             wall_shear_[3 * i + w] =
                 slot >= 0 ? store_.historyDisplacement(i, slot) : Vec3::Zero().eval();
         }
+    }
+    updateInverseMasses();
+}
+
+void DemSystem::updateInverseMasses() {
+    // A held particle has zero inverse mass: no force moves it, and its velocity stays zero.
+    next_release_ = std::numeric_limits<Real>::infinity();
+    for (const auto& s : settings_.species)
+        if (s.release_time > time_)
+            next_release_ = std::min(next_release_, s.release_time);
+    const std::size_t n = store_.numOwned();
+    for (std::size_t i = 0; i < n; ++i) {
         const auto sp = static_cast<std::size_t>(store_.species[i] - 1);
-        inverse_mass_[i] = 1 / (store_.mass[i] * species_mass_factor_[sp]);
-        inverse_inertia_[i] = 1 / store_.inertia[i];
+        const bool held = settings_.species[sp].release_time > time_;
+        inverse_mass_[i] = held ? 0 : 1 / (store_.mass[i] * species_mass_factor_[sp]);
+        inverse_inertia_[i] = held ? 0 : 1 / store_.inertia[i];
     }
 }
 

@@ -103,6 +103,8 @@ public:
     void setClock(Real time, std::int64_t steps) {
         time_ = time;
         statistics_.steps = steps;
+        if (inverse_mass_.size() == store_.numOwned())
+            updateInverseMasses();
     }
     const TimeStepReport& timeStepReport() const { return time_step_report_; }
     const DemStatistics& statistics() const { return statistics_; }
@@ -145,6 +147,7 @@ private:
     template <bool with_checksum>
     Real kick(); // returns a checksum of the new velocities and spins (finite or not)
     void updateParticleConstants(); // per owned particle, after every reordering
+    void updateInverseMasses();     // zero for a species not yet released
     template <typename Contact>
     void updatePairConstants();
     void checkGuards() const; // throws Fault naming what went wrong
@@ -173,6 +176,7 @@ private:
     std::vector<Real> species_mass_factor_; // (m + m_added)/m
     Real largest_radius_ = 0;
     Real time_ = 0;
+    Real next_release_ = 0; // the next species release after the inverse masses were set, s
     DemStatistics statistics_;
     std::string unresolved_impact_; // the first collision of the step the step cannot resolve
 

@@ -13,6 +13,7 @@
 // | species[].material.rolling_friction | 1   | 0              | ≥ 0 (used by rolling_model)    |
 // | species[].added_mass_coefficient | 1      | 0              | ≥ 0 (m_eff = m + C ρ_f V)      |
 // | species[].drag_coefficient       | N·s/m  | 0              | ≥ 0 (stand-in drag only)       |
+// | species[].release_time           | s      | 0              | ≥ 0 (held still until then)    |
 // | walls.{tube,bottom,top}          | —      | particle's own | a material, or unset           |
 // | contact_model                    | name   | hertz_mindlin  | contact_registry.hpp           |
 // | rolling_model                    | name   | none           | none, constant_torque          |
@@ -66,6 +67,7 @@ struct SpeciesSettings {
     MaterialSettings material;
     Real added_mass_coefficient = 0;
     Real drag_coefficient = 0;
+    Real release_time = 0; // s of DEM time: held still (zero inverse mass) until then
 
     Real radius() const { return diameter / 2; }
     Real volume() const { return constants::pi * diameter * diameter * diameter / 6; }

@@ -5,7 +5,7 @@ base: ../../cases/paper/I-0.137.yaml
 mesh:
   spec: {diameter: 0.0254, length: 0.25, core_cells: 4, radial_cells: 4, axial_layers: 50}
 species:
-  - {youngs_modulus: 3.0e+8}
+  - {youngs_modulus: 3.0e+8, release_time: 0}  # no settling stage: both species fall at once
   - {youngs_modulus: 7.1e+7}
 dem:
   insertion_solid_fraction: 0.4
