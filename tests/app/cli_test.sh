@@ -87,6 +87,14 @@ grep -q "virtual mass: cell [0-9]* has eps = 0.1, .* 4.5 times" "$work/err" ||
 expect_status 0 "diffusion run" "$tubebed" run "$source/cases/demo.yaml" -o "$work/run-diffusion" "${short_coupled[@]}"
 ! grep -q "virtual mass: cell" "$work/err" || fail "diffusion: a virtual-mass warning at eps ~ 0.4"
 
+# A held species keeps the settling stage from ending before its release: at rest by the
+# criterion from the first row (rest_velocity 1 m/s), the stage ends 0.1 s after the release.
+expect_status 0 "held species" "$tubebed" run "$source/tests/cases/restart-small.yaml" -o "$work/run-held" \
+  --set 'species[1].release_time=0.05' --set time.rest_velocity=1 --set time.end=0.005
+rest=$(sed -n 's/^settling stage: at rest after \([0-9.e+-]*\) s.*/\1/p' "$work/run-held/log.txt")
+awk -v t="$rest" 'BEGIN { exit !(t >= 0.15 - 1e-9 && t <= 0.155 + 1e-9) }' ||
+  fail "held species: at rest after '$rest' s, not 0.15 s (release 0.05 s + 0.1 s)"
+
 # --restart needs a checkpoint (the DEM-only run above ended at 0.002 s, before its first
 # output.checkpoint_interval, and was not stopped: it wrote none), and --from a coupled case.
 mkdir -p "$work/no-checkpoint"
