@@ -296,9 +296,16 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
     const dem::TubeWalls walls{tube_radius, domain.mesh.layerZ().front(), tube_length};
     dem_ = std::make_unique<dem::DemSystem>(dem_settings_, walls, store_);
     logInfo() << dem_->timeStepReport().format();
-    if (restart != nullptr)
+    if (restart != nullptr) {
         restoreParticles(*restart);
-    else if (comm_.sum(static_cast<std::int64_t>(store_.numOwned())) == 0) {
+        // The DEM's clock counts from the insertion, through the settling stage, and decides
+        // the species' releases; a checkpoint written before it was stored held no species.
+        const auto dem_time = restart->attributes.find("dem_time");
+        Real released = 0;
+        for (const config::Species& species : c.species)
+            released = std::max(released, species.release_time);
+        dem_->setClock(dem_time != restart->attributes.end() ? dem_time->second : released, 0);
+    } else if (comm_.sum(static_cast<std::int64_t>(store_.numOwned())) == 0) {
         ScopedTimer timer("dem.insert");
         if (comm_.rank() == 0)
             dem::DemSystem::insertParticles(store_, dem_settings_, walls, 0);
@@ -407,6 +414,7 @@ io::CheckpointData CoupledLoop::checkpointData() const {
     io::CheckpointData data;
     data.case_yaml = config::resolvedYaml(case_);
     markRunKind(data, RunKind::coupled);
+    data.attributes["dem_time"] = dem_->time(); // since the insertion: the species' releases
     addParticleArrays(comm_, store_, data);
     addFluidArrays(comm_, domain_.mesh, *fluid_, data);
     // Du_f/Dt needs the velocity of the step before.
