@@ -44,3 +44,7 @@ mesh.spec:
   - {diameter: 0.0254, length: 0.45, core_cells: 8, radial_cells: 8, axial_layers: 100}
 "species[1].youngs_modulus,species[2].youngs_modulus,time.dem_dt":
   - [3.0e+10, 7.1e+09, 2.958579881656805e-06]
+# The paper's own moduli (E / 1; limit 1.18e-6 s: 424 sub-steps of 5e-4 s). Added after the
+# first campaign and run alone (cases/preview/SPEED-ACCURACY.md, "The paper's moduli").
+"species[1].youngs_modulus,species[2].youngs_modulus,time.dem_dt":
+  - [3.0e+11, 7.1e+10, 1.179245283018868e-06]
