@@ -313,6 +313,10 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
     migrateToOwners();
     logInfo() << "dem: " << comm_.sum(static_cast<std::int64_t>(store_.numOwned()))
               << " particles, " << sub_steps_ << " DEM sub-steps per fluid step";
+    for (const config::Species& species : c.species)
+        if (species.release_time > dem_->time())
+            logInfo() << "dem: " << species.name << " held where it was inserted until "
+                      << species.release_time << " s after the insertion (species[].release_time)";
     const Real range = dem_->interactionRange();
     regions_ =
         std::make_unique<parallel::GhostRegions>(comm_, domain.partition, domain.cell_boxes, range);
