@@ -222,8 +222,6 @@ Real DemSystem::kick() {
 
 void DemSystem::updateParticleConstants() {
     const std::size_t n = store_.numOwned();
-    inverse_mass_.resize(n);
-    inverse_inertia_.resize(n);
     wall_slot_.resize(3 * n);
     wall_shear_.resize(3 * n);
     for (std::size_t i = 0; i < n; ++i) {
@@ -244,6 +242,8 @@ void DemSystem::updateInverseMasses() {
         if (s.release_time > time_)
             next_release_ = std::min(next_release_, s.release_time);
     const std::size_t n = store_.numOwned();
+    inverse_mass_.resize(n);
+    inverse_inertia_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         const auto sp = static_cast<std::size_t>(store_.species[i] - 1);
         const bool held = settings_.species[sp].release_time > time_;
