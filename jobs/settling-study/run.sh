@@ -2,8 +2,8 @@
 # The settling study: why the paper's beds stand higher at rest than the experiment's (see
 # README.md next to this file). Settles each of the four beds (cases I-IV at 0.137 m/s with the
 # faithful preset) in still water, with the alumina released with the aluminum or held until
-# the aluminum has landed (the paper base), then varies the friction and the seed on cases I and
-# II; no flow stage. Runs two at a time on one rank each, about a minute apiece here, and
+# the aluminum has landed (the paper base), then varies the friction and the seed on case I; no
+# flow stage. Runs two at a time on one rank each, about a minute apiece here, and
 # tabulates the beds at rest (tabulate.py) into OUT_DIR/rest.md.
 #
 # Usage: jobs/settling-study/run.sh [OUT_DIR]     (default runs/settling-study)
@@ -25,15 +25,13 @@ points=()
 for bed in I II III IV; do
   points+=("$bed-together|$bed|species[1].release_time=0" "$bed-held|$bed|")
 done
-for bed in I II; do
-  for mu in 0.3 0.2 0.1; do
-    points+=("$bed-held-friction-$mu|$bed|species[1].friction=$mu species[2].friction=$mu")
-  done
-  # The tube wall alone smoother: an acrylic wall (E 3 GPa, ν 0.35) with friction 0.2.
-  points+=("$bed-held-wall-0.2|$bed|walls.tube.youngs_modulus=3.0e+9 walls.tube.poisson_ratio=0.35 walls.tube.restitution=0.5 walls.tube.friction=0.2")
+for mu in 0.3 0.2 0.1; do
+  points+=("I-held-friction-$mu|I|species[1].friction=$mu species[2].friction=$mu")
 done
+# The tube wall alone smoother: an acrylic wall (E 3 GPa, ν 0.35) with friction 0.2.
+points+=("I-held-wall-0.2|I|walls.tube.youngs_modulus=3.0e+9 walls.tube.poisson_ratio=0.35 walls.tube.restitution=0.5 walls.tube.friction=0.2")
 for seed in 2 3; do
-  points+=("I-held-seed-$seed|I|dem.insertion_seed=$seed" "I-together-seed-$seed|I|dem.insertion_seed=$seed species[1].release_time=0")
+  points+=("I-held-seed-$seed|I|dem.insertion_seed=$seed")
 done
 
 settle_one() {
