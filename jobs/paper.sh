@@ -188,9 +188,16 @@ fi
   for name in "${runs[@]}"; do
     [[ -f "$out/$name/DONE" ]] || echo "- $name: not finished"
   done
+  if [[ $preview -eq 0 && -z "$preset" ]]; then
+    echo
+    echo "The same nine runs with the paper's physics and the cheapest numerics that hold its" \
+      "heights (the preset faithful, about an hour for all nine here):" \
+      "cases/presets/results-faithful/RESULTS.md; at the preview settings: cases/preview/RESULTS.md."
+  fi
   echo
   echo "Why the paper base smooths the void fraction over 1 bead diameter (the default) and not 2," \
-    "and what the drag law alone predicts: jobs/expansion-study/README.md."
+    "and what the drag law alone predicts: jobs/expansion-study/README.md. Why the beds stand" \
+    "higher at rest than the experiment's: jobs/settling-study/README.md."
   if [[ ${#finished[@]} -gt 0 ]]; then
     echo
     echo "## Per run (python3 -m postproc table)"
