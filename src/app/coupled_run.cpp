@@ -301,10 +301,8 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
         // The DEM's clock counts from the insertion, through the settling stage, and decides
         // the species' releases; a checkpoint written before it was stored held no species.
         const auto dem_time = restart->attributes.find("dem_time");
-        Real released = 0;
-        for (const config::Species& species : c.species)
-            released = std::max(released, species.release_time);
-        dem_->setClock(dem_time != restart->attributes.end() ? dem_time->second : released, 0);
+        dem_->setClock(
+            dem_time != restart->attributes.end() ? dem_time->second : c.latestReleaseTime(), 0);
     } else if (comm_.sum(static_cast<std::int64_t>(store_.numOwned())) == 0) {
         ScopedTimer timer("dem.insert");
         if (comm_.rank() == 0)
@@ -920,9 +918,7 @@ bool settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
             particles::ParticleStore& store, const std::string& run_dir, const RunStart& run_start,
             bool resumed) {
     constexpr Real free_fall_time = 0.1; // s
-    Real earliest_rest = free_fall_time;
-    for (const config::Species& species : c.species)
-        earliest_rest = std::max(earliest_rest, species.release_time + free_fall_time);
+    const Real earliest_rest = c.latestReleaseTime() + free_fall_time;
     const auto max_steps =
         static_cast<std::int64_t>(std::ceil(c.time.settle / c.time.fluid_dt - 1e-9));
     const auto check_every =

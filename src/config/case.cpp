@@ -711,6 +711,13 @@ Real Case::largestParticleDiameter() const {
     return largest;
 }
 
+Real Case::latestReleaseTime() const {
+    Real latest = 0.0;
+    for (const Species& s : species)
+        latest = std::max(latest, s.release_time);
+    return latest;
+}
+
 bool Case::operator==(const Case& other) const {
     return name == other.name && source_path == other.source_path && mesh == other.mesh &&
            fluid == other.fluid && gravity == other.gravity && species == other.species &&

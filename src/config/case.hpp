@@ -189,6 +189,7 @@ struct Case {
     OutputConfig output;
 
     Real largestParticleDiameter() const;
+    Real latestReleaseTime() const; // the largest species[].release_time, s
     bool operator==(const Case& other) const;
 };
 
