@@ -103,8 +103,7 @@ public:
     void setClock(Real time, std::int64_t steps) {
         time_ = time;
         statistics_.steps = steps;
-        if (inverse_mass_.size() == store_.numOwned())
-            updateInverseMasses();
+        updateInverseMasses();
     }
     const TimeStepReport& timeStepReport() const { return time_step_report_; }
     const DemStatistics& statistics() const { return statistics_; }
