@@ -18,5 +18,9 @@ dem:
   stiffness_scale: 1.0e-4  # every Young's modulus / 10 000: a DEM step of 4.65e-5 s, not 1e-6
 coupling:
   drag: di_felice   # with Gidaspow's the study's heights stood 17-26 % above the experiment
+  # The full inflow at once lifted case II's held bed as a plug and pressed two beads to the
+  # overlap guard (0.1 r) 0.37 s into the flow; ramped over 0.25 s the largest overlap stayed
+  # at 0.036 r (cases/presets/README.md). The inversion clock still starts at the ramp's start.
+  inlet_ramp_time: 0.25  # s
 output:
   particles_interval: 0.05  # s: 20 snapshots a second instead of 100 (a fifth of the output)
