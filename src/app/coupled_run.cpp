@@ -913,6 +913,19 @@ void writeSettlingCheckpoint(const parallel::Communicator& comm, CoupledLoop& lo
 // time.settle has passed; its monitors in settling.csv, a checkpoint every
 // output.checkpoint_interval. `resumed`: the loop comes from a settling checkpoint and goes on
 // from its time. Returns false when a signal stopped it (after a checkpoint).
+// A fault names the stage and the step's start on the stage's clock: the DEM reports its own
+// clock, which counts from the insertion and so runs ahead of the flow stage's.
+CouplingStepReport stepInStage(CoupledLoop& loop, const char* stage) {
+    try {
+        return loop.step();
+    } catch (const Fault& fault) {
+        std::ostringstream out;
+        out.precision(6);
+        out << stage << ", fluid step from t = " << loop.time() << " s: " << fault.what();
+        throw Fault(out.str());
+    }
+}
+
 bool settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
             LoadBalancer& balancer, const parallel::Communicator& comm,
             particles::ParticleStore& store, const std::string& run_dir, const RunStart& run_start,
@@ -944,7 +957,7 @@ bool settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
         // Between steps, after the last one's output (a rebuilt loop has no contact forces yet).
         if (step > first_step)
             balancer.afterStep(loop_holder, store);
-        const CouplingStepReport report = loop_holder->step();
+        const CouplingStepReport report = stepInStage(*loop_holder, "settling stage");
         const CoupledLoop& loop = *loop_holder;
         if (checkpoint_every > 0 && step % checkpoint_every == 0 && step != max_steps)
             writeSettlingCheckpoint(comm, *loop_holder, checkpoint_path,
@@ -1062,7 +1075,7 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
         if (step > first_step)
             balancer.afterStep(loop_holder, store);
         loop().setInletVelocity(inletVelocityAt(c, loop().time() + loop().fluidTimeStep()));
-        const CouplingStepReport report = loop().step();
+        const CouplingStepReport report = stepInStage(loop(), "flow stage");
         steps_file.write(report);
         logDebug() << report.format();
         if (output.particlesDue(step))

@@ -581,7 +581,8 @@ void DemSystem::checkImpact(Real effective_mass, Real effective_radius, Real eff
     std::ostringstream out;
     out.precision(4);
     static const char* const wall_names[3] = {"the tube wall", "the bottom wall", "the top wall"};
-    out << "DEM stopped at t = " << time_ << " s: a collision the step cannot resolve, between "
+    out << "DEM stopped at DEM time " << time_
+        << " s (from the insertion): a collision the step cannot resolve, between "
         << describe(store_, i, settings_.gravity.norm()) << " and "
         << (partner >= 0
                 ? describe(store_, static_cast<std::size_t>(partner), settings_.gravity.norm())
@@ -605,8 +606,9 @@ void DemSystem::checkGuards() const {
         const Real sum = s.position[i].sum() + s.velocity[i].sum() + s.omega[i].sum() +
                          s.force[i].sum() + s.torque[i].sum();
         if (!std::isfinite(sum))
-            throw Fault("DEM stopped at t = " + std::to_string(time_) +
-                        " s: non-finite position, velocity, spin, force or torque of " +
+            throw Fault("DEM stopped at DEM time " + std::to_string(time_) +
+                        " s (from the insertion): non-finite position, velocity, spin, force or "
+                        "torque of " +
                         describe(s, i, settings_.gravity.norm()));
     }
 }
@@ -616,7 +618,8 @@ void DemSystem::reportOverlap() const {
     const Real limit = settings_.overlap_guard_fraction;
     std::ostringstream out;
     out.precision(4);
-    out << "DEM stopped at t = " << time_ << " s: overlap beyond overlap_guard_fraction = " << limit
+    out << "DEM stopped at DEM time " << time_
+        << " s (from the insertion): overlap beyond overlap_guard_fraction = " << limit
         << " of the radius (criterion δ/min(r_i, r_j) > " << limit
         << "; the step may be too long for the impact speeds, or particles were placed "
            "overlapping):";
