@@ -223,11 +223,15 @@ int tubebedMain(int argc, char** argv) {
         return exit_input_error;
     } catch (const Fault& error) {
         log().error(error.what());
-        comm.abort(exit_fault); // other ranks may be waiting in a collective
+        // Other ranks may be waiting in a collective. A lone rank returns instead: Open MPI's
+        // singleton abort prints a spurious error of its own.
+        if (comm.size() > 1)
+            comm.abort(exit_fault);
         return exit_fault;
     } catch (const std::exception& error) {
         log().error(std::string("internal error: ") + error.what());
-        comm.abort(exit_fault);
+        if (comm.size() > 1)
+            comm.abort(exit_fault);
         return exit_fault;
     }
 }

@@ -26,6 +26,7 @@
 #include <limits>
 #include <optional>
 #include <sstream>
+#include <string_view>
 
 namespace tubebed::app {
 
@@ -915,13 +916,15 @@ void writeSettlingCheckpoint(const parallel::Communicator& comm, CoupledLoop& lo
 // from its time. Returns false when a signal stopped it (after a checkpoint).
 // A fault names the stage and the step's start on the stage's clock: the DEM reports its own
 // clock, which counts from the insertion and so runs ahead of the flow stage's.
-CouplingStepReport stepInStage(CoupledLoop& loop, const char* stage) {
+CouplingStepReport stepInStage(CoupledLoop& loop, const char* stage, std::string_view advice = {}) {
     try {
         return loop.step();
     } catch (const Fault& fault) {
         std::ostringstream out;
         out.precision(6);
         out << stage << ", fluid step from t = " << loop.time() << " s: " << fault.what();
+        if (!advice.empty())
+            out << "\n  " << advice;
         throw Fault(out.str());
     }
 }
@@ -1070,12 +1073,20 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
                   << "): " << checkpoint_path;
     };
     ProgressReporter progress(loop().time(), c.time.end);
+    // The full inflow at once can lift a packed bed as a plug and press its beads together.
+    constexpr Real sudden_inflow_window = 1.0; // s
+    const std::string sudden_inflow_advice =
+        c.coupling.inlet_ramp_time > 0
+            ? ""
+            : "the full inflow started less than 1 s before; coupling.inlet_ramp_time ramps it "
+              "in, which lowers the first fluid forces on the bed";
     bool completed = true;
     for (std::int64_t step = first_step; step <= total_steps; ++step) {
         if (step > first_step)
             balancer.afterStep(loop_holder, store);
         loop().setInletVelocity(inletVelocityAt(c, loop().time() + loop().fluidTimeStep()));
-        const CouplingStepReport report = stepInStage(loop(), "flow stage");
+        const CouplingStepReport report = stepInStage(
+            loop(), "flow stage", loop().time() < sudden_inflow_window ? sudden_inflow_advice : "");
         steps_file.write(report);
         logDebug() << report.format();
         if (output.particlesDue(step))

@@ -95,6 +95,21 @@ rest=$(sed -n 's/^settling stage: at rest after \([0-9.e+-]*\) s.*/\1/p' "$work/
 awk -v t="$rest" 'BEGIN { exit !(t >= 0.15 - 1e-9 && t <= 0.155 + 1e-9) }' ||
   fail "held species: at rest after '$rest' s, not 0.15 s (release 0.05 s + 0.1 s)"
 
+# A fault names the stage and its clock, and the DEM its own (from the insertion). With a guard
+# of 1e-4 r the first landings trip it: in the settling stage, and in a flow stage started at
+# the insertion with the full inflow at once, which also points to the inflow ramp.
+expect_status 3 "fault in the settling stage" "$tubebed" run "$source/tests/cases/restart-small.yaml" \
+  -o "$work/run-guard-settling" --set dem.overlap_guard_fraction=1e-4
+grep -q "^error: settling stage, fluid step from t = [0-9.]* s: DEM stopped at DEM time [0-9.]* s (from the insertion): overlap beyond" "$work/err" ||
+  fail "fault in the settling stage: $(head -c 300 "$work/err")"
+grep -q "MPI_ABORT\|ORTE_ERROR" "$work/err" && fail "fault on one rank: MPI's abort noise in $(head -c 300 "$work/err")"
+expect_status 3 "fault early in the flow stage" "$tubebed" run "$source/tests/cases/restart-small.yaml" \
+  -o "$work/run-guard-flow" --set dem.overlap_guard_fraction=1e-4 --set time.settle=0 \
+  --set coupling.inlet_ramp_time=0
+grep -q "^error: flow stage, fluid step from t = [0-9.]* s: DEM stopped at DEM time" "$work/err" ||
+  fail "fault in the flow stage: $(head -c 300 "$work/err")"
+grep -q "coupling.inlet_ramp_time ramps it in" "$work/err" || fail "fault early in the flow stage: no advice on the inflow ramp"
+
 # --restart needs a checkpoint (the DEM-only run above ended at 0.002 s, before its first
 # output.checkpoint_interval, and was not stopped: it wrote none), and --from a coupled case.
 mkdir -p "$work/no-checkpoint"
