@@ -369,7 +369,8 @@ const Schema<Case>& caseSchema() {
                   closed(0, 20), "-", "Extra pressure solves per corrector (non-orthogonality).");
         s.real("fluid.pressure_tolerance", TUBEBED_MEMBER(fluid.pressure_tolerance), 1.0e-6,
                greaterThan(0), "-",
-               "Absolute tolerance of the pressure solves (normalised residual).");
+               "Absolute tolerance of the pressure solves: OpenFOAM's normalised residual, |b − "
+               "Ax|₁ / (|Ax₀ − Ax̄₀|₁ + |b − Ax̄₀|₁), x₀ the initial guess.");
         s.real("fluid.pressure_relative_tolerance",
                TUBEBED_MEMBER(fluid.pressure_relative_tolerance), 0.01, openAbove(0, 1), "-",
                "Relative tolerance of the pressure solves except the final one.");
@@ -388,7 +389,8 @@ const Schema<Case>& caseSchema() {
                "Momentum solver: gauss_seidel or petsc.");
         s.real("fluid.momentum_tolerance", TUBEBED_MEMBER(fluid.momentum_tolerance), 1.0e-5,
                greaterThan(0), "-",
-               "Absolute tolerance of the momentum solves (normalised residual).");
+               "Absolute tolerance of the momentum solves (the normalised residual of "
+               "fluid.pressure_tolerance, per component).");
         s.integer("fluid.momentum_max_iterations", TUBEBED_MEMBER(fluid.momentum_max_iterations),
                   100, closed(1, 100000), "-", "Sweep or iteration limit of a momentum solve.");
         s.vector3("gravity", TUBEBED_MEMBER(gravity), Vec3(0.0, 0.0, -9.81), "m/s²",

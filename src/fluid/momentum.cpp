@@ -223,7 +223,8 @@ void FluidSolver::solveMomentumGaussSeidel(StepReport& report) {
     for (std::size_t c = 0; c < n_owned_; ++c)
         rhs[c] = source_[c] - eps_[c] * mesh_.volume[c] * grad_p_[c];
 
-    // Normalised residual |b − Ax| / (|Ax − A x̄| + |b − A x̄| + 1e-20) per component.
+    // OpenFOAM's normalised residual per component, in its norm (sums of magnitudes):
+    // |b − Ax|₁ / (|Ax − A x̄|₁ + |b − A x̄|₁ + 1e-20).
     const auto residuals = [&](std::array<Real, 3>& normalised, std::array<Real, 3>& raw,
                                std::array<Real, 3>& factor, bool compute_factor) {
         std::array<double, 9> sums{};
@@ -245,20 +246,19 @@ void FluidSolver::solveMomentumGaussSeidel(StepReport& report) {
                 row_sum += Vec3::Constant(off_[idx(k)]);
             }
             for (int j = 0; j < 3; ++j) {
-                const double r = rhs[c][j] - product[j];
-                sums[idx(j)] += r * r;
+                sums[idx(j)] += std::abs(rhs[c][j] - product[j]);
                 if (compute_factor) {
                     const double reference = mean[idx(j)] * row_sum[j];
-                    sums[idx(3 + j)] += (product[j] - reference) * (product[j] - reference);
-                    sums[idx(6 + j)] += (rhs[c][j] - reference) * (rhs[c][j] - reference);
+                    sums[idx(3 + j)] += std::abs(product[j] - reference);
+                    sums[idx(6 + j)] += std::abs(rhs[c][j] - reference);
                 }
             }
         }
         mesh_.comm().sumInPlace(sums);
         for (int j = 0; j < 3; ++j) {
-            raw[idx(j)] = std::sqrt(sums[idx(j)]);
+            raw[idx(j)] = sums[idx(j)];
             if (compute_factor)
-                factor[idx(j)] = std::sqrt(sums[idx(3 + j)]) + std::sqrt(sums[idx(6 + j)]) + 1e-20;
+                factor[idx(j)] = sums[idx(3 + j)] + sums[idx(6 + j)] + 1e-20;
             normalised[idx(j)] = raw[idx(j)] / factor[idx(j)];
         }
     };

@@ -13,31 +13,55 @@ namespace tubebed::linsolve {
 
 namespace {
 
+// OpenFOAM's normalised residual, in its own norm (sums of magnitudes):
+//   |b − Ax|₁ / (|Ax − A x̄|₁ + |b − A x̄|₁),  x̄ the mean of x.
+// PETSc hands the test the residual's 2-norm, a lower bound of its 1-norm, so the 1-norm (one
+// product with A) is built only once that bound says the solve may have converged.
 struct ConvergenceContext {
-    double norm_factor = 1.0;
+    double norm_factor = 1.0; // 1-norm
     double absolute = 0.0;
     double relative = 0.0;
-    double initial = 0.0;
-    double last = 0.0;
+    double initial = 0.0; // 1-norm of the initial residual
+    double last = 0.0;    // 1-norm of the last residual, or its 2-norm bound while far off
+    bool last_exact = true;
+    Vec work = nullptr, residual = nullptr;
 };
 
-PetscErrorCode normalisedTest(KSP, PetscInt iteration, PetscReal rnorm, KSPConvergedReason* reason,
-                              void* data) {
+PetscErrorCode normalisedTest(KSP ksp, PetscInt iteration, PetscReal rnorm,
+                              KSPConvergedReason* reason, void* data) {
     auto* context = static_cast<ConvergenceContext*>(data);
     *reason = KSP_CONVERGED_ITERATING;
-    context->last = rnorm;
-    if (iteration == 0)
-        context->initial = rnorm;
     if (!std::isfinite(rnorm)) {
         *reason = KSP_DIVERGED_NANORINF;
         return 0;
     }
-    if (rnorm <= context->absolute * context->norm_factor)
-        *reason = KSP_CONVERGED_ATOL;
-    else if (iteration > 0 && rnorm <= context->relative * context->initial)
-        *reason = KSP_CONVERGED_RTOL;
-    else if (rnorm > 1e8 * context->initial && iteration > 0)
+    if (iteration == 0) {
+        context->last = context->initial;
+        context->last_exact = true;
+        return 0;
+    }
+    const double absolute_limit = context->absolute * context->norm_factor;
+    const double relative_limit = context->relative * context->initial;
+    context->last = rnorm;
+    context->last_exact = false;
+    if (rnorm <= std::max(absolute_limit, relative_limit)) {
+        Vec residual = nullptr;
+        PetscErrorCode error = KSPBuildResidual(ksp, context->work, context->residual, &residual);
+        if (error)
+            return error;
+        PetscReal one_norm = 0;
+        error = VecNorm(residual, NORM_1, &one_norm);
+        if (error)
+            return error;
+        context->last = one_norm;
+        context->last_exact = true;
+        if (one_norm <= absolute_limit)
+            *reason = KSP_CONVERGED_ATOL;
+        else if (one_norm <= relative_limit)
+            *reason = KSP_CONVERGED_RTOL;
+    } else if (rnorm > 1e8 * context->initial) {
         *reason = KSP_DIVERGED_DTOL;
+    }
     return 0;
 }
 
@@ -64,6 +88,8 @@ struct SparseSolver::Impl {
         if (finalized)
             return;
         KSPDestroy(&ksp);
+        VecDestroy(&context.work);
+        VecDestroy(&context.residual);
         VecDestroy(&solution);
         VecDestroy(&rhs);
         MatDestroy(&matrix);
@@ -115,6 +141,8 @@ SparseSolver::SparseSolver(const parallel::Communicator& comm, std::int64_t firs
     updates_since_rebuild_ = 0;
 
     check(MatCreateVecs(a, &impl_->solution, &impl_->rhs), "MatCreateVecs");
+    check(VecDuplicate(impl_->rhs, &impl_->context.work), "VecDuplicate");
+    check(VecDuplicate(impl_->rhs, &impl_->context.residual), "VecDuplicate");
     for (const auto& [name, value] : defaults.options) {
         const std::string option = "-" + prefix + name;
         PetscBool set = PETSC_FALSE;
@@ -267,20 +295,21 @@ SolveReport SparseSolver::solve(std::span<const double> rhs, std::span<double> x
         count_sum[1] += value;
     comm_.sumInPlace(count_sum);
     const double mean = count_sum[1] / std::max(count_sum[0], 1.0);
-    std::array<double, 3> squares{0.0, 0.0, 0.0};
+    std::array<double, 3> magnitudes{0.0, 0.0, 0.0};
     for (std::size_t r = 0; r < numRows(); ++r) {
         const double reference = mean * row_sum_[r];
-        squares[0] += (product[r] - reference) * (product[r] - reference);
-        squares[1] += (rhs[r] - reference) * (rhs[r] - reference);
-        squares[2] += (rhs[r] - product[r]) * (rhs[r] - product[r]);
+        magnitudes[0] += std::abs(product[r] - reference);
+        magnitudes[1] += std::abs(rhs[r] - reference);
+        magnitudes[2] += std::abs(rhs[r] - product[r]);
     }
     check(VecRestoreArrayRead(impl.rhs, &product), "VecRestoreArrayRead");
-    comm_.sumInPlace(squares);
+    comm_.sumInPlace(magnitudes);
     ConvergenceContext& context = impl.context;
-    context.norm_factor = std::sqrt(squares[0]) + std::sqrt(squares[1]) + 1e-20;
+    context.norm_factor = magnitudes[0] + magnitudes[1] + 1e-20;
     context.absolute = tolerances.absolute;
     context.relative = tolerances.relative;
-    const double initial = std::sqrt(squares[2]);
+    context.initial = magnitudes[2];
+    const double initial = magnitudes[2];
 
     SolveReport report;
     report.initial_residual = initial / context.norm_factor;
@@ -327,6 +356,13 @@ SolveReport SparseSolver::solve(std::span<const double> rhs, std::span<double> x
     const char* reason_text = nullptr;
     check(KSPGetConvergedReasonString(impl.ksp, &reason_text), "KSPGetConvergedReasonString");
     report.iterations = static_cast<int>(iterations);
+    if (!context.last_exact) { // stopped before the bound called for the 1-norm
+        check(MatMult(impl.matrix, impl.solution, context.residual), "MatMult");
+        check(VecAYPX(context.residual, -1.0, impl.rhs), "VecAYPX");
+        PetscReal one_norm = 0;
+        check(VecNorm(context.residual, NORM_1, &one_norm), "VecNorm");
+        context.last = one_norm;
+    }
     report.final_residual = context.last / context.norm_factor;
     report.converged = reason > 0;
     report.reason = reason_text ? reason_text : "";

@@ -101,3 +101,63 @@ TEST(SparseSolver, SolvesAndFollowsValueUpdates) {
     EXPECT_LT(solveFor(1.0), 1e-8);
     EXPECT_LT(solveFor(3.0), 1e-8); // values ×3 (rhs too): same solution only if PETSc saw them
 }
+
+// The tolerances act on OpenFOAM's normalised residual in its own norm (sums of magnitudes),
+// |b − Ax|₁ / (|Ax₀ − A x̄₀|₁ + |b − A x̄₀|₁) with x₀ the initial guess, so that equal tolerances
+// mean equal work with the peer. Recomputed here from the returned solution: the report must give
+// it, and the solve must stop at the tolerance, not short of it (a 2-norm test stops where this
+// residual is still up to √n times larger) nor far beyond it (at most one CG iteration's reduction
+// below it).
+TEST(SparseSolver, StopsOnTheNormalisedOneNormResidual) {
+    const parallel::Communicator comm;
+    const std::int64_t n = 200;
+    const std::int64_t first = comm.rank() * n / comm.size();
+    const std::int64_t last = (comm.rank() + 1) * n / comm.size();
+    std::vector<std::int32_t> start{0};
+    std::vector<std::int64_t> columns;
+    std::vector<double> values;
+    for (std::int64_t i = first; i < last; ++i) {
+        for (std::int64_t j = i - 1; j <= i + 1; ++j)
+            if (j >= 0 && j < n) {
+                columns.push_back(j);
+                values.push_back(j == i ? 2.0 : -1.0);
+            }
+        start.push_back(static_cast<std::int32_t>(columns.size()));
+    }
+    linsolve::SparseSolver solver(comm, first, n, start, columns, "norm_test_");
+    solver.setValues(values);
+    const auto local = static_cast<std::size_t>(last - first);
+    std::vector<double> rhs(local), x(local, 0.0);
+    for (std::size_t r = 0; r < local; ++r) // a smooth load with a spike: both norms differ
+        rhs[r] = 1.0 + (first + static_cast<std::int64_t>(r) == n / 3 ? 50.0 : 0.0);
+    const double tolerance = 1e-6;
+    const linsolve::SolveReport report = solver.solve(rhs, x, {tolerance, 0.0, 1000});
+    ASSERT_TRUE(report.converged) << report.reason;
+    ASSERT_GT(report.iterations, 1);
+
+    std::vector<double> whole(static_cast<std::size_t>(n), 0.0), whole_rhs(whole);
+    for (std::size_t r = 0; r < local; ++r) {
+        whole[static_cast<std::size_t>(first) + r] = x[r];
+        whole_rhs[static_cast<std::size_t>(first) + r] = rhs[r];
+    }
+    comm.sumInPlace(whole);
+    comm.sumInPlace(whole_rhs);
+    // The factor is fixed by the initial guess (as OpenFOAM's): x = 0, so it is |b|₁.
+    double residual = 0.0, factor = 0.0;
+    for (std::int64_t i = 0; i < n; ++i) {
+        double product = 0.0;
+        for (std::int64_t j = i - 1; j <= i + 1; ++j)
+            if (j >= 0 && j < n)
+                product += (j == i ? 2.0 : -1.0) * whole[static_cast<std::size_t>(j)];
+        const double b = whole_rhs[static_cast<std::size_t>(i)];
+        residual += std::abs(b - product);
+        factor += std::abs(b);
+    }
+    const double normalised = residual / factor;
+    // x reaches ~5e3 here, so each b − Ax cancels terms of 1e4 against b ~ 1: ~1e-12 absolute
+    // per row, about 1e-6 of this residual's 1-norm.
+    EXPECT_NEAR(report.final_residual, normalised, 1e-5 * normalised);
+    EXPECT_LE(normalised, tolerance);
+    // CG on this matrix reduces the residual by far less than 1000 per iteration.
+    EXPECT_GT(normalised, 1e-3 * tolerance);
+}
