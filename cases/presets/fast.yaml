@@ -15,12 +15,12 @@ time:
   fluid_dt: 2.0e-3  # 4 times the paper's (heights within 0.1-3.6 % of the study's base at it)
   dem_dt: auto      # the longest DEM step the start-up check allows at the softened moduli
 dem:
-  stiffness_scale: 1.0e-4  # every Young's modulus / 10 000: a DEM step of 4.65e-5 s, not 1e-6
+  # Every Young's modulus / 1000: a DEM step of 1.87e-5 s, not 1e-6. At / 10 000 (4.65e-5 s)
+  # the full inflow pressed case II's held bed into a plug whose beads overlapped by 0.1 r (the
+  # overlap guard) 0.37 s into the flow; at / 1000 the largest overlap stays at 0.012 r. The
+  # study's heights do not depend on the moduli from / 10 000 to / 1 (cases/presets/README.md).
+  stiffness_scale: 1.0e-3
 coupling:
   drag: di_felice   # with Gidaspow's the study's heights stood 17-26 % above the experiment
-  # The full inflow at once lifted case II's held bed as a plug and pressed two beads to the
-  # overlap guard (0.1 r) 0.37 s into the flow; ramped over 0.25 s the largest overlap stayed
-  # at 0.036 r (cases/presets/README.md). The inversion clock still starts at the ramp's start.
-  inlet_ramp_time: 0.25  # s
 output:
   particles_interval: 0.05  # s: 20 snapshots a second instead of 100 (a fifth of the output)
