@@ -73,7 +73,9 @@ def analyse(ctx, threshold=THRESHOLD, smoothing=SMOOTHING):
     result = {"S_ini": s_ini, "S_fin": s_fin, "times": times, "S": s, "threshold": threshold,
               "smoothing": smoothing, "final_window_start": float(times[final][0])}
     span = s_fin - s_ini
-    if not (span > 0) or end <= ctx.flow_start:
+    # Species 1 must end below species 2 (S_fin > 0): a bed that only shifted (a plug held by
+    # the wall) raises S a little and would otherwise cross any threshold of Ψ at once.
+    if not (span > 0 and s_fin > 0) or end <= ctx.flow_start:
         result.update(status="no inversion (species 1 does not end below species 2)",
                       t_inv=math.nan, A=math.nan, sensitivity={}, psi=np.full_like(s, math.nan),
                       psi_smooth=np.full_like(s, math.nan), plateau_std=math.nan)

@@ -150,6 +150,27 @@ def test_inversion_time_of_a_prescribed_inversion(inversion_run):
     assert float(rows[0.9]["A"]) == pytest.approx(9.0 * 0.137 / 0.090, rel=1e-12)
 
 
+def test_a_jammed_bed_does_not_invert(tmp_path):
+    # A bed held by the wall as a plug: it rises by a bead's fraction, the lower layer a little
+    # more than the upper (S = z̄₂ − z̄₁ grows by 0.4 mm), and species 1 stays on top.
+    rng = np.random.default_rng(3)
+    species = np.array([2] * 100 + [1] * 60, dtype=np.int32)
+    radius = np.where(species == 1, 0.003, 0.0024)
+    start = synthetic.deposit(radius, rng)
+    times = np.round(np.arange(-0.5, 10.0 + 0.025, 0.05), 10)
+    lift = np.where(species == 2, 0.0008, 0.0004)
+    frac = np.clip(times / 1.0, 0.0, 1.0)
+    positions = np.repeat(start[None], times.size, axis=0)
+    positions[:, :, 2] += frac[:, None] * lift[None, :]
+    text = synthetic.case_yaml(counts=(60, 100))
+    (tmp_path / "case.yaml").write_text(text, encoding="utf-8")
+    synthetic.write_particles(str(tmp_path / "particles.h5"), times,
+                              np.arange(species.size, dtype=np.int64), species, radius,
+                              positions, text, rng)
+    out = run_cli("inversion", str(tmp_path))
+    assert "no inversion" in out, out
+
+
 def test_distances_of_straight_line_paths(inversion_run):
     start, final = inversion_run["start"], inversion_run["final"]
     straight = np.linalg.norm(final - start, axis=1)
