@@ -908,14 +908,12 @@ void writeSettlingCheckpoint(const parallel::Communicator& comm, CoupledLoop& lo
               << "): " << path;
 }
 
-// The settling stage: still water until the rms particle speed falls below
-// time.rest_velocity (no earlier than 0.1 s after the insertion and after the last species'
-// release, so that a free fall counts, not a bed held still) or
-// time.settle has passed; its monitors in settling.csv, a checkpoint every
-// output.checkpoint_interval. `resumed`: the loop comes from a settling checkpoint and goes on
-// from its time. Returns false when a signal stopped it (after a checkpoint).
 // A fault names the stage and the step's start on the stage's clock: the DEM reports its own
-// clock, which counts from the insertion and so runs ahead of the flow stage's.
+// clock, which counts from the insertion and so runs ahead of the flow stage's. A fault found
+// by one rank (a DEM guard, a particle leaving the tube) leaves the others in a collective of
+// the step, and unwinding would wait for them in the output files' collective close: with
+// several ranks the finding rank reports and aborts here. Every snapshot is flushed when
+// written, so the files keep what was written.
 CouplingStepReport stepInStage(CoupledLoop& loop, const char* stage, std::string_view advice = {}) {
     try {
         return loop.step();
@@ -925,10 +923,20 @@ CouplingStepReport stepInStage(CoupledLoop& loop, const char* stage, std::string
         out << stage << ", fluid step from t = " << loop.time() << " s: " << fault.what();
         if (!advice.empty())
             out << "\n  " << advice;
+        if (loop.comm().size() > 1) {
+            log().error(out.str());
+            loop.comm().abort(exit_fault);
+        }
         throw Fault(out.str());
     }
 }
 
+// The settling stage: still water until the rms particle speed falls below
+// time.rest_velocity (no earlier than 0.1 s after the insertion and after the last species'
+// release, so that a free fall counts, not a bed held still) or
+// time.settle has passed; its monitors in settling.csv, a checkpoint every
+// output.checkpoint_interval. `resumed`: the loop comes from a settling checkpoint and goes on
+// from its time. Returns false when a signal stopped it (after a checkpoint).
 bool settle(const config::Case& c, std::unique_ptr<CoupledLoop>& loop_holder,
             LoadBalancer& balancer, const parallel::Communicator& comm,
             particles::ParticleStore& store, const std::string& run_dir, const RunStart& run_start,

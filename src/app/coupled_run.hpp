@@ -90,6 +90,7 @@ public:
     void rebuildAsRestarted();
 
     Real time() const { return fluid_->time(); }
+    const parallel::Communicator& comm() const { return comm_; }
     // The superficial inflow from the next step on (settling stage, ramp), m/s.
     void setInletVelocity(Real superficial_velocity);
     Real inletVelocity() const { return inlet_velocity_; }

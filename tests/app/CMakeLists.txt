@@ -134,3 +134,16 @@ set_tests_properties(app_single_physics_restart PROPERTIES
 
 # time.dem_dt: auto and dem.stiffness_scale, resolved before a run (no MPI needed).
 tubebed_test(test_app_dem_step SOURCES test_dem_step.cpp DEPENDS app)
+
+# A fault found by one rank of a coupled run: the first landing trips an overlap guard of 1e-4 r
+# on the lower slab's rank only. That rank reports it, naming the stage and both clocks, and
+# the run ends (a rank that unwound into the output files' collective close would wait for the
+# other forever; the timeout catches that).
+add_test(NAME app_fault_one_rank_of_2
+         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe
+                 $<TARGET_FILE:tubebed> run ${PROJECT_SOURCE_DIR}/tests/cases/restart-small.yaml
+                 -o ${CMAKE_CURRENT_BINARY_DIR}/fault-2ranks --set dem.overlap_guard_fraction=1e-4)
+set_tests_properties(app_fault_one_rank_of_2 PROPERTIES
+  LABELS "app;mpi" PROCESSORS 2 TIMEOUT 300 ENVIRONMENT "${TUBEBED_MPI_TEST_ENV}"
+  PASS_REGULAR_EXPRESSION
+  "error \\[rank 0\\]: settling stage, fluid step from t = [0-9.]+ s: DEM stopped at DEM time [0-9.]+ s \\(from the insertion\\): overlap beyond")
