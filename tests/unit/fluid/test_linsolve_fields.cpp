@@ -52,24 +52,37 @@ TEST(LocalMesh, CoversTheMeshOnce) {
     }
 }
 
+// The rows [first, last) of this rank of the n × n 1-D Dirichlet Laplacian (2 on the diagonal,
+// −1 beside it), in the solver's CSR form.
+struct SplitLaplacian {
+    std::int64_t n, first, last;
+    std::vector<std::int32_t> start{0};
+    std::vector<std::int64_t> columns;
+    std::vector<double> values;
+
+    SplitLaplacian(const parallel::Communicator& comm, std::int64_t size)
+        : n(size), first(comm.rank() * size / comm.size()),
+          last((comm.rank() + 1) * size / comm.size()) {
+        for (std::int64_t i = first; i < last; ++i) {
+            for (std::int64_t j = i - 1; j <= i + 1; ++j)
+                if (j >= 0 && j < n) {
+                    columns.push_back(j);
+                    values.push_back(j == i ? 2.0 : -1.0);
+                }
+            start.push_back(static_cast<std::int32_t>(columns.size()));
+        }
+    }
+};
+
 // A 1-D Dirichlet Laplacian split over the ranks: the solver must find the exact solution,
 // and a change of values must reach PETSc while the preconditioner is reused.
 TEST(SparseSolver, SolvesAndFollowsValueUpdates) {
     const parallel::Communicator comm;
-    const std::int64_t n = 200;
-    const std::int64_t first = comm.rank() * n / comm.size();
-    const std::int64_t last = (comm.rank() + 1) * n / comm.size();
-    std::vector<std::int32_t> start{0};
-    std::vector<std::int64_t> columns;
-    std::vector<double> values;
-    for (std::int64_t i = first; i < last; ++i) {
-        for (std::int64_t j = i - 1; j <= i + 1; ++j)
-            if (j >= 0 && j < n) {
-                columns.push_back(j);
-                values.push_back(j == i ? 2.0 : -1.0);
-            }
-        start.push_back(static_cast<std::int32_t>(columns.size()));
-    }
+    SplitLaplacian laplacian(comm, 200);
+    const std::int64_t n = laplacian.n, first = laplacian.first, last = laplacian.last;
+    const auto& start = laplacian.start;
+    const auto& columns = laplacian.columns;
+    auto& values = laplacian.values;
     linsolve::SparseSolver solver(comm, first, n, start, columns, "test_");
     EXPECT_TRUE(solver.directFill());
     solver.setRebuildInterval(0); // never rebuild after the first set-up
@@ -110,20 +123,11 @@ TEST(SparseSolver, SolvesAndFollowsValueUpdates) {
 // below it).
 TEST(SparseSolver, StopsOnTheNormalisedOneNormResidual) {
     const parallel::Communicator comm;
-    const std::int64_t n = 200;
-    const std::int64_t first = comm.rank() * n / comm.size();
-    const std::int64_t last = (comm.rank() + 1) * n / comm.size();
-    std::vector<std::int32_t> start{0};
-    std::vector<std::int64_t> columns;
-    std::vector<double> values;
-    for (std::int64_t i = first; i < last; ++i) {
-        for (std::int64_t j = i - 1; j <= i + 1; ++j)
-            if (j >= 0 && j < n) {
-                columns.push_back(j);
-                values.push_back(j == i ? 2.0 : -1.0);
-            }
-        start.push_back(static_cast<std::int32_t>(columns.size()));
-    }
+    SplitLaplacian laplacian(comm, 200);
+    const std::int64_t n = laplacian.n, first = laplacian.first, last = laplacian.last;
+    const auto& start = laplacian.start;
+    const auto& columns = laplacian.columns;
+    auto& values = laplacian.values;
     linsolve::SparseSolver solver(comm, first, n, start, columns, "norm_test_");
     solver.setValues(values);
     const auto local = static_cast<std::size_t>(last - first);
