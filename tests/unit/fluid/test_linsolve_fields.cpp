@@ -123,13 +123,10 @@ TEST(SparseSolver, SolvesAndFollowsValueUpdates) {
 // below it).
 TEST(SparseSolver, StopsOnTheNormalisedOneNormResidual) {
     const parallel::Communicator comm;
-    SplitLaplacian laplacian(comm, 200);
-    const std::int64_t n = laplacian.n, first = laplacian.first, last = laplacian.last;
-    const auto& start = laplacian.start;
-    const auto& columns = laplacian.columns;
-    auto& values = laplacian.values;
-    linsolve::SparseSolver solver(comm, first, n, start, columns, "norm_test_");
-    solver.setValues(values);
+    const SplitLaplacian a(comm, 200);
+    const std::int64_t n = a.n, first = a.first, last = a.last;
+    linsolve::SparseSolver solver(comm, first, n, a.start, a.columns, "norm_test_");
+    solver.setValues(a.values);
     const auto local = static_cast<std::size_t>(last - first);
     std::vector<double> rhs(local), x(local, 0.0);
     for (std::size_t r = 0; r < local; ++r) // a smooth load with a spike: both norms differ
