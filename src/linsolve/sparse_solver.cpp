@@ -14,7 +14,7 @@ namespace tubebed::linsolve {
 namespace {
 
 // OpenFOAM's normalised residual, in its own norm (sums of magnitudes):
-//   |b − Ax|₁ / (|Ax − A x̄|₁ + |b − A x̄|₁),  x̄ the mean of x.
+//   |b − Ax|₁ / (|Ax₀ − A x̄₀|₁ + |b − A x̄₀|₁),  x₀ the initial guess, x̄₀ its mean.
 // PETSc hands the test the residual's 2-norm, a lower bound of its 1-norm, so the 1-norm (one
 // product with A) is built only once that bound says the solve may have converged.
 struct ConvergenceContext {
@@ -309,7 +309,7 @@ SolveReport SparseSolver::solve(std::span<const double> rhs, std::span<double> x
     context.absolute = tolerances.absolute;
     context.relative = tolerances.relative;
     context.initial = magnitudes[2];
-    const double initial = magnitudes[2];
+    const double initial = context.initial;
 
     SolveReport report;
     report.initial_residual = initial / context.norm_factor;
