@@ -1093,8 +1093,10 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
         if (step > first_step)
             balancer.afterStep(loop_holder, store);
         loop().setInletVelocity(inletVelocityAt(c, loop().time() + loop().fluidTimeStep()));
-        const CouplingStepReport report = stepInStage(
-            loop(), "flow stage", loop().time() < sudden_inflow_window ? sudden_inflow_advice : "");
+        const CouplingStepReport report = stepInStage(loop(), "flow stage",
+                                                      loop().time() < sudden_inflow_window
+                                                          ? std::string_view(sudden_inflow_advice)
+                                                          : std::string_view());
         steps_file.write(report);
         logDebug() << report.format();
         if (output.particlesDue(step))

@@ -309,10 +309,9 @@ SolveReport SparseSolver::solve(std::span<const double> rhs, std::span<double> x
     context.absolute = tolerances.absolute;
     context.relative = tolerances.relative;
     context.initial = magnitudes[2];
-    const double initial = context.initial;
 
     SolveReport report;
-    report.initial_residual = initial / context.norm_factor;
+    report.initial_residual = context.initial / context.norm_factor;
     if (!std::isfinite(report.initial_residual)) {
         report.converged = false;
         report.reason = "non-finite right-hand side or initial guess";
