@@ -240,6 +240,7 @@ void FluidSolver::importState(const State& state) {
         for (std::size_t b = 0; b < mesh_.patch[idx(p)].size(); ++b)
             boundary_flux_[idx(p)][b] = state.face_flux[idx(mesh_.patch[idx(p)].global[b])];
     fluxes_initialised_ = true;
+    pressure_gradient_current_ = false;
     time_ = state.time;
     step_ = state.step;
 }
@@ -366,7 +367,10 @@ StepReport FluidSolver::step() {
 
     double t0 = wallSeconds();
     velocityGradient();
-    scalarGradient(p_, grad_p_, true);
+    // The last corrector leaves the gradient of the pressure it solved; only a state loaded
+    // from outside needs it computed.
+    if (!pressure_gradient_current_)
+        scalarGradient(p_, grad_p_, true);
     assembleMomentum();
     solveMomentum(report);
     report.seconds_momentum = wallSeconds() - t0;
@@ -404,7 +408,9 @@ void FluidSolver::assemblePressureMatrix() {
     for (std::size_t c = 0; c < n_owned_; ++c)
         rD_[c] = eps_[c] * mesh_.volume[c] / diag_mean_[c];
     fields::exchange(mesh_, rD_);
-    std::fill(matrix_values_.begin(), matrix_values_.end(), 0.0);
+    // Every off-diagonal slot belongs to one face, which writes it; the diagonals accumulate.
+    for (std::size_t r = 0; r < n_owned_; ++r)
+        matrix_values_[idx(diag_value_[r])] = 0.0;
     for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
         const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
         const Real w = mesh_.face_weight[f];
@@ -431,6 +437,7 @@ void FluidSolver::assemblePressureMatrix() {
 }
 
 void FluidSolver::pressureCorrectors(StepReport& report) {
+    pressure_gradient_current_ = false;
     double t0 = wallSeconds();
     assemblePressureMatrix();
     report.seconds_pressure_assembly += wallSeconds() - t0;
@@ -439,12 +446,6 @@ void FluidSolver::pressureCorrectors(StepReport& report) {
     for (int corrector = 0; corrector < piso_.correctors(); ++corrector) {
         t0 = wallSeconds();
         computeHbyA();
-        for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
-            const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
-            const Real w = mesh_.face_weight[f];
-            flux_star_[f] =
-                (w * eps_[o] * hbya_[o] + (1 - w) * eps_[n] * hbya_[n]).dot(mesh_.face_area[f]);
-        }
         for (std::size_t i = 0; i < out.size(); ++i) {
             const auto o = idx(out.owner[i]);
             outlet_flux_star_[i] = eps_[o] * hbya_[o].dot(out.area[i]);
@@ -457,7 +458,9 @@ void FluidSolver::pressureCorrectors(StepReport& report) {
             // the cell gradients, which HbyA carries to the face, and (εD)_f times their plain
             // mean. Where εD jumps (a porous plug) the latter makes the face gradients average
             // the cell gradients as the momentum balance does; where εD is smooth it vanishes.
-            // The right-hand side gathers −Σ_f (F* − explicit) − V ∂ε/∂t per owned cell.
+            // The right-hand side gathers −Σ_f (F* − explicit) − V ∂ε/∂t per owned cell. The
+            // first pass also interpolates F* = (ε HbyA)_f·S, in the same face loop.
+            const bool new_flux_star = non_orth == 0;
             for (std::size_t c = 0; c < n_owned_; ++c)
                 rhs_[c] = -mesh_.volume[c] * voidFractionRateOf(c, inv_dt);
             for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
@@ -472,6 +475,9 @@ void FluidSolver::pressureCorrectors(StepReport& report) {
                     coefficient * mesh_.face_correction[f].dot(gradient) +
                     (weighted - coefficient * gradient).dot(mesh_.face_area[f]);
                 nonorth_flux_[f] = explicit_part;
+                if (new_flux_star)
+                    flux_star_[f] = (w * eps_[o] * hbya_[o] + (1 - w) * eps_[n] * hbya_[n])
+                                        .dot(mesh_.face_area[f]);
                 const Real explicit_flux = flux_star_[f] - explicit_part;
                 if (o < n_owned_)
                     rhs_[o] -= explicit_flux;
@@ -540,6 +546,7 @@ void FluidSolver::pressureCorrectors(StepReport& report) {
         fields::exchange(mesh_, u_);
         report.seconds_correction += wallSeconds() - t0;
     }
+    pressure_gradient_current_ = true;
 }
 
 void FluidSolver::pressureFault(const linsolve::SolveReport& solve, int corrector,

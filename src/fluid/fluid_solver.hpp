@@ -177,8 +177,9 @@ private:
     bool use_eps_rate_ = false;
     fields::VectorField particle_velocity_, explicit_force_;
     std::vector<Vec3> grad_p_;
-    std::vector<Real> grad_u_; // 9 per local cell, G[3i+j] = ∂_i u_j
-    fields::ScalarField rD_;   // D = εV/a (local)
+    bool pressure_gradient_current_ = false; // grad_p_ is the Gauss gradient of p_
+    std::vector<Real> grad_u_;               // 9 per local cell, G[3i+j] = ∂_i u_j
+    fields::ScalarField rD_;                 // D = εV/a (local)
     fields::VectorField hbya_;
     std::vector<Real> cell_imbalance_;
 

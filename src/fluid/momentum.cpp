@@ -24,16 +24,17 @@ inline Vec3 componentGradient(const Real* g, int j) {
 }
 
 // Face value of one component by the chosen scheme, given the upwind cell C and downwind D.
-inline Real faceValue(ConvectionScheme scheme, Real phi_c, Real phi_d, Real phi_linear,
-                      const Vec3& grad_c, const Vec3& d, const Vec3& to_face) {
-    switch (scheme) {
-    case ConvectionScheme::upwind:
+// The scheme is a template parameter so that the linear and upwind loops load no geometry.
+template <ConvectionScheme scheme>
+inline Real faceValue(Real phi_c, Real phi_d, Real phi_linear, const Vec3& grad_c, const Vec3& d,
+                      const Vec3& to_face) {
+    if constexpr (scheme == ConvectionScheme::upwind) {
         return phi_c;
-    case ConvectionScheme::linear:
+    } else if constexpr (scheme == ConvectionScheme::linear) {
         return phi_linear;
-    case ConvectionScheme::linear_upwind:
+    } else if constexpr (scheme == ConvectionScheme::linear_upwind) {
         return phi_c + grad_c.dot(to_face);
-    case ConvectionScheme::limited_linear: {
+    } else {
         // OpenFOAM's limitedLinear(1): r = 2 d·∇φ_C / (φ_D − φ_C) − 1, ψ = clamp(2r, 0, 1).
         const Real difference = phi_d - phi_c;
         const Real gradient_term = 2.0 * d.dot(grad_c);
@@ -45,8 +46,6 @@ inline Real faceValue(ConvectionScheme scheme, Real phi_c, Real phi_d, Real phi_
         const Real limiter = std::clamp(2.0 * r, 0.0, 1.0);
         return phi_c + limiter * (phi_linear - phi_c);
     }
-    }
-    return phi_c;
 }
 
 } // namespace
@@ -88,8 +87,8 @@ void FluidSolver::assembleMomentumFaces() {
             for (int j = 0; j < 3; ++j) {
                 const Real phi_c = u_old_[up][j];
                 const Real phi_linear = w * u_old_[o][j] + (1 - w) * u_old_[n][j];
-                const Real value = faceValue(settings_.convection, phi_c, u_old_[down][j],
-                                             phi_linear, componentGradient(g_up, j), d, to_face);
+                const Real value = faceValue<scheme>(phi_c, u_old_[down][j], phi_linear,
+                                                     componentGradient(g_up, j), d, to_face);
                 explicit_owner[j] -= flux * (value - phi_c);
             }
         }
@@ -119,9 +118,8 @@ void FluidSolver::assembleMomentum() {
         source_[c] = time * u_old_[c] + drag * particle_velocity_[c] +
                      (volume * inv_rho) * explicit_force_[c];
     }
-    std::fill(off_.begin(), off_.end(), 0.0);
-    // The face loop is compiled per scheme, so that the linear and upwind loops carry no
-    // limiter or gradient work.
+    // Every off-diagonal slot belongs to one face, which writes it. The face loop is compiled per
+    // scheme, so that the linear and upwind loops carry no limiter or gradient work.
     switch (settings_.convection) {
     case ConvectionScheme::upwind:
         assembleMomentumFaces<ConvectionScheme::upwind>();

@@ -16,13 +16,15 @@ namespace {
 // OpenFOAM's normalised residual, in its own norm (sums of magnitudes):
 //   |b − Ax|₁ / (|Ax₀ − A x̄₀|₁ + |b − A x̄₀|₁),  x₀ the initial guess, x̄₀ its mean.
 // PETSc hands the test the residual's 2-norm, a lower bound of its 1-norm, so the 1-norm (one
-// product with A) is built only once that bound says the solve may have converged.
+// product with A) is built only once that bound, and the 2-norm scaled by the ratio of the two
+// norms last seen, say the solve may have converged.
 struct ConvergenceContext {
     double norm_factor = 1.0; // 1-norm
     double absolute = 0.0;
     double relative = 0.0;
-    double initial = 0.0; // 1-norm of the initial residual
-    double last = 0.0;    // 1-norm of the last residual, or its 2-norm bound while far off
+    double initial = 0.0;    // 1-norm of the initial residual
+    double last = 0.0;       // 1-norm of the last residual, or its 2-norm bound while far off
+    double norm_ratio = 1.0; // 1-norm / 2-norm of the last residual whose 1-norm was built
     bool last_exact = true;
     Vec work = nullptr, residual = nullptr;
 };
@@ -38,13 +40,18 @@ PetscErrorCode normalisedTest(KSP ksp, PetscInt iteration, PetscReal rnorm,
     if (iteration == 0) {
         context->last = context->initial;
         context->last_exact = true;
+        context->norm_ratio = rnorm > 0 ? context->initial / rnorm : 1.0;
         return 0;
     }
     const double absolute_limit = context->absolute * context->norm_factor;
     const double relative_limit = context->relative * context->initial;
+    const double limit = std::max(absolute_limit, relative_limit);
     context->last = rnorm;
     context->last_exact = false;
-    if (rnorm <= std::max(absolute_limit, relative_limit)) {
+    // The ratio of the norms moves by tens of percent between iterations (40–60 on the 32k
+    // tube); a needless 1-norm costs one product with A, a missed stop a whole iteration.
+    constexpr double ratio_margin = 3.0;
+    if (rnorm <= limit && rnorm * context->norm_ratio <= ratio_margin * limit) {
         Vec residual = nullptr;
         PetscErrorCode error = KSPBuildResidual(ksp, context->work, context->residual, &residual);
         if (error)
@@ -55,6 +62,7 @@ PetscErrorCode normalisedTest(KSP ksp, PetscInt iteration, PetscReal rnorm,
             return error;
         context->last = one_norm;
         context->last_exact = true;
+        context->norm_ratio = rnorm > 0 ? one_norm / rnorm : context->norm_ratio;
         if (one_norm <= absolute_limit)
             *reason = KSP_CONVERGED_ATOL;
         else if (one_norm <= relative_limit)
@@ -164,7 +172,9 @@ SparseSolver::SparseSolver(const parallel::Communicator& comm, std::int64_t firs
         check(PCGAMGSetThreshold(pc, &threshold, 1), "PCGAMGSetThreshold");
     }
     check(KSPSetNormType(ksp, KSP_NORM_UNPRECONDITIONED), "KSPSetNormType");
-    check(KSPSetInitialGuessNonzero(ksp, PETSC_TRUE), "KSPSetInitialGuessNonzero");
+    // solve() hands KSP the residual equation A e = b − A x₀, whose right-hand side it has
+    // built anyway, so KSP starts from zero and needs no product of its own.
+    check(KSPSetInitialGuessNonzero(ksp, PETSC_FALSE), "KSPSetInitialGuessNonzero");
     check(KSPSetFromOptions(ksp), "KSPSetFromOptions");
     check(KSPSetConvergenceTest(ksp, normalisedTest, &impl_->context, nullptr),
           "KSPSetConvergenceTest");
@@ -282,7 +292,8 @@ SolveReport SparseSolver::solve(std::span<const double> rhs, std::span<double> x
                                 const Tolerances& tolerances) {
     TUBEBED_ASSERT(rhs.size() == numRows() && x.size() == numRows());
     Impl& impl = *impl_;
-    // x → PETSc, A x, then the normalisation factor from local sums and one reduction.
+    // x → PETSc, A x, then the normalisation factor from local sums and one reduction; the
+    // residual b − A x becomes the right-hand side of the correction e that KSP solves for.
     PetscScalar* array = nullptr;
     check(VecGetArray(impl.solution, &array), "VecGetArray");
     std::copy(x.begin(), x.end(), array);
@@ -325,7 +336,8 @@ SolveReport SparseSolver::solve(std::span<const double> rhs, std::span<double> x
     }
 
     check(VecGetArray(impl.rhs, &array), "VecGetArray");
-    std::copy(rhs.begin(), rhs.end(), array);
+    for (std::size_t r = 0; r < numRows(); ++r)
+        array[r] = rhs[r] - array[r];
     check(VecRestoreArray(impl.rhs, &array), "VecRestoreArray");
     const bool rebuild = !set_up_ || rebuild_requested_ ||
                          (rebuild_interval_ > 0 && updates_since_rebuild_ >= rebuild_interval_);
@@ -366,10 +378,11 @@ SolveReport SparseSolver::solve(std::span<const double> rhs, std::span<double> x
     report.converged = reason > 0;
     report.reason = reason_text ? reason_text : "";
 
-    const PetscScalar* solution = nullptr;
-    check(VecGetArrayRead(impl.solution, &solution), "VecGetArrayRead");
-    std::copy(solution, solution + numRows(), x.begin());
-    check(VecRestoreArrayRead(impl.solution, &solution), "VecRestoreArrayRead");
+    const PetscScalar* correction = nullptr;
+    check(VecGetArrayRead(impl.solution, &correction), "VecGetArrayRead");
+    for (std::size_t r = 0; r < numRows(); ++r)
+        x[r] += correction[r];
+    check(VecRestoreArrayRead(impl.solution, &correction), "VecRestoreArrayRead");
     return report;
 }
 
