@@ -629,8 +629,9 @@ void CoupledLoop::couple(CouplingStepReport& report) {
         }
     }
     ScopedTimer timer("coupling.forces");
-    std::vector<coupling::FluidAtParticle> at;
+    std::vector<coupling::FluidAtParticle>& at = sampled_;
     sampleFluid(at);
+    sampled_ids_.assign(store_.id.begin(), store_.id.begin() + static_cast<std::ptrdiff_t>(n));
     states_.resize(n);
     for (std::size_t i = 0; i < n; ++i) {
         states_[i].diameter = 2 * store_.radius[i];
@@ -664,6 +665,34 @@ void CoupledLoop::couple(CouplingStepReport& report) {
                                                   fluid_->velocity());
         report.balance = last_balance_;
     }
+}
+
+std::string CoupledLoop::describeFluidAt(GlobalId id) const {
+    const auto found = std::find(sampled_ids_.begin(), sampled_ids_.end(), id);
+    if (found == sampled_ids_.end())
+        return {};
+    const auto k = static_cast<std::size_t>(found - sampled_ids_.begin());
+    if (k >= sampled_.size() || k >= forces_.size() || k >= states_.size())
+        return {};
+    const coupling::FluidAtParticle& at = sampled_[k];
+    const coupling::ParticleFluidForce& f = forces_[k];
+    const auto vec = [](const Vec3& v) {
+        std::ostringstream out;
+        out.precision(4);
+        out << '(' << v.x() << ", " << v.y() << ", " << v.z() << ')';
+        return out.str();
+    };
+    std::ostringstream out;
+    out.precision(4);
+    out << "fluid at particle " << id << " over this step (sampled at its start, t = " << time()
+        << " s): eps " << at.eps << ", u_f " << vec(at.velocity) << " m/s, grad p "
+        << vec(at.pressure_gradient) << " Pa/m, Du_f/Dt " << vec(at.material_acceleration)
+        << " m/s², v_p then " << vec(states_[k].velocity) << " m/s; forces: drag " << vec(f.drag)
+        << " N (beta " << f.drag_coefficient << " kg/s), pressure gradient "
+        << vec(f.pressure_gradient) << " N, viscous " << vec(f.viscous) << " N, buoyancy "
+        << vec(f.buoyancy) << " N, virtual mass " << vec(f.virtual_mass_explicit)
+        << " N (added mass " << f.added_mass << " kg)";
+    return out.str();
 }
 
 void CoupledLoop::checkVirtualMassFeedback(const coupling::VoidFractionReport& report) {
@@ -921,6 +950,15 @@ CouplingStepReport stepInStage(CoupledLoop& loop, const char* stage, std::string
         std::ostringstream out;
         out.precision(6);
         out << stage << ", fluid step from t = " << loop.time() << " s: " << fault.what();
+        if (const auto* named = dynamic_cast<const ParticleFault*>(&fault)) {
+            std::vector<GlobalId> ids = named->particles();
+            std::sort(ids.begin(), ids.end());
+            ids.erase(std::unique(ids.begin(), ids.end()), ids.end());
+            constexpr std::size_t most = 4; // the fluid of a handful says where it went wrong
+            for (std::size_t k = 0; k < std::min(most, ids.size()); ++k)
+                if (const std::string fluid = loop.describeFluidAt(ids[k]); !fluid.empty())
+                    out << "\n  " << fluid;
+        }
         if (!advice.empty())
             out << "\n  " << advice;
         if (loop.comm().size() > 1) {

@@ -107,6 +107,9 @@ public:
     // The last fluid forces per owned particle, in the store's order at the time they were
     // computed (valid until the next migration).
     const std::vector<coupling::ParticleFluidForce>& forces() const { return forces_; }
+    // The fluid a particle of this rank felt over the step (sampled at the step's start) and
+    // the forces it gave: one line for a fault's diagnosis, empty when the particle is not here.
+    std::string describeFluidAt(GlobalId id) const;
 
 private:
     void demSubSteps();
@@ -151,6 +154,8 @@ private:
     std::vector<Real> eps_;
     std::vector<coupling::ParticleFluidForce> forces_;
     std::vector<coupling::ParticleState> states_;
+    std::vector<coupling::FluidAtParticle> sampled_; // per owned particle, as forces_
+    std::vector<GlobalId> sampled_ids_;              // the particles of forces_, in order
     coupling::MomentumSources sources_;
     coupling::VoidFractionReport last_void_fraction_;
     bool virtual_mass_feedback_warned_ = false;

@@ -3,8 +3,10 @@
 // prints its one-line message and exits with status 2. Fault is a run that went wrong
 // (instability, solver divergence): it carries a diagnosis and exits with status 3.
 
+#include <cstdint>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace tubebed {
 
@@ -21,6 +23,17 @@ public:
 class Fault : public std::runtime_error {
 public:
     using std::runtime_error::runtime_error;
+};
+
+// A fault that names particles (by id), so that the caller can add what it knows of them.
+class ParticleFault : public Fault {
+public:
+    ParticleFault(const std::string& what, std::vector<std::int64_t> particles)
+        : Fault(what), particles_(std::move(particles)) {}
+    const std::vector<std::int64_t>& particles() const { return particles_; }
+
+private:
+    std::vector<std::int64_t> particles_;
 };
 
 // Internal invariant: a failure here is a bug in tubebed, not in the input.

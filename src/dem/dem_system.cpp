@@ -594,22 +594,27 @@ void DemSystem::checkImpact(Real effective_mass, Real effective_radius, Real eff
            "at most "
         << settings_.impact_guard_fraction * contact_time << " s for this impact";
     unresolved_impact_ = out.str();
+    unresolved_impact_ids_ = {store_.id[i]};
+    if (partner >= 0)
+        unresolved_impact_ids_.push_back(store_.id[static_cast<std::size_t>(partner)]);
 }
 
 void DemSystem::checkGuards() const {
     const auto& s = store_;
     if (!unresolved_impact_.empty())
-        throw Fault(unresolved_impact_);
+        throw ParticleFault(unresolved_impact_, unresolved_impact_ids_);
     if (statistics_.largest_overlap_ratio > settings_.overlap_guard_fraction)
         reportOverlap();
     for (std::size_t i = 0; i < s.numOwned(); ++i) {
         const Real sum = s.position[i].sum() + s.velocity[i].sum() + s.omega[i].sum() +
                          s.force[i].sum() + s.torque[i].sum();
         if (!std::isfinite(sum))
-            throw Fault("DEM stopped at DEM time " + std::to_string(time_) +
-                        " s (from the insertion): non-finite position, velocity, spin, force or "
-                        "torque of " +
-                        describe(s, i, settings_.gravity.norm()));
+            throw ParticleFault(
+                "DEM stopped at DEM time " + std::to_string(time_) +
+                    " s (from the insertion): non-finite position, velocity, spin, force or "
+                    "torque of " +
+                    describe(s, i, settings_.gravity.norm()),
+                {s.id[i]});
     }
 }
 
@@ -624,6 +629,7 @@ void DemSystem::reportOverlap() const {
         << "; the step may be too long for the impact speeds, or particles were placed "
            "overlapping):";
     int reported = 0;
+    std::vector<GlobalId> named;
     for (std::size_t p = 0; p < pairs_.size() && reported < 10; ++p) {
         const auto a = static_cast<std::size_t>(pairs_[p].i);
         const auto b = static_cast<std::size_t>(pairs_[p].j);
@@ -632,6 +638,8 @@ void DemSystem::reportOverlap() const {
         if (ratio > limit) {
             out << "\n  δ/r = " << ratio << " between " << describe(s, a, settings_.gravity.norm())
                 << " and " << describe(s, b, settings_.gravity.norm());
+            named.push_back(s.id[a]);
+            named.push_back(s.id[b]);
             ++reported;
         }
     }
@@ -646,10 +654,11 @@ void DemSystem::reportOverlap() const {
             if (wall_overlaps[w] / r > limit) {
                 out << "\n  δ/r = " << wall_overlaps[w] / r << " between "
                     << describe(s, i, settings_.gravity.norm()) << " and the " << names[w];
+                named.push_back(s.id[i]);
                 ++reported;
             }
     }
-    throw Fault(out.str());
+    throw ParticleFault(out.str(), named);
 }
 
 Real DemSystem::kineticEnergy() const {

@@ -178,6 +178,7 @@ private:
     Real next_release_ = 0; // the next species release after the inverse masses were set, s
     DemStatistics statistics_;
     std::string unresolved_impact_; // the first collision of the step the step cannot resolve
+    std::vector<GlobalId> unresolved_impact_ids_; // its particles (one, at a wall)
 
     particles::VerletList verlet_;
     std::vector<Pair> pairs_;

@@ -109,6 +109,9 @@ expect_status 3 "fault early in the flow stage" "$tubebed" run "$source/tests/ca
 grep -q "^error: flow stage, fluid step from t = [0-9.]* s: DEM stopped at DEM time" "$work/err" ||
   fail "fault in the flow stage: $(head -c 300 "$work/err")"
 grep -q "coupling.inlet_ramp_time ramps it in" "$work/err" || fail "fault early in the flow stage: no advice on the inflow ramp"
+# The beads the guard names come with the fluid they felt and the forces it gave them.
+grep -q "^  fluid at particle [0-9]* over this step (sampled at its start, t = [0-9.e-]* s): eps [0-9.]*, u_f (.*) m/s, .* forces: drag (.*) N (beta [0-9.e-]* kg/s)" "$work/err" ||
+  fail "fault in the flow stage: no fluid at the named particles in $(head -c 600 "$work/err")"
 
 # --restart needs a checkpoint (the DEM-only run above ended at 0.002 s, before its first
 # output.checkpoint_interval, and was not stopped: it wrote none), and --from a coupled case.

@@ -146,11 +146,13 @@ TEST(DemGuards, AnOverlapBeyondTheLimitStopsWithIdsAndPositions) {
     try {
         dem.initialize();
         FAIL() << "the overlap must stop the run";
-    } catch (const Fault& e) {
+    } catch (const ParticleFault& e) {
         const std::string text = e.what();
         EXPECT_NE(text.find("particle 41"), std::string::npos) << text;
         EXPECT_NE(text.find("particle 42"), std::string::npos) << text;
         EXPECT_NE(text.find("overlap_guard_fraction"), std::string::npos) << text;
+        // The ids travel with the fault, so that the coupling can add the fluid at each.
+        EXPECT_EQ(e.particles(), (std::vector<GlobalId>{41, 42}));
     }
 }
 
@@ -165,8 +167,9 @@ TEST(DemGuards, ANonFiniteValueStopsWithTheParticle) {
     try {
         dem.step();
         FAIL() << "a NaN force must stop the run";
-    } catch (const Fault& e) {
+    } catch (const ParticleFault& e) {
         EXPECT_NE(std::string(e.what()).find("particle 7"), std::string::npos) << e.what();
+        EXPECT_EQ(e.particles(), std::vector<GlobalId>{7});
     }
 }
 
