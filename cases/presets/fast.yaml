@@ -24,5 +24,10 @@ dem:
   stiffness_scale: 1.0e-3
 coupling:
   drag: di_felice   # with Gidaspow's the study's heights stood 17-26 % above the experiment
+  # The drag's -beta v_p implicit in every DEM sub-step. Held explicitly over a fluid step of
+  # 2e-3 s on this mesh (as CFDEM, and the paper's settings), the pressure drop of case II's
+  # first second of flow swung by +-6 kPa about the bed's 1.7 kPa and grew until beads met at
+  # the overlap guard (cases/presets/README.md); semi-implicit, it swung by +-0.5 kPa.
+  drag_treatment: semi_implicit
 output:
   particles_interval: 0.05  # s: 20 snapshots a second instead of 100 (a fifth of the output)
