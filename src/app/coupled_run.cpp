@@ -695,6 +695,36 @@ std::string CoupledLoop::describeFluidAt(GlobalId id) const {
     return out.str();
 }
 
+std::string CoupledLoop::explicitDragAdvice(const std::vector<GlobalId>& ids) const {
+    // In a fluidized bed the liquid carries about a bead's buoyant weight; ten times it means
+    // the liquid threw the bead, as the held drag and pressure gradient did in case II's first
+    // second at a fluid step of 2e-3 s (cases/presets/README.md).
+    constexpr Real thrown = 10.0;
+    if (semi_implicit_drag_ || frozen_)
+        return {};
+    const Real g = force_settings_.gravity.norm();
+    Real largest = 0;
+    for (GlobalId id : ids) {
+        const auto found = std::find(sampled_ids_.begin(), sampled_ids_.end(), id);
+        const auto k = static_cast<std::size_t>(found - sampled_ids_.begin());
+        if (found == sampled_ids_.end() || k >= forces_.size())
+            continue;
+        for (std::size_t i = 0; i < store_.numOwned(); ++i)
+            if (store_.id[i] == id && store_.mass[i] > 0 && g > 0)
+                largest = std::max(largest, forces_[k].held().norm() / (store_.mass[i] * g));
+    }
+    if (!(largest > thrown))
+        return {};
+    std::ostringstream out;
+    out.precision(3);
+    out << "the fluid pushed these beads with up to " << largest
+        << " times their weight, held over the fluid step of " << fluid_dt_
+        << " s with the drag explicit (coupling.drag_treatment: explicit): the bed and the "
+           "liquid can swing into each other; coupling.drag_treatment: semi_implicit or a "
+           "shorter time.fluid_dt damps it";
+    return out.str();
+}
+
 void CoupledLoop::checkVirtualMassFeedback(const coupling::VoidFractionReport& report) {
     // Where the particles' added mass C ρ_f (1 − ε) V exceeds the cell's own fluid mass ε ρ_f V,
     // the virtual mass couples the accelerations of the two phases with a gain C (1 − ε)/ε > 1,
@@ -958,6 +988,8 @@ CouplingStepReport stepInStage(CoupledLoop& loop, const char* stage, std::string
             for (std::size_t k = 0; k < std::min(most, ids.size()); ++k)
                 if (const std::string fluid = loop.describeFluidAt(ids[k]); !fluid.empty())
                     out << "\n  " << fluid;
+            if (const std::string drag = loop.explicitDragAdvice(ids); !drag.empty())
+                out << "\n  " << drag;
         }
         if (!advice.empty())
             out << "\n  " << advice;

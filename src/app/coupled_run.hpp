@@ -110,6 +110,9 @@ public:
     // The fluid a particle of this rank felt over the step (sampled at the step's start) and
     // the forces it gave: one line for a fault's diagnosis, empty when the particle is not here.
     std::string describeFluidAt(GlobalId id) const;
+    // Advice when the drag is held explicitly and the fluid pushed a named particle of this
+    // rank with more than ten times its weight; empty otherwise.
+    std::string explicitDragAdvice(const std::vector<GlobalId>& ids) const;
 
 private:
     void demSubSteps();
