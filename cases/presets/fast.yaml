@@ -1,10 +1,9 @@
 # Preset `fast`: cheap settings from the speed-against-accuracy study (cases/preview/
 # SPEED-ACCURACY.md) whose bed heights after the inversion stay within 10 % of the experiment
 # on the study's case I at 0.164 m/s (z_top -2.4 %, z_int +6.7 %), and on 6 of the paper's 9
-# runs (means -0.8 % and +7.0 %; the interface at 0.137 m/s stands high: cases/presets/README.md).
-# Case II's 21 s took about 153 s on 2 ranks here at moduli / 10 000, about 19 times less than
-# the paper's settings. With the alumina held, case II's first second of flow can press beads
-# to the overlap guard (cases/presets/README.md): not yet dependable there.
+# runs (means -0.9 % and +6.2 %; the interface at 0.137 m/s stands high: cases/presets/README.md).
+# All nine finish and invert. Case II's 21 s take about 2.2 minutes on 2 ranks here
+# (jobs/bench/preset.sh fast II-0.164 2).
 # Apply it after a case file with the real materials:
 #   base: [../paper/II-0.164.yaml, ../presets/fast.yaml]
 # Its keys, and why each:
