@@ -69,18 +69,35 @@ void gaussGradient(const fields::LocalMesh& mesh, std::span<const Real> phi, boo
 void materialAcceleration(const fields::LocalMesh& mesh, const fields::VectorField& u,
                           const fields::VectorField& u_old, Real dt,
                           fields::VectorField& material) {
+    // The three components' Gauss gradients (zero-gradient boundaries) in one pass over the
+    // faces: the same sums, term for term, as three passes of gaussGradient.
     const auto owned = idx(mesh.numOwned()), local = idx(mesh.numLocal());
-    std::vector<Real> component(local);
-    std::array<std::vector<Vec3>, 3> gradient; // gradient[j] = ∇u_j
-    for (int j = 0; j < 3; ++j) {
-        for (std::size_t c = 0; c < local; ++c)
-            component[c] = u[c][j];
-        gaussGradient(mesh, component, false, gradient[static_cast<std::size_t>(j)]);
+    std::vector<Vec3> gradient(3 * local, Vec3::Zero()); // gradient[3c + j] = ∇u_j at c
+    for (std::size_t f = 0; f < mesh.numFaces(); ++f) {
+        const auto o = idx(mesh.face_owner[f]), n = idx(mesh.face_neighbour[f]);
+        const Real w = mesh.face_weight[f];
+        for (std::size_t j = 0; j < 3; ++j) {
+            const Vec3 flux =
+                (w * u[o][static_cast<int>(j)] + (1 - w) * u[n][static_cast<int>(j)]) *
+                mesh.face_area[f];
+            if (o < owned)
+                gradient[3 * o + j] += flux;
+            if (n < owned)
+                gradient[3 * n + j] -= flux;
+        }
+    }
+    for (int p = 0; p < mesh::num_patches; ++p) {
+        const fields::BoundaryFaces& faces = mesh.patch[static_cast<std::size_t>(p)];
+        for (std::size_t b = 0; b < faces.size(); ++b) {
+            const auto c = idx(faces.owner[b]);
+            for (std::size_t j = 0; j < 3; ++j)
+                gradient[3 * c + j] += u[c][static_cast<int>(j)] * faces.area[b];
+        }
     }
     for (std::size_t c = 0; c < owned; ++c) {
         Vec3 convection;
-        for (int j = 0; j < 3; ++j)
-            convection[j] = u[c].dot(gradient[static_cast<std::size_t>(j)][c]);
+        for (std::size_t j = 0; j < 3; ++j)
+            convection[static_cast<int>(j)] = u[c].dot(gradient[3 * c + j] / mesh.volume[c]);
         material[c] = (u[c] - u_old[c]) / dt + convection;
     }
 }
