@@ -684,13 +684,20 @@ void CoupledLoop::couple(CouplingStepReport& report) {
     }
 }
 
-std::string CoupledLoop::describeFluidAt(GlobalId id) const {
+std::optional<std::size_t> CoupledLoop::sampledIndex(GlobalId id) const {
     const auto found = std::find(sampled_ids_.begin(), sampled_ids_.end(), id);
-    if (found == sampled_ids_.end())
-        return {};
     const auto k = static_cast<std::size_t>(found - sampled_ids_.begin());
-    if (k >= sampled_.size() || k >= forces_.size() || k >= states_.size())
+    if (found == sampled_ids_.end() || k >= sampled_.size() || k >= forces_.size() ||
+        k >= states_.size())
+        return std::nullopt;
+    return k;
+}
+
+std::string CoupledLoop::describeFluidAt(GlobalId id) const {
+    const std::optional<std::size_t> index = sampledIndex(id);
+    if (!index)
         return {};
+    const std::size_t k = *index;
     const coupling::FluidAtParticle& at = sampled_[k];
     const coupling::ParticleFluidForce& f = forces_[k];
     const auto vec = [](const Vec3& v) {
@@ -722,13 +729,12 @@ std::string CoupledLoop::explicitDragAdvice(const std::vector<GlobalId>& ids) co
     const Real g = force_settings_.gravity.norm();
     Real largest = 0;
     for (GlobalId id : ids) {
-        const auto found = std::find(sampled_ids_.begin(), sampled_ids_.end(), id);
-        const auto k = static_cast<std::size_t>(found - sampled_ids_.begin());
-        if (found == sampled_ids_.end() || k >= forces_.size())
+        const std::optional<std::size_t> k = sampledIndex(id);
+        if (!k)
             continue;
         for (std::size_t i = 0; i < store_.numOwned(); ++i)
             if (store_.id[i] == id && store_.mass[i] > 0 && g > 0)
-                largest = std::max(largest, forces_[k].held().norm() / (store_.mass[i] * g));
+                largest = std::max(largest, forces_[*k].held().norm() / (store_.mass[i] * g));
     }
     if (!(largest > thrown))
         return {};

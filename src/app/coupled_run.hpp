@@ -32,6 +32,7 @@
 #include "particles/store.hpp"
 
 #include <memory>
+#include <optional>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -126,6 +127,8 @@ private:
     void restoreParticles(const io::CheckpointData& data);
     void restoreFluid(const io::CheckpointData& data);
     void sampleFluid(std::vector<coupling::FluidAtParticle>& fluid_at_particles);
+    // The index of a particle of this rank in forces_ and sampled_, if it was there.
+    std::optional<std::size_t> sampledIndex(GlobalId id) const;
 
     const config::Case& case_;
     const Domain& domain_;
