@@ -45,6 +45,10 @@ target_include_directories(tubebed_metis SYSTEM INTERFACE ${METIS_INCLUDE_DIR})
 target_link_libraries(tubebed_metis INTERFACE ${METIS_LIBRARY})
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# The void fraction's dense kernel products go to the system's BLAS (CBLAS interface, which
+# Debian merges into libblas.so); with OpenBLAS installed (libopenblas0-serial, the
+# alternative jobs/install-deps.sh installs) it runs the machine's vector kernels.
+find_package(BLAS REQUIRED)
 find_package(yaml-cpp REQUIRED)
 
 # ---- warnings ----
