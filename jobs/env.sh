@@ -7,6 +7,8 @@ export OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1
 export OMPI_MCA_rmaps_base_oversubscribe=1
 # Keep PETSc/BLAS from spawning threads on top of the MPI ranks.
 export OMP_NUM_THREADS=${OMP_NUM_THREADS:-1}
+# The same for a threaded OpenBLAS (install-deps installs the serial one).
+export OPENBLAS_NUM_THREADS=${OPENBLAS_NUM_THREADS:-1}
 
 # The first python3 on PATH may lack numpy/h5py/matplotlib; Debian's has them.
 tubebed_python() {
