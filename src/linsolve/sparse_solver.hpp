@@ -30,9 +30,13 @@ struct SolverDefaults {
     std::string ksp_type = "cg";
     std::string pc_type = "gamg";
     // GAMG's strength threshold (used when the preconditioner is GAMG). On the tube's
-    // anisotropic cells (axial 4.5 mm, lateral ≈ 1 mm) 0.05 keeps the aggregates within
-    // layers, which cuts the iterations per solve about threefold against the default 0.
-    double gamg_threshold = 0.05;
+    // anisotropic cells (axial 4.5 mm, lateral 1–2.5 mm) it keeps the aggregates within layers,
+    // which cuts the iterations per solve about threefold against the default 0. 0.1 against
+    // 0.05: the same single-phase iterations and, over 1 s of case II's flow on 2 ranks, 16.5
+    // instead of 20.8 V-cycles per step on 320 cells per layer, 12.6 instead of 18.1 on 80 and
+    // 16.7 instead of 19.8 on 180; on 320 the count falls off a cliff above 0.12–0.15, where
+    // connections within a layer start to drop (jobs/bench/README.md).
+    double gamg_threshold = 0.1;
     // Options set under the solver's prefix unless the database already has them (so the
     // command line and the case file override them). For GAMG: one symmetric SOR sweep as the
     // level smoother instead of two Chebyshev iterations, which on tube-32k cut the V-cycles
