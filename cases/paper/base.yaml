@@ -57,6 +57,11 @@ coupling:
   pressure_gradient_force: true
   viscous_force: true
 
+parallel:
+  # The bed fills the lower fluid slab: its DEM sub-steps run on slabs cut by particle count
+  # (on 2 ranks: 80 instead of 88.5 wall s per simulated second of case II, jobs/bench/README.md).
+  dem_partition: particles
+
 output:
   particles_interval: 0.01  # s
   fields_interval: 0.1      # s

@@ -39,6 +39,10 @@ fi
 for config in "${configs[@]}"; do
     read -r ranks balance <<<"$config"
     tag="$ranks-$balance"
+    # The measured balance times the DEM on the fluid's slabs (cases/paper/base.yaml runs it on
+    # slabs of its own, parallel.dem_partition: particles).
+    dem_args=()
+    [[ "$balance" == measured ]] && dem_args=(--set parallel.dem_partition=fluid)
     echo
     echo "== $ranks rank(s), balance $balance =="
     # shellcheck disable=SC2086
@@ -46,7 +50,7 @@ for config in "${configs[@]}"; do
         "${from_args[@]}" --set time.settle=0 --set "time.end=$sim_time" \
         --set 'species[1].release_time=0' \
         --set output.particles_interval=0.01 --set output.fields_interval=0.1 \
-        --set "parallel.balance=$balance" ${EXTRA:-} >"$work/out-$tag.txt" 2>&1
+        --set "parallel.balance=$balance" "${dem_args[@]}" ${EXTRA:-} >"$work/out-$tag.txt" 2>&1
     sed -n '/^timers/,$p' "$work/out-$tag.txt"
     grep -E '^balance at' "$work/out-$tag.txt" || true
     # Wall time of the stepping from monitor.csv (set-up excluded): last row against the first.

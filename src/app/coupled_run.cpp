@@ -16,6 +16,7 @@
 #include "io/monitor.hpp"
 #include "io/particle_writer.hpp"
 #include "parallel/migration.hpp"
+#include "parallel/partition.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -25,6 +26,7 @@
 #include <fstream>
 #include <limits>
 #include <optional>
+#include <span>
 #include <sstream>
 #include <string_view>
 
@@ -303,6 +305,17 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
     const bool code_form = force_settings_.virtual_mass_form == coupling::VirtualMassForm::code;
     implicit_added_mass_ = force_settings_.virtual_mass && vm_treatment != "explicit" && code_form;
     semi_implicit_drag_ = c.coupling.drag_treatment == "semi_implicit";
+    if (c.parallel.dem_partition != "fluid" && c.parallel.dem_partition != "particles")
+        throw InputError(c.source_path + ": parallel.dem_partition = '" + c.parallel.dem_partition +
+                         "' (valid: fluid, particles)");
+    if (c.parallel.dem_partition == "particles" && c.parallel.balance != "cells")
+        throw InputError(c.source_path +
+                         ": parallel.dem_partition = 'particles' needs parallel.balance = "
+                         "'cells' (not '" +
+                         c.parallel.balance +
+                         "'): the measured balance times the DEM on the "
+                         "fluid's slabs");
+    separate_dem_ = c.parallel.dem_partition == "particles" && comm_.size() > 1;
 
     // ---- DEM
     const Real tube_radius = domain.mesh.wallRadius();
@@ -504,12 +517,14 @@ Real inletVelocityAt(const config::Case& c, Real time) {
     return c.fluid.inlet_velocity * std::max<Real>(0, time) / ramp;
 }
 
-void CoupledLoop::migrateToOwners() {
+void CoupledLoop::migrateToOwners(const parallel::Partition* partition) {
     ScopedTimer timer("dem.migrate");
     store_.clearGhosts();
+    const parallel::Partition& owners = partition != nullptr ? *partition : domain_.partition;
     std::vector<int> destination(store_.numOwned());
     for (std::size_t i = 0; i < store_.numOwned(); ++i) {
-        destination[i] = domain_.ownerOf(store_.position[i]);
+        const GlobalId cell = domain_.mesh.locateNearest(store_.position[i]);
+        destination[i] = cell < 0 ? -1 : owners.owner[static_cast<std::size_t>(cell)];
         if (destination[i] < 0) {
             const Vec3& x = store_.position[i];
             throw Fault("particle " + std::to_string(store_.id[i]) + " left the tube at (" +
@@ -520,6 +535,39 @@ void CoupledLoop::migrateToOwners() {
     parallel::migrate(comm_, store_, destination);
 }
 
+void CoupledLoop::updateDemPartition() {
+    const mesh::Mesh& mesh = domain_.mesh;
+    const auto& layer_z = mesh.layerZ();
+    const int layers = mesh.numLayers();
+    // Per layer, the particles whose centres lie in it; an empty layer costs a thousandth of a
+    // particle, so that cuts through empty stretches still split the cells evenly.
+    std::vector<double> cost(static_cast<std::size_t>(layers), 0.0);
+    for (std::size_t i = 0; i < store_.numOwned(); ++i) {
+        const auto above = std::upper_bound(layer_z.begin(), layer_z.end(), store_.position[i].z());
+        const auto layer = std::clamp<std::ptrdiff_t>(above - layer_z.begin() - 1, 0, layers - 1);
+        cost[static_cast<std::size_t>(layer)] += 1;
+    }
+    comm_.sumInPlace(std::span<double>(cost));
+    for (double& c : cost)
+        c += 1e-3;
+    const int cells_per_layer = static_cast<int>(mesh.cellsPerLayer());
+    parallel::Partition next =
+        parallel::partitionSlabs(layers, cells_per_layer, cost, comm_.size());
+    if (dem_regions_ && next.owner == dem_partition_.owner)
+        return;
+    std::ostringstream cuts;
+    for (int part = 0; part < next.num_parts; ++part) {
+        const parallel::LayerRange range = parallel::slabLayers(next, cells_per_layer, part);
+        cuts << (part > 0 ? " " : "") << "[" << range.first << "," << range.last << ")";
+    }
+    (dem_regions_ ? logDebug() : logInfo())
+        << "dem: sub-steps on slabs of their own, cut by the particles per layer: layers "
+        << cuts.str() << " (parallel.dem_partition: particles)";
+    dem_partition_ = std::move(next);
+    dem_regions_ = std::make_unique<parallel::GhostRegions>(
+        comm_, dem_partition_, domain_.cell_boxes, dem_->interactionRange());
+}
+
 void CoupledLoop::demSubSteps() {
     if (frozen_)
         return;
@@ -528,6 +576,19 @@ void CoupledLoop::demSubSteps() {
     for (std::size_t i = 0; i < store_.numOwned(); ++i)
         start_velocity.emplace(store_.id[i], store_.velocity[i]);
     const Real range = dem_->interactionRange();
+    const parallel::Partition* dem_owners = separate_dem_ ? &dem_partition_ : nullptr;
+    const parallel::GhostRegions* dem_regions = regions_.get();
+    if (separate_dem_) {
+        // Off the fluid's slabs onto the DEM's own for the sub-steps (a bed inside one fluid
+        // slab would leave the other ranks idle), and back for the coupling below.
+        updateDemPartition();
+        dem_regions = dem_regions_.get();
+        dem_->storeHistory();
+        migrateToOwners(dem_owners);
+        ScopedTimer timer("dem.ghosts");
+        *ghosts_ = parallel::GhostPlan::build(comm_, store_, *dem_regions, range);
+        dem_->rebuildNeighbours();
+    }
     for (int sub = 0; sub < sub_steps_; ++sub) {
         {
             ScopedTimer timer("dem.step");
@@ -535,9 +596,9 @@ void CoupledLoop::demSubSteps() {
         }
         if (comm_.max(dem_->needsRebuild() ? 1 : 0) != 0) {
             dem_->storeHistory();
-            migrateToOwners();
+            migrateToOwners(dem_owners);
             ScopedTimer timer("dem.ghosts");
-            *ghosts_ = parallel::GhostPlan::build(comm_, store_, *regions_, range);
+            *ghosts_ = parallel::GhostPlan::build(comm_, store_, *dem_regions, range);
             dem_->rebuildNeighbours();
         } else {
             ScopedTimer timer("dem.ghosts");
@@ -545,6 +606,16 @@ void CoupledLoop::demSubSteps() {
         }
         ScopedTimer timer("dem.step");
         dem_->finishStep();
+    }
+    if (separate_dem_) {
+        // The contact network of the last sub-step for the output, the shear history into the
+        // store, and every particle back on the fluid's slabs with lists as after a rebuild.
+        dem_->keepContacts();
+        dem_->storeHistory();
+        migrateToOwners();
+        ScopedTimer timer("dem.ghosts");
+        *ghosts_ = parallel::GhostPlan::build(comm_, store_, *regions_, range);
+        dem_->rebuildNeighbours();
     }
     // A particle that changed rank during the step has no start velocity here: its fluid share
     // of the added mass uses zero acceleration for one step.
@@ -695,6 +766,10 @@ std::optional<std::size_t> CoupledLoop::sampledIndex(GlobalId id) const {
 
 std::string CoupledLoop::describeFluidAt(GlobalId id) const {
     const std::optional<std::size_t> index = sampledIndex(id);
+    if (!index && separate_dem_)
+        return "fluid at particle " + std::to_string(id) +
+               ": sampled on the rank of its fluid cell, not this one (parallel.dem_partition: "
+               "particles runs the DEM on slabs of its own; with fluid this line names it)";
     if (!index)
         return {};
     const std::size_t k = *index;

@@ -123,7 +123,12 @@ private:
     void checkExplicitStability() const;
     // Warns (once) where the fluid's share of the virtual mass can make the fluid oscillate.
     void checkVirtualMassFeedback(const coupling::VoidFractionReport& report);
-    void migrateToOwners();
+    // Every particle to the rank that owns the cell holding its centre in `partition` (the
+    // fluid's unless given).
+    void migrateToOwners(const parallel::Partition* partition = nullptr);
+    // parallel.dem_partition = particles: slabs cut by the particles' count per layer, renewed
+    // with their regions when the cuts move. Collective.
+    void updateDemPartition();
     void restoreParticles(const io::CheckpointData& data);
     void restoreFluid(const io::CheckpointData& data);
     void sampleFluid(std::vector<coupling::FluidAtParticle>& fluid_at_particles);
@@ -139,6 +144,9 @@ private:
     std::unique_ptr<dem::DemSystem> dem_;
     std::unique_ptr<parallel::GhostRegions> regions_;
     std::unique_ptr<parallel::GhostPlan> ghosts_;
+    bool separate_dem_ = false; // the DEM sub-steps on slabs of their own (dem_partition_)
+    parallel::Partition dem_partition_;
+    std::unique_ptr<parallel::GhostRegions> dem_regions_;
 
     parallel::HaloPlan plan_;
     std::unique_ptr<fields::LocalMesh> local_;

@@ -530,6 +530,12 @@ const Schema<Case>& caseSchema() {
                "(deterministic); measured, equal measured cost (fluid cells and particles, timed "
                "by the run itself), moved when the bed changes. Results then depend on the "
                "partition at the solver tolerance, not bitwise reproducible.");
+        s.text("parallel.dem_partition", TUBEBED_MEMBER(parallel.dem_partition), "fluid",
+               "Where the DEM sub-steps of a coupled run on several ranks run: fluid, on the "
+               "fluid's cells (each particle on the rank of the cell holding its centre); "
+               "particles, on slabs of their own cut by particle count each fluid step, so that "
+               "a bed inside one fluid slab shares its DEM among the ranks (the particles "
+               "return for the coupling). Needs parallel.balance = cells.");
         s.real("parallel.rebalance_interval", TUBEBED_MEMBER(parallel.rebalance_interval), 0.25,
                greaterThan(0), "s",
                "balance measured: simulated time between checks of the measured balance (the "

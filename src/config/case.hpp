@@ -158,6 +158,7 @@ struct ParallelConfig {
     int halo_depth = 0;
     Real ghost_distance = 0;     // 0: the largest particle diameter
     std::string balance;         // cells or measured
+    std::string dem_partition;   // fluid or particles
     Real rebalance_interval = 0; // s
     Real rebalance_threshold = 0;
     bool operator==(const ParallelConfig&) const = default;

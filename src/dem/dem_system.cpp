@@ -125,8 +125,13 @@ void DemSystem::contacts(std::vector<std::array<GlobalId, 2>>& pairs,
     pairs.clear();
     force.clear();
     const std::size_t num_owned = store_.numOwned();
-    if (active_.size() != pairs_.size())
-        return; // the lists were rebuilt since the last force computation
+    if (active_.size() != pairs_.size()) { // the lists were rebuilt since the last forces
+        if (contacts_kept_) {
+            pairs = kept_pairs_;
+            force = kept_force_;
+        }
+        return;
+    }
     for (std::size_t p = 0; p < pairs_.size(); ++p) {
         const auto a = static_cast<std::size_t>(pairs_[p].i);
         if (!active_[p] || a >= num_owned)
@@ -140,6 +145,12 @@ void DemSystem::contacts(std::vector<std::array<GlobalId, 2>>& pairs,
                 pairs.push_back({store_.id[i], -1 - static_cast<GlobalId>(w)});
                 force.push_back(f);
             }
+}
+
+void DemSystem::keepContacts() {
+    contacts_kept_ = false;
+    contacts(kept_pairs_, kept_force_);
+    contacts_kept_ = true;
 }
 
 void DemSystem::beginStep() {
@@ -566,6 +577,7 @@ void DemSystem::computeForcesWith() {
     }
     statistics_.largest_overlap_ratio = largest_ratio;
     history_stored_ = false;
+    contacts_kept_ = false;
 }
 
 void DemSystem::checkImpact(Real effective_mass, Real effective_radius, Real effective_youngs,

@@ -120,6 +120,10 @@ public:
     // particle): the two ids (a wall is tube_wall_id, bottom_wall_id or top_wall_id) and the
     // magnitude of the contact force, N.
     void contacts(std::vector<std::array<GlobalId, 2>>& pairs, std::vector<Real>& force) const;
+    // Keeps the contact network of the last force computation by particle id, so that
+    // contacts() still reports it after the particles migrate and the lists are rebuilt (until
+    // the next force computation).
+    void keepContacts();
 
 private:
     struct Pair {
@@ -204,6 +208,9 @@ private:
     std::vector<Vec3> wall_shear_;       // their δ_t (the store's copy: storeHistory)
     std::vector<Real> wall_force_;       // |F| of the 3 wall contacts per owned particle
     mutable bool history_stored_ = true; // the store's history is the pair list's
+    std::vector<std::array<GlobalId, 2>> kept_pairs_; // keepContacts()
+    std::vector<Real> kept_force_;
+    bool contacts_kept_ = false;
 };
 
 } // namespace tubebed::dem

@@ -83,7 +83,9 @@ set(partition_dirs "")
 # `balanced`: 2 slab ranks with the measured load balance, forced to move its cuts at the first
 # check (step 25) and to judge them 20 steps later: a rebuild mid-run must not change the run
 # beyond the solver tolerance either.
-foreach(layout np1 slab metis balanced)
+# `demslabs`: 2 slab ranks whose DEM sub-steps run on slabs of their own, cut by particle count
+# (parallel.dem_partition: particles): the particles migrate there and back every fluid step.
+foreach(layout np1 slab metis balanced demslabs)
   set(dir ${CMAKE_CURRENT_BINARY_DIR}/partition-${layout})
   list(APPEND partition_dirs ${dir})
   set(extra "")
@@ -95,6 +97,10 @@ foreach(layout np1 slab metis balanced)
     set(partitioner slab)
     set(extra --set parallel.balance=measured --set parallel.rebalance_threshold=1.0001
               --set parallel.rebalance_interval=0.01)
+  elseif(layout STREQUAL demslabs)
+    set(ranks 2)
+    set(partitioner slab)
+    set(extra --set parallel.dem_partition=particles)
   else()
     set(ranks 2)
     set(partitioner ${layout})

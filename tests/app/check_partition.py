@@ -19,6 +19,10 @@ ranks (tests/app/CMakeLists.txt). Usage: check_partition.py REFERENCE_DIR OTHER_
   1.2e-8, 1.1e-7, 1.9e-4 with two rebuilds): a rebuild that lost state (contact history, held
   forces, the previous velocity) has to stand out from that partition noise by a factor 10 to
   fail it. Its log must show the rebuild, or the check would test nothing.
+- A run whose DEM sub-steps run on slabs of their own (parallel.dem_partition: particles; its
+  log names the DEM's cuts, which must differ from the fluid's halves): the same bounds as the
+  2-rank runs. The particles go there and back every fluid step, so their order in the store
+  changes, and with it the order of the sums over particles (round-off, like a partition).
 - The whole run (monitor.csv, last 0.1 s): the mean z_top and z_int agree within 2 % (the
   issue's bound): by then the DEM's chaos has amplified those differences into a different
   but statistically equal bed.
@@ -54,6 +58,12 @@ def main(reference, others):
             balanced = "rebalanced" in handle.read()
         if "balanced" in other and not balanced:
             failures.append(f"{other}: the log shows no rebalance")
+        if "demslabs" in other:
+            with open(f"{other}/log.txt", encoding="utf-8") as handle:
+                cuts = [line for line in handle if "sub-steps on slabs of their own" in line]
+            # The DEM's own slabs must differ from the fluid's halves, or nothing migrated.
+            if not cuts or all("[0,25) [25,50)" in line for line in cuts):
+                failures.append(f"{other}: the log shows no DEM slabs apart from the fluid's")
         count = 60 if balanced else 20
         found = deviations(other, count)
         if balanced:

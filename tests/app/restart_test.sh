@@ -64,6 +64,19 @@ for ranks in 1 2; do
   compare "$work/full-$ranks" "$work/restart-$ranks" bitwise || fail "restart on $ranks ranks differs"
 done
 
+# 1b. the same on 2 ranks with the DEM on slabs of its own (parallel.dem_partition: particles):
+#     the particles go there and back every fluid step, and a restart must find them in the order
+#     the run had
+run 2 -o "$work/full-2p" --set parallel.dem_partition=particles >"$work/full-2p.out" 2>&1 ||
+  fail "full run on 2 ranks, DEM on its own slabs"
+grep -q "slabs of their own" "$work/full-2p/log.txt" || fail "no DEM slabs in the log"
+cp -r "$work/full-2p" "$work/restart-2p"
+run 2 --restart "$work/restart-2p" --set parallel.dem_partition=particles \
+  >"$work/restart-2p.out" 2>&1 ||
+  fail "restart on 2 ranks, DEM on its own slabs"
+grep -q "slabs of their own" "$work/restart-2p.out" || fail "no DEM slabs in the restart"
+compare "$work/full-2p" "$work/restart-2p" bitwise || fail "restart with the DEM's slabs differs"
+
 # 2. a 2-rank checkpoint continued on 1 rank (row 101 of coupling.csv: step 101)
 cp -r "$work/full-2" "$work/other-count"
 run 1 --restart "$work/other-count" >"$work/other-count.out" 2>&1 || fail "restart 2 -> 1 ranks"

@@ -17,3 +17,5 @@ output:
   particles_interval: 0.05
   fields_interval: 0.25
   monitor_interval: 0.005
+parallel:
+  dem_partition: fluid  # the layouts test the fluid's partitions; `demslabs` sets particles
