@@ -67,8 +67,12 @@ struct Tallies {
 // pieces of one cell are summed in the order they come) and to the tally of where it lies.
 void addPiece(const Located& located, Real volume, std::vector<std::pair<GlobalId, Real>>& out,
               Tallies& tallies) {
-    const auto same = std::find_if(out.begin(), out.end(),
-                                   [&](const auto& piece) { return piece.first == located.cell; });
+    // Neighbouring points mostly share a cell: the last piece first, then the rest.
+    const auto same = !out.empty() && out.back().first == located.cell
+                          ? out.end() - 1
+                          : std::find_if(out.begin(), out.end(), [&](const auto& piece) {
+                                return piece.first == located.cell;
+                            });
     if (same == out.end())
         out.emplace_back(located.cell, volume);
     else
