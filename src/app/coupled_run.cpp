@@ -412,6 +412,11 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
               << c.coupling.void_fraction << " (halo depth " << depth << "), drag "
               << c.coupling.drag << ", virtual mass "
               << (force_settings_.virtual_mass ? c.coupling.virtual_mass_form : "off");
+    if (const coupling::DiffusionSmoother* smoother = void_fraction_->smoother();
+        smoother != nullptr && smoother->isSeparable())
+        logInfo() << "coupling: the diffusion filter as the exact separable heat kernel, "
+                  << smoother->crossSectionModes() << " of " << domain.mesh.cellsPerLayer()
+                  << " cross-section modes";
 
     // ---- fluid, started from the superficial inflow through the bed
     // A settling stage or a ramp starts from still water.
