@@ -83,6 +83,10 @@ struct DiffusionSmoother::Separable {
     int band = 0;              // D_z(i, j) = 0 for |i − j| > band
     int first_active = 0, last_active = -1;
     int local_first_layer = 0, local_last_layer = -1; // layers holding this rank's local cells
+    // Per local cell: its global layer and its index within the layer (computed once: the
+    // divisions cost more than the copies they steer).
+    std::vector<int> layer_of;
+    std::vector<std::size_t> in_layer_of;
     mutable std::vector<Real> gathered, scratch;
     mutable Eigen::MatrixXd modal; // the cross-section product's modal stage, reused
 };
@@ -276,8 +280,13 @@ DiffusionSmoother::DiffusionSmoother(const CouplingCells& cells,
     if (separable_) {
         const auto cpl = separable_->cells_per_layer;
         separable_->local_first_layer = separable_->layers;
+        separable_->layer_of.resize(static_cast<std::size_t>(cells.numLocal()));
+        separable_->in_layer_of.resize(static_cast<std::size_t>(cells.numLocal()));
         for (LocalIndex l = 0; l < cells.numLocal(); ++l) {
-            const auto layer = static_cast<int>(static_cast<std::size_t>(cells.globalOf(l)) / cpl);
+            const auto global = static_cast<std::size_t>(cells.globalOf(l));
+            const auto layer = static_cast<int>(global / cpl);
+            separable_->layer_of[static_cast<std::size_t>(l)] = layer;
+            separable_->in_layer_of[static_cast<std::size_t>(l)] = global % cpl;
             separable_->local_first_layer = std::min(separable_->local_first_layer, layer);
             separable_->local_last_layer = std::max(separable_->local_last_layer, layer);
         }
@@ -471,10 +480,7 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
     const auto local = static_cast<std::size_t>(cells_->numLocal());
     const auto owned = static_cast<std::size_t>(cells_->numOwned());
     const int active_lo = s.first_active, active_hi = s.last_active;
-    const auto layerOf = [&](std::size_t l) {
-        return static_cast<int>(
-            static_cast<std::size_t>(cells_->globalOf(static_cast<LocalIndex>(l))) / cpl);
-    };
+    const auto layerOf = [&s](std::size_t l) { return s.layer_of[l]; };
     if (active_hi < active_lo) {
         std::fill(values.begin(), values.end(), 0.0);
         return;
@@ -522,8 +528,7 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
         const int layer = layerOf(l);
         if (layer < in_lo || layer > in_hi)
             continue;
-        const std::size_t c =
-            static_cast<std::size_t>(cells_->globalOf(static_cast<LocalIndex>(l))) % cpl;
+        const std::size_t c = s.in_layer_of[l];
         Real* block = in.data() + static_cast<std::size_t>(layer - in_lo) * layer_size + c;
         for (std::size_t j = 0; j < k; ++j)
             block[j * cpl] = values[l * k + j];
@@ -565,8 +570,7 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
             std::fill_n(destination, k, 0.0);
             continue;
         }
-        const std::size_t c =
-            static_cast<std::size_t>(cells_->globalOf(static_cast<LocalIndex>(l))) % cpl;
+        const std::size_t c = s.in_layer_of[l];
         const Real* block = out.data() + static_cast<std::size_t>(layer - out_lo) * layer_size + c;
         for (std::size_t j = 0; j < k; ++j)
             destination[j] = block[j * cpl];
