@@ -525,11 +525,9 @@ Real inletVelocityAt(const config::Case& c, Real time) {
 void CoupledLoop::migrateToOwners(const parallel::Partition* partition) {
     ScopedTimer timer("dem.migrate");
     store_.clearGhosts();
-    const parallel::Partition& owners = partition != nullptr ? *partition : domain_.partition;
     std::vector<int> destination(store_.numOwned());
     for (std::size_t i = 0; i < store_.numOwned(); ++i) {
-        const GlobalId cell = domain_.mesh.locateNearest(store_.position[i]);
-        destination[i] = cell < 0 ? -1 : owners.owner[static_cast<std::size_t>(cell)];
+        destination[i] = domain_.ownerOf(store_.position[i], partition);
         if (destination[i] < 0) {
             const Vec3& x = store_.position[i];
             throw Fault("particle " + std::to_string(store_.id[i]) + " left the tube at (" +

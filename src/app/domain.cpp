@@ -9,9 +9,10 @@
 
 namespace tubebed::app {
 
-int Domain::ownerOf(const Vec3& position) const {
+int Domain::ownerOf(const Vec3& position, const parallel::Partition* cuts) const {
     const GlobalId cell = mesh.locateNearest(position);
-    return cell < 0 ? -1 : partition.owner[static_cast<std::size_t>(cell)];
+    return cell < 0 ? -1
+                    : (cuts != nullptr ? *cuts : partition).owner[static_cast<std::size_t>(cell)];
 }
 
 namespace {

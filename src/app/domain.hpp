@@ -21,8 +21,9 @@ struct Domain {
     parallel::HaloPlan halo;
     std::vector<parallel::CellBox> cell_boxes; // per global cell
 
-    // The rank owning the cell that holds `position`, or -1 outside the tube.
-    int ownerOf(const Vec3& position) const;
+    // The rank owning the cell that holds `position`, or -1 outside the tube; in `cuts`, another
+    // partition of the same mesh, when given.
+    int ownerOf(const Vec3& position, const parallel::Partition* cuts = nullptr) const;
 };
 
 // Throws InputError naming the species whose beads do not fit the mesh's tube.
