@@ -125,7 +125,7 @@ void DemSystem::contacts(std::vector<std::array<GlobalId, 2>>& pairs,
     pairs.clear();
     force.clear();
     const std::size_t num_owned = store_.numOwned();
-    if (active_.size() != pairs_.size()) { // the lists were rebuilt since the last forces
+    if (!forces_current_) { // the lists were rebuilt since the last force computation
         if (contacts_kept_) {
             pairs = kept_pairs_;
             force = kept_force_;
@@ -412,6 +412,7 @@ void DemSystem::rebuildNeighbours() {
                contact_law_);
     results_.resize(pairs_.size());
     active_.assign(pairs_.size(), 0);
+    forces_current_ = false;
 }
 
 void DemSystem::computeForces() {
@@ -578,6 +579,7 @@ void DemSystem::computeForcesWith() {
     statistics_.largest_overlap_ratio = largest_ratio;
     history_stored_ = false;
     contacts_kept_ = false;
+    forces_current_ = true;
 }
 
 void DemSystem::checkImpact(Real effective_mass, Real effective_radius, Real effective_youngs,

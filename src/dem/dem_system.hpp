@@ -211,6 +211,7 @@ private:
     std::vector<std::array<GlobalId, 2>> kept_pairs_; // keepContacts()
     std::vector<Real> kept_force_;
     bool contacts_kept_ = false;
+    bool forces_current_ = false; // the pair and wall results are those of the current lists
 };
 
 } // namespace tubebed::dem

@@ -70,6 +70,27 @@ done
 run 2 -o "$work/full-2p" --set parallel.dem_partition=particles >"$work/full-2p.out" 2>&1 ||
   fail "full run on 2 ranks, DEM on its own slabs"
 grep -q "slabs of their own" "$work/full-2p/log.txt" || fail "no DEM slabs in the log"
+# Its contact networks come from the DEM's slabs (kept across the way back): every contact once,
+# between beads that overlap in the snapshot, with a force.
+"$python" - "$work/full-2p/particles.h5" <<'PY' || fail "contact network with the DEM's slabs"
+import sys, h5py, numpy as np
+ok = True
+with h5py.File(sys.argv[1], "r") as f:
+    steps = [k for k in sorted(f) if k.startswith("step_") and "contacts" in f[k]]
+    for k in steps:
+        g = f[k]
+        c = g["contacts"][()]
+        order = np.argsort(g["id"][()])
+        ids, x, r = g["id"][()][order], g["position"][()][order], g["radius"][()][order]
+        pairs = c[(c["id_a"] >= 0) & (c["id_b"] >= 0)]
+        a, b = np.searchsorted(ids, pairs["id_a"]), np.searchsorted(ids, pairs["id_b"])
+        gap = np.linalg.norm(x[a] - x[b], axis=1) - r[a] - r[b]
+        once = len({tuple(sorted(p)) for p in zip(c["id_a"], c["id_b"])}) == len(c)
+        good = len(pairs) >= 20 and once and bool(np.all(gap < 0)) and bool(np.all(c["force"] > 0))
+        print(f"{k}: {len(c)} contacts ({len(pairs)} between beads), each once and overlapping: {good}")
+        ok = ok and good
+sys.exit(0 if ok and steps else 1)
+PY
 cp -r "$work/full-2p" "$work/restart-2p"
 run 2 --restart "$work/restart-2p" --set parallel.dem_partition=particles \
   >"$work/restart-2p.out" 2>&1 ||
