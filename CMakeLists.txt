@@ -49,6 +49,17 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 # Debian merges into libblas.so); with OpenBLAS installed (libopenblas0-serial, the
 # alternative jobs/install-deps.sh installs) it runs the machine's vector kernels.
 find_package(BLAS REQUIRED)
+# cblas.h: on Debian in the multiarch include directory; elsewhere next to the BLAS found
+# (OpenBLAS installs it under include/ or include/openblas/), or where CBLAS_INCLUDE_DIR says.
+find_path(CBLAS_INCLUDE_DIR cblas.h HINTS ENV OPENBLAS_DIR
+          PATH_SUFFIXES include include/openblas include/x86_64-linux-gnu)
+if(NOT CBLAS_INCLUDE_DIR)
+  message(FATAL_ERROR "cblas.h not found: install libblas-dev (Debian) or point CBLAS_INCLUDE_DIR "
+                      "at the directory of your BLAS's cblas.h.")
+endif()
+add_library(tubebed_cblas INTERFACE)
+target_include_directories(tubebed_cblas SYSTEM INTERFACE ${CBLAS_INCLUDE_DIR})
+target_link_libraries(tubebed_cblas INTERFACE BLAS::BLAS)
 find_package(yaml-cpp REQUIRED)
 
 # ---- warnings ----

@@ -8,7 +8,7 @@ packages=(
   build-essential cmake pkg-config
   openmpi-bin libopenmpi-dev
   petsc-dev libhdf5-openmpi-dev libmetis-dev
-  libeigen3-dev libyaml-cpp-dev libopenblas0-serial
+  libeigen3-dev libyaml-cpp-dev libblas-dev libopenblas0-serial
   python3-numpy python3-h5py python3-matplotlib
 )
 test_packages=(libgtest-dev python3-pytest shellcheck clang-format paraview python3-paraview
