@@ -506,20 +506,16 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
     // D_xy (deposit) or its transpose (sample) on a block of layers, in place.
     const auto crossSection = [&s](Eigen::Map<Eigen::MatrixXd>& block, bool forward) {
         const Eigen::Index columns = block.cols();
-        const auto stage = [&](const Eigen::MatrixXd& a, bool transpose, const Real* input,
-                               Real* output) {
-            blockProduct(a, transpose, input, columns, output);
-        };
         if (s.xy_dense.size() > 0) {
             s.modal.resize(block.rows(), columns);
-            stage(s.xy_dense, !forward, block.data(), s.modal.data());
+            blockProduct(s.xy_dense, !forward, block.data(), columns, s.modal.data());
             block = s.modal;
         } else {
             const Eigen::MatrixXd& first = forward ? s.xy_right : s.xy_left;
             const Eigen::MatrixXd& second = forward ? s.xy_left : s.xy_right;
             s.modal.resize(first.cols(), columns);
-            stage(first, true, block.data(), s.modal.data());
-            stage(second, false, s.modal.data(), block.data());
+            blockProduct(first, true, block.data(), columns, s.modal.data());
+            blockProduct(second, false, s.modal.data(), columns, block.data());
         }
     };
     std::vector<Real>& in = s.gathered;
