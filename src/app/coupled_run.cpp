@@ -540,32 +540,19 @@ void CoupledLoop::migrateToOwners(const parallel::Partition* partition) {
 
 void CoupledLoop::updateDemPartition() {
     const mesh::Mesh& mesh = domain_.mesh;
-    const auto& layer_z = mesh.layerZ();
-    const int layers = mesh.numLayers();
     // Per layer, the particles whose centres lie in it; an empty layer costs a thousandth of a
     // particle, so that cuts through empty stretches still split the cells evenly.
-    std::vector<double> cost(static_cast<std::size_t>(layers), 0.0);
-    for (std::size_t i = 0; i < store_.numOwned(); ++i) {
-        const auto above = std::upper_bound(layer_z.begin(), layer_z.end(), store_.position[i].z());
-        const auto layer = std::clamp<std::ptrdiff_t>(above - layer_z.begin() - 1, 0, layers - 1);
-        cost[static_cast<std::size_t>(layer)] += 1;
-    }
-    comm_.sumInPlace(std::span<double>(cost));
+    std::vector<double> cost = particlesPerLayer(comm_, mesh, store_);
     for (double& c : cost)
         c += 1e-3;
     const int cells_per_layer = static_cast<int>(mesh.cellsPerLayer());
     parallel::Partition next =
-        parallel::partitionSlabs(layers, cells_per_layer, cost, comm_.size());
+        parallel::partitionSlabs(mesh.numLayers(), cells_per_layer, cost, comm_.size());
     if (dem_regions_ && next.owner == dem_partition_.owner)
         return;
-    std::ostringstream cuts;
-    for (int part = 0; part < next.num_parts; ++part) {
-        const parallel::LayerRange range = parallel::slabLayers(next, cells_per_layer, part);
-        cuts << (part > 0 ? " " : "") << "[" << range.first << "," << range.last << ")";
-    }
     (dem_regions_ ? logDebug() : logInfo())
         << "dem: sub-steps on slabs of their own, cut by the particles per layer: layers "
-        << cuts.str() << " (parallel.dem_partition: particles)";
+        << describeCuts(next, cells_per_layer) << " (parallel.dem_partition: particles)";
     dem_partition_ = std::move(next);
     dem_regions_ = std::make_unique<parallel::GhostRegions>(
         comm_, dem_partition_, domain_.cell_boxes, dem_->interactionRange());

@@ -33,6 +33,8 @@ std::vector<double> perRankCost(const parallel::Partition& partition, int cells_
     return cost;
 }
 
+} // namespace
+
 std::string describeCuts(const parallel::Partition& partition, int cells_per_layer) {
     std::ostringstream out;
     for (int part = 0; part < partition.num_parts; ++part) {
@@ -42,7 +44,20 @@ std::string describeCuts(const parallel::Partition& partition, int cells_per_lay
     return out.str();
 }
 
-} // namespace
+std::vector<double> particlesPerLayer(const parallel::Communicator& comm, const mesh::Mesh& mesh,
+                                      const particles::ParticleStore& store) {
+    const std::vector<Real>& z = mesh.layerZ();
+    const auto num_layers = static_cast<std::size_t>(mesh.numLayers());
+    std::vector<double> histogram(num_layers, 0.0);
+    for (std::size_t i = 0; i < store.numOwned(); ++i) {
+        const auto above = std::upper_bound(z.begin(), z.end(), store.position[i].z());
+        const auto layer = std::clamp<std::ptrdiff_t>(above - z.begin() - 1, 0,
+                                                      static_cast<std::ptrdiff_t>(num_layers) - 1);
+        histogram[static_cast<std::size_t>(layer)] += 1;
+    }
+    comm.sumInPlace(std::span<double>(histogram));
+    return histogram;
+}
 
 bool measuredBalance(const config::Case& simulation_case) {
     if (simulation_case.parallel.balance != "cells" &&
@@ -169,17 +184,8 @@ bool LoadBalancer::afterStep(std::unique_ptr<CoupledLoop>& loop, particles::Part
         return false;
     }
 
-    // Particles per layer, over all ranks.
-    const std::vector<Real>& z = domain.mesh.layerZ();
     const auto num_layers = static_cast<std::size_t>(layers);
-    std::vector<double> histogram(num_layers, 0.0);
-    for (std::size_t i = 0; i < store.numOwned(); ++i) {
-        const auto above = std::upper_bound(z.begin(), z.end(), store.position[i].z());
-        const auto layer = std::clamp<std::ptrdiff_t>(above - z.begin() - 1, 0,
-                                                      static_cast<std::ptrdiff_t>(num_layers) - 1);
-        histogram[static_cast<std::size_t>(layer)] += 1;
-    }
-    comm_.sumInPlace(std::span<double>(histogram));
+    const std::vector<double> histogram = particlesPerLayer(comm_, domain.mesh, store);
     std::vector<double> layer_cost(num_layers);
     for (std::size_t l = 0; l < num_layers; ++l)
         layer_cost[l] = cells_per_layer * per_cell + histogram[l] * per_particle;

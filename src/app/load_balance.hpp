@@ -21,6 +21,7 @@
 
 #include <cstdint>
 #include <memory>
+#include <string>
 #include <vector>
 
 namespace tubebed::app {
@@ -28,6 +29,13 @@ namespace tubebed::app {
 // Whether the case asks for the measured balance; throws InputError on a bad parallel.balance
 // or one that needs a slab partition it does not have.
 bool measuredBalance(const config::Case& simulation_case);
+
+// The owned particles per axial layer of the mesh (by their centres' z; beyond the ends, the end
+// layers), summed over all ranks. Collective.
+std::vector<double> particlesPerLayer(const parallel::Communicator& comm, const mesh::Mesh& mesh,
+                                      const particles::ParticleStore& store);
+// A slab partition's layer ranges, "[0,50) [50,100)".
+std::string describeCuts(const parallel::Partition& partition, int cells_per_layer);
 
 class LoadBalancer {
 public:
