@@ -230,6 +230,8 @@ fluid::FluidSettings fluidSettingsFor(const config::Case& c) {
     s.pressure_max_iterations = c.fluid.pressure_max_iterations;
     s.pressure_rebuild_interval = c.fluid.pressure_rebuild_interval;
     s.pressure_options = c.fluid.pressure_options;
+    s.pressure_preconditioner =
+        fluid::pressurePreconditionerFromName(c.fluid.pressure_preconditioner);
     s.momentum_solver = fluid::momentumSolverFromName(c.fluid.momentum_solver);
     s.momentum_absolute_tolerance = c.fluid.momentum_tolerance;
     s.momentum_max_iterations = c.fluid.momentum_max_iterations;
@@ -424,6 +426,7 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
     fluid::FluidSettings fluid_settings = fluidSettingsFor(c);
     fluid_settings.inlet_velocity = inlet_velocity_;
     fluid_ = std::make_unique<fluid::FluidSolver>(*local_, fluid_settings);
+    logInfo() << "fluid: pressure solve " << fluid_->describePressureSolve();
     const auto local = idx(local_->numLocal());
     eps_.assign(local, 1.0);
     if (restart != nullptr) {

@@ -385,6 +385,13 @@ const Schema<Case>& caseSchema() {
                   "first.");
         s.text("fluid.pressure_options", TUBEBED_MEMBER(fluid.pressure_options), "",
                "PETSc options of the pressure solver, e.g. \"-pressure_pc_type hypre\".");
+        s.text("fluid.pressure_preconditioner", TUBEBED_MEMBER(fluid.pressure_preconditioner),
+               "auto",
+               "Preconditioner of the pressure solve: extruded, the exact inverse of the "
+               "pressure Laplacian with its coefficients averaged per layer (extruded meshes on "
+               "axial slabs: the tubes with partitioner slab); petsc, PETSc's from "
+               "fluid.pressure_options (default GAMG); auto, extruded where it applies, else "
+               "petsc. A -pressure_pc_type option overrides it.");
         s.text("fluid.momentum_solver", TUBEBED_MEMBER(fluid.momentum_solver), "gauss_seidel",
                "Momentum solver: gauss_seidel or petsc.");
         s.real("fluid.momentum_tolerance", TUBEBED_MEMBER(fluid.momentum_tolerance), 1.0e-5,

@@ -58,6 +58,7 @@ struct FluidConfig {
     int pressure_max_iterations = 0;
     int pressure_rebuild_interval = 0;
     std::string pressure_options;
+    std::string pressure_preconditioner;
     std::string momentum_solver;
     Real momentum_tolerance = 0;
     int momentum_max_iterations = 0;

@@ -1,1 +1,4 @@
-tubebed_module(fluid SOURCES settings.cpp fluid_solver.cpp momentum.cpp DEPENDS fields linsolve)
+tubebed_module(fluid
+  SOURCES settings.cpp fluid_solver.cpp momentum.cpp extruded_preconditioner.cpp
+  DEPENDS fields linsolve
+  LIBS tubebed_cblas)

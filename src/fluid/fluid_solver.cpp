@@ -129,6 +129,16 @@ FluidSolver::FluidSolver(const fields::LocalMesh& mesh, const FluidSettings& set
     matrix_values_.assign(pattern_columns_.size(), 0.0);
     rhs_.assign(n_owned_, 0.0);
     solution_.assign(n_owned_, 0.0);
+    if (settings_.pressure_preconditioner != PressurePreconditioner::petsc) {
+        extruded_ = std::make_unique<ExtrudedPreconditioner>(mesh);
+        if (!extruded_->available()) {
+            if (settings_.pressure_preconditioner == PressurePreconditioner::extruded)
+                throw InputError("fluid.pressure_preconditioner = extruded does not apply here: " +
+                                 extruded_->reason() + " (allowed: auto or petsc)");
+            extruded_reason_ = extruded_->reason();
+            extruded_.reset();
+        }
+    }
     resetPressureSolver();
     if (settings_.momentum_solver == MomentumSolver::petsc) {
         momentum_solver_ = std::make_unique<linsolve::SparseSolver>(
@@ -142,6 +152,22 @@ FluidSolver::~FluidSolver() = default;
 
 std::string FluidSolver::pressureSolverName() const {
     return pressure_solver_->describe();
+}
+
+std::string FluidSolver::describePressureSolve() const {
+    if (extruded_active_)
+        return pressureSolverName() +
+               ", the extruded preconditioner (exact inverse of the "
+               "layer-averaged Laplacian, " +
+               std::to_string(extruded_->cellsPerLayer()) + " cross-section modes)";
+    std::string text = pressureSolverName();
+    if (settings_.pressure_preconditioner == PressurePreconditioner::petsc)
+        text += " (fluid.pressure_preconditioner = petsc)";
+    else if (!extruded_)
+        text += " (the extruded preconditioner does not apply: " + extruded_reason_ + ")";
+    else
+        text += " (a -pressure_pc_type option chose it)";
+    return text;
 }
 
 void FluidSolver::computeInletProfile() {
@@ -221,6 +247,10 @@ void FluidSolver::resetPressureSolver() {
         mesh_.comm(), mesh_.first_row, mesh_.num_global_rows, pattern_start_, pattern_columns_,
         "pressure_", linsolve::SolverDefaults{"cg", "gamg"});
     pressure_solver_->setRebuildInterval(settings_.pressure_rebuild_interval);
+    extruded_active_ = extruded_ && pressure_solver_->setPreconditioner(
+                                        [this](std::span<const double> r, std::span<double> z) {
+                                            extruded_->apply(r, z);
+                                        });
 }
 
 void FluidSolver::importState(const State& state) {
@@ -434,6 +464,8 @@ void FluidSolver::assemblePressureMatrix() {
         matrix_values_[idx(diag_value_[o])] += coefficient;
     }
     pressure_solver_->setValues(matrix_values_);
+    if (extruded_active_)
+        extruded_->update(pressure_coefficient_, outlet_coefficient_);
 }
 
 void FluidSolver::pressureCorrectors(StepReport& report) {

@@ -32,6 +32,7 @@
 #include "core/types.hpp"
 #include "fields/cell_field.hpp"
 #include "fields/local_mesh.hpp"
+#include "fluid/extruded_preconditioner.hpp"
 #include "fluid/settings.hpp"
 #include "linsolve/sparse_solver.hpp"
 
@@ -135,6 +136,9 @@ public:
     StepReport step();
 
     std::string pressureSolverName() const;
+    // The pressure solve in words for the log: KSP and preconditioner, and why the extruded
+    // one is not used where it was not.
+    std::string describePressureSolve() const;
 
 private:
     void computeInletProfile();
@@ -210,6 +214,10 @@ private:
     std::vector<double> matrix_values_;
     std::vector<double> rhs_, solution_;
     std::unique_ptr<linsolve::SparseSolver> pressure_solver_;
+    // The extruded preconditioner when the pressure solve uses it (null otherwise).
+    std::unique_ptr<ExtrudedPreconditioner> extruded_;
+    bool extruded_active_ = false;
+    std::string extruded_reason_;
     std::unique_ptr<linsolve::SparseSolver> momentum_solver_;
 
     Real time_ = 0.0;

@@ -30,6 +30,10 @@ constexpr std::array<std::pair<ConvectionScheme, std::string_view>, 4> convectio
      {ConvectionScheme::linear, "linear"},
      {ConvectionScheme::linear_upwind, "linear_upwind"},
      {ConvectionScheme::limited_linear, "limited_linear"}}};
+constexpr std::array<std::pair<PressurePreconditioner, std::string_view>, 3> preconditioner_names{
+    {{PressurePreconditioner::automatic, "auto"},
+     {PressurePreconditioner::extruded, "extruded"},
+     {PressurePreconditioner::petsc, "petsc"}}};
 constexpr std::array<std::pair<InletProfile, std::string_view>, 2> profile_names{
     {{InletProfile::uniform, "uniform"}, {InletProfile::parabolic, "parabolic"}}};
 constexpr std::array<std::pair<MomentumSolver, std::string_view>, 2> momentum_names{
@@ -64,6 +68,12 @@ ConvectionScheme convectionSchemeFromName(std::string_view text) {
 }
 InletProfile inletProfileFromName(std::string_view text) {
     return fromName(text, profile_names, "inlet profile");
+}
+PressurePreconditioner pressurePreconditionerFromName(std::string_view text) {
+    return fromName(text, preconditioner_names, "fluid.pressure_preconditioner");
+}
+std::string_view name(PressurePreconditioner preconditioner) {
+    return toName(preconditioner, preconditioner_names);
 }
 MomentumSolver momentumSolverFromName(std::string_view text) {
     return fromName(text, momentum_names, "momentum solver");

@@ -26,6 +26,13 @@ enum class MomentumSolver {
     petsc,        // PETSc KSP, options prefix momentum_ (default bcgs + block Jacobi/ILU)
 };
 
+// The pressure solve's preconditioner.
+enum class PressurePreconditioner {
+    automatic, // extruded where the mesh and the partition allow it, else PETSc's
+    extruded,  // the exact inverse of the layer-averaged Laplacian (extruded_preconditioner.hpp)
+    petsc,     // PETSc's, from the options (default GAMG)
+};
+
 std::string_view name(ConvectionScheme scheme);
 std::string_view name(InletProfile profile);
 std::string_view name(MomentumSolver solver);
@@ -33,6 +40,8 @@ std::string_view name(MomentumSolver solver);
 ConvectionScheme convectionSchemeFromName(std::string_view text);
 InletProfile inletProfileFromName(std::string_view text);
 MomentumSolver momentumSolverFromName(std::string_view text);
+PressurePreconditioner pressurePreconditionerFromName(std::string_view text);
+std::string_view name(PressurePreconditioner preconditioner);
 
 struct FluidSettings {
     Real density = 1000.0;         // kg/m³, > 0
@@ -55,6 +64,7 @@ struct FluidSettings {
     // first), reused in between; the matrix pattern never changes.
     int pressure_rebuild_interval = 100;
     std::string pressure_options; // PETSc options text, e.g. "-pressure_pc_type hypre"
+    PressurePreconditioner pressure_preconditioner = PressurePreconditioner::automatic;
 
     // Momentum (implicit, each velocity component on its own).
     MomentumSolver momentum_solver = MomentumSolver::gauss_seidel;

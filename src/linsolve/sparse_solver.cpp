@@ -73,9 +73,36 @@ PetscErrorCode normalisedTest(KSP ksp, PetscInt iteration, PetscReal rnorm,
     return 0;
 }
 
+PetscErrorCode applyShell(PC pc, Vec r, Vec z) {
+    void* context = nullptr;
+    PetscErrorCode error = PCShellGetContext(pc, &context);
+    if (error)
+        return error;
+    const auto& apply = *static_cast<const SparseSolver::Preconditioner*>(context);
+    PetscInt n = 0;
+    error = VecGetLocalSize(r, &n);
+    if (error)
+        return error;
+    const PetscScalar* in = nullptr;
+    PetscScalar* out = nullptr;
+    error = VecGetArrayRead(r, &in);
+    if (error)
+        return error;
+    error = VecGetArray(z, &out);
+    if (error)
+        return error;
+    const auto size = static_cast<std::size_t>(n);
+    apply(std::span<const double>(in, size), std::span<double>(out, size));
+    error = VecRestoreArray(z, &out);
+    if (error)
+        return error;
+    return VecRestoreArrayRead(r, &in);
+}
+
 } // namespace
 
 struct SparseSolver::Impl {
+    SparseSolver::Preconditioner preconditioner;
     Mat matrix = nullptr;
     Vec rhs = nullptr;
     Vec solution = nullptr;
@@ -384,6 +411,22 @@ SolveReport SparseSolver::solve(std::span<const double> rhs, std::span<double> x
         x[r] += correction[r];
     check(VecRestoreArrayRead(impl.solution, &correction), "VecRestoreArrayRead");
     return report;
+}
+
+bool SparseSolver::setPreconditioner(Preconditioner apply) {
+    const std::string option = "-" + prefix_ + "pc_type";
+    PetscBool named = PETSC_FALSE;
+    check(PetscOptionsHasName(nullptr, nullptr, option.c_str(), &named), "PetscOptionsHasName");
+    if (named)
+        return false;
+    impl_->preconditioner = std::move(apply);
+    PC pc = nullptr;
+    check(KSPGetPC(impl_->ksp, &pc), "KSPGetPC");
+    check(PCSetType(pc, PCSHELL), "PCSetType");
+    check(PCShellSetContext(pc, &impl_->preconditioner), "PCShellSetContext");
+    check(PCShellSetApply(pc, applyShell), "PCShellSetApply");
+    set_up_ = false;
+    return true;
 }
 
 bool SparseSolver::directFill() const {

@@ -18,6 +18,7 @@
 #include "parallel/communicator.hpp"
 
 #include <cstdint>
+#include <functional>
 #include <memory>
 #include <span>
 #include <string>
@@ -90,6 +91,14 @@ public:
     // on divergence: the caller decides (report.converged, report.reason).
     SolveReport solve(std::span<const double> rhs, std::span<double> x,
                       const Tolerances& tolerances);
+
+    // z = P⁻¹ r on this rank's rows, collective: a preconditioner of the caller's.
+    using Preconditioner = std::function<void(std::span<const double> r, std::span<double> z)>;
+    // Replaces PETSc's preconditioner with `apply` (a PCSHELL), unless the options database
+    // names one under this solver's prefix (-<prefix>pc_type), which then stays. Returns
+    // whether it took `apply`. The caller keeps what `apply` refers to alive and up to date
+    // with the values set.
+    bool setPreconditioner(Preconditioner apply);
 
     void setRebuildInterval(int interval) { rebuild_interval_ = interval; }
     void requestRebuild() { rebuild_requested_ = true; }

@@ -187,6 +187,13 @@ std::vector<std::int64_t> Communicator::allgatherv(std::span<const std::int64_t>
 std::vector<double> Communicator::allgatherv(std::span<const double> values) const {
     return allgatherMany(comm_, size_, values);
 }
+void Communicator::allgatherv(std::span<const double> values, std::span<double> all,
+                              std::span<const int> counts,
+                              std::span<const int> displacements) const {
+    checkMpi(MPI_Allgatherv(values.data(), static_cast<int>(values.size()), MPI_DOUBLE, all.data(),
+                            counts.data(), displacements.data(), MPI_DOUBLE, comm_),
+             "MPI_Allgatherv");
+}
 
 std::string Communicator::broadcast(const std::string& text, int root) const {
     auto length = static_cast<std::int64_t>(text.size());

@@ -66,6 +66,10 @@ public:
     std::vector<int> allgatherv(std::span<const int> values) const;
     std::vector<std::int64_t> allgatherv(std::span<const std::int64_t> values) const;
     std::vector<double> allgatherv(std::span<const double> values) const;
+    // The same into a buffer of the caller's, with the counts and displacements known (no
+    // allocation, no exchange of the counts): for gathers repeated many times per step.
+    void allgatherv(std::span<const double> values, std::span<double> all,
+                    std::span<const int> counts, std::span<const int> displacements) const;
 
     // The root's string on every rank.
     std::string broadcast(const std::string& text, int root = 0) const;

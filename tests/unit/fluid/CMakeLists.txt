@@ -11,3 +11,4 @@ target_link_libraries(tubebed-bench-fluid PRIVATE tubebed_warnings tubebed::flui
 tubebed_test(test_fluid_entrance SOURCES test_fluid_entrance.cpp DEPENDS fluid mesh RANKS 1)
 tubebed_test(test_fluid_faults SOURCES test_fluid_faults.cpp DEPENDS fluid mesh RANKS 2)
 tubebed_test(test_linsolve_fields SOURCES test_linsolve_fields.cpp DEPENDS fluid mesh RANKS 2)
+tubebed_test(test_fluid_extruded SOURCES test_fluid_extruded.cpp DEPENDS fluid mesh RANKS 2)

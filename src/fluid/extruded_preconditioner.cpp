@@ -1,0 +1,311 @@
+// The exact inverse of the layer-averaged pressure Laplacian (see extruded_preconditioner.hpp).
+
+#include "fluid/extruded_preconditioner.hpp"
+
+#include "core/error.hpp"
+
+#include <algorithm>
+#include <cblas.h>
+#include <cmath>
+#include <limits>
+
+namespace tubebed::fluid {
+
+namespace {
+
+std::size_t idx(LocalIndex i) {
+    return static_cast<std::size_t>(i);
+}
+
+bool close(Real a, Real b) {
+    return std::abs(a - b) <= 1e-9 * std::max(std::abs(a), std::abs(b));
+}
+
+} // namespace
+
+void ExtrudedPreconditioner::fail(const std::string& why) {
+    if (reason_.empty())
+        reason_ = why;
+}
+
+ExtrudedPreconditioner::ExtrudedPreconditioner(const fields::LocalMesh& mesh) : mesh_(&mesh) {
+    const mesh::Mesh& global = mesh.mesh();
+    const parallel::Communicator& comm = mesh.comm();
+    cpl_ = static_cast<std::size_t>(global.cellsPerLayer());
+    layers_ = global.numLayers();
+    const auto owned = idx(mesh.numOwned());
+    // A dense cross-section factor of 4000² is 128 MB: beyond that the mesh is not a tube's.
+    constexpr std::size_t max_cells_per_layer = 4000;
+    if (cpl_ == 0 || layers_ < 2 ||
+        cpl_ * static_cast<std::size_t>(layers_) != static_cast<std::size_t>(global.numCells()))
+        fail("the mesh is not one cross-section extruded in layers");
+    else if (cpl_ > max_cells_per_layer)
+        fail("more than " + std::to_string(max_cells_per_layer) + " cells per layer");
+
+    int lo = std::numeric_limits<int>::max(), hi = -1;
+    if (reason_.empty()) {
+        for (std::size_t l = 0; l < owned; ++l) {
+            const auto layer =
+                static_cast<int>(static_cast<std::size_t>(mesh.cell_global[l]) / cpl_);
+            lo = std::min(lo, layer);
+            hi = std::max(hi, layer);
+        }
+        if (hi < lo || static_cast<std::size_t>(hi - lo + 1) * cpl_ != owned)
+            fail("a rank does not own whole layers (axial slab partitions only)");
+    }
+    // The slabs in rank order, so that the gathered layers are the tube's from the bottom.
+    const std::vector<int> firsts = comm.allgather(reason_.empty() ? lo : -1);
+    const std::vector<int> lasts = comm.allgather(reason_.empty() ? hi : -1);
+    for (std::size_t r = 0; r < firsts.size(); ++r) {
+        const int expected = r == 0 ? 0 : lasts[r - 1] + 1;
+        if (firsts[r] != expected || lasts[r] < firsts[r])
+            fail("the slabs are not in rank order or a rank owns no layer");
+    }
+    if (!firsts.empty() && lasts.back() != layers_ - 1)
+        fail("the slabs do not cover the tube");
+    if (comm.max(reason_.empty() ? 0 : 1) > 0) {
+        fail("another rank cannot use it");
+        return;
+    }
+    first_layer_ = lo;
+    my_layers_ = hi - lo + 1;
+    for (std::size_t r = 0; r < firsts.size(); ++r) {
+        counts_.push_back(
+            static_cast<int>(static_cast<std::size_t>(lasts[r] - firsts[r] + 1) * cpl_));
+        displacements_.push_back(static_cast<int>(static_cast<std::size_t>(firsts[r]) * cpl_));
+    }
+
+    const auto& z = global.layerZ();
+    height_.resize(static_cast<std::size_t>(layers_));
+    for (int k = 0; k < layers_; ++k)
+        height_[static_cast<std::size_t>(k)] =
+            z[static_cast<std::size_t>(k) + 1] - z[static_cast<std::size_t>(k)];
+    const auto layerOf = [&](LocalIndex l) {
+        return static_cast<int>(static_cast<std::size_t>(mesh.cell_global[idx(l)]) / cpl_);
+    };
+    const auto sectionOf = [&](LocalIndex l) {
+        return static_cast<std::size_t>(mesh.cell_global[idx(l)]) % cpl_;
+    };
+    position_.resize(owned);
+    const auto n = static_cast<Eigen::Index>(cpl_);
+    Eigen::VectorXd area = Eigen::VectorXd::Zero(n);
+    for (std::size_t l = 0; l < owned; ++l) {
+        const auto layer = static_cast<std::size_t>(layerOf(static_cast<LocalIndex>(l)));
+        const std::size_t q = sectionOf(static_cast<LocalIndex>(l));
+        position_[l] = q + cpl_ * (layer - static_cast<std::size_t>(first_layer_));
+    }
+    // The cross-section from the replicated mesh's first layer, the same on every rank to the
+    // bit: the modes of a symmetric cross-section come in degenerate pairs, whose basis would
+    // otherwise differ between ranks with the round-off.
+    for (std::size_t q = 0; q < cpl_; ++q)
+        area[static_cast<Eigen::Index>(q)] = global.cellVolumes()[q] / height_[0];
+    Eigen::MatrixXd a_xy = Eigen::MatrixXd::Zero(n, n);
+    for (GlobalId f = 0; f < global.numInternalFaces(); ++f) {
+        const auto o = static_cast<std::size_t>(global.owner()[static_cast<std::size_t>(f)]);
+        const auto nb = static_cast<std::size_t>(global.neighbour()[static_cast<std::size_t>(f)]);
+        if (o >= cpl_ || nb >= cpl_)
+            continue;
+        const Vec3& s = global.faceAreaVectors()[static_cast<std::size_t>(f)];
+        const Vec3 d = global.cellCentres()[nb] - global.cellCentres()[o];
+        const Real s2 = s.squaredNorm();
+        // As fields::LocalMesh's face_delta, per unit height.
+        const Real per_height =
+            s2 / std::max(d.dot(s), 0.05 * d.norm() * std::sqrt(s2)) / height_[0];
+        const auto i = static_cast<Eigen::Index>(o), j = static_cast<Eigen::Index>(nb);
+        a_xy(i, i) += per_height;
+        a_xy(j, j) += per_height;
+        a_xy(i, j) -= per_height;
+        a_xy(j, i) -= per_height;
+    }
+    for (std::size_t l = 0; l < owned; ++l)
+        if (!close(mesh.volume[l] /
+                       height_[static_cast<std::size_t>(layerOf(static_cast<LocalIndex>(l)))],
+                   area[static_cast<Eigen::Index>(sectionOf(static_cast<LocalIndex>(l)))]))
+            fail("the layers' cross-sections differ");
+
+    // Every lateral face of this rank's layers checked against the first layer's; the axial
+    // factors per layer pair and the outlet's, counted where the face's owner is owned (each
+    // face once over the ranks).
+    const std::size_t faces = mesh.numFaces();
+    lateral_layer_.assign(faces, -1);
+    axial_layer_.assign(faces, -1);
+    const auto L = static_cast<std::size_t>(layers_);
+    // Per layer: Σ g_f lateral; per pair: Σ g_f and Σ g_f / area; the outlet's two; then the
+    // faces per pair and the outlet's, appended below.
+    std::vector<double> sums(3 * L + 3, 0.0);
+    const LocalIndex owned_cells = mesh.numOwned();
+    for (std::size_t f = 0; f < faces; ++f) {
+        const LocalIndex o = mesh.face_owner[f], nb = mesh.face_neighbour[f];
+        if (o >= owned_cells)
+            continue;
+        const int lo_layer = layerOf(o), ln_layer = layerOf(nb);
+        const std::size_t qo = sectionOf(o), qn = sectionOf(nb);
+        const Real g = mesh.face_delta[f];
+        if (lo_layer == ln_layer) {
+            lateral_layer_[f] = lo_layer;
+            sums[static_cast<std::size_t>(lo_layer)] += g;
+        } else if (qo == qn && std::abs(lo_layer - ln_layer) == 1) {
+            const auto lower = static_cast<std::size_t>(std::min(lo_layer, ln_layer));
+            axial_layer_[f] = static_cast<int>(lower);
+            sums[L + lower] += g;
+            sums[2 * L + lower] += g / area[static_cast<Eigen::Index>(qo)];
+        } else {
+            fail("a face joins cells that are neither in one layer nor in one column");
+        }
+    }
+    for (std::size_t f = 0; f < faces && reason_.empty(); ++f) {
+        if (lateral_layer_[f] < 0)
+            continue;
+        const auto i = static_cast<Eigen::Index>(sectionOf(mesh.face_owner[f]));
+        const auto j = static_cast<Eigen::Index>(sectionOf(mesh.face_neighbour[f]));
+        const Real per_height =
+            mesh.face_delta[f] / height_[static_cast<std::size_t>(lateral_layer_[f])];
+        if (!close(-a_xy(i, j), per_height))
+            fail("the layers' lateral faces differ");
+    }
+    std::vector<double> counts(L + 1, 0.0);
+    for (std::size_t f = 0; f < faces; ++f)
+        if (axial_layer_[f] >= 0)
+            counts[static_cast<std::size_t>(axial_layer_[f])] += 1;
+    const fields::BoundaryFaces& out = mesh.boundary(mesh::Patch::outlet);
+    for (std::size_t i = 0; i < out.size(); ++i) {
+        if (layerOf(out.owner[i]) != layers_ - 1)
+            fail("an outlet face is not on the top layer");
+        sums[3 * L] += out.delta[i];
+        sums[3 * L + 1] += out.delta[i] / area[static_cast<Eigen::Index>(sectionOf(out.owner[i]))];
+        counts[L] += 1;
+    }
+    sums.insert(sums.end(), counts.begin(), counts.end());
+    comm.sumInPlace(sums);
+    lateral_geometry_.assign(sums.begin(), sums.begin() + static_cast<std::ptrdiff_t>(L));
+    axial_geometry_.assign(sums.begin() + static_cast<std::ptrdiff_t>(L),
+                           sums.begin() + static_cast<std::ptrdiff_t>(2 * L - 1));
+    axial_factor_.resize(L - 1);
+    const double* face_counts = sums.data() + 3 * L + 3;
+    for (std::size_t k = 0; k + 1 < L; ++k) {
+        if (face_counts[k] != static_cast<double>(cpl_))
+            fail("a layer pair is not joined by one axial face per column");
+        axial_factor_[k] = face_counts[k] > 0 ? sums[2 * L + k] / face_counts[k] : 0.0;
+    }
+    outlet_geometry_ = sums[3 * L];
+    if (face_counts[L] != static_cast<double>(cpl_))
+        fail("the outlet is not one face per column of the top layer");
+    outlet_factor_ = face_counts[L] > 0 ? sums[3 * L + 1] / face_counts[L] : 0.0;
+    // The axial and outlet factors must be the same in every column: checked on this rank's.
+    for (std::size_t f = 0; f < faces && reason_.empty(); ++f)
+        if (axial_layer_[f] >= 0 &&
+            !close(mesh.face_delta[f] /
+                       area[static_cast<Eigen::Index>(sectionOf(mesh.face_owner[f]))],
+                   axial_factor_[static_cast<std::size_t>(axial_layer_[f])]))
+            fail("the axial faces of a layer pair differ");
+    for (std::size_t i = 0; i < out.size() && reason_.empty(); ++i)
+        if (!close(out.delta[i] / area[static_cast<Eigen::Index>(sectionOf(out.owner[i]))],
+                   outlet_factor_))
+            fail("the outlet faces differ");
+    if (comm.max(reason_.empty() ? 0 : 1) > 0) {
+        fail("another rank cannot use it");
+        return;
+    }
+
+    // A_xy V = M V Λ through S = M^{-1/2} A_xy M^{-1/2} = W Λ Wᵀ, V = M^{-1/2} W. Every rank
+    // decomposes the same matrix with the same code: the same modes everywhere.
+    const Eigen::VectorXd inverse_root = area.cwiseSqrt().cwiseInverse();
+    const Eigen::MatrixXd s = inverse_root.asDiagonal() * a_xy * inverse_root.asDiagonal();
+    const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(s);
+    if (eigen.info() != Eigen::Success)
+        throw InternalError("extruded preconditioner: eigendecomposition failed");
+    modes_ = inverse_root.asDiagonal() * eigen.eigenvectors();
+    eigenvalues_ = eigen.eigenvalues().cwiseMax(0.0);
+    inverse_pivot_.assign(cpl_ * L, 0.0);
+    upper_.assign(cpl_ * L, 0.0);
+    block_.assign(cpl_ * static_cast<std::size_t>(my_layers_), 0.0);
+    modal_.assign(block_.size(), 0.0);
+    gathered_.assign(cpl_ * L, 0.0);
+    available_ = true;
+}
+
+void ExtrudedPreconditioner::update(std::span<const Real> face_coefficient,
+                                    std::span<const Real> outlet_coefficient) {
+    TUBEBED_ASSERT(available_ && face_coefficient.size() == lateral_layer_.size());
+    const auto L = static_cast<std::size_t>(layers_);
+    std::vector<double> sums(2 * L, 0.0);
+    for (std::size_t f = 0; f < face_coefficient.size(); ++f) {
+        if (lateral_layer_[f] >= 0)
+            sums[static_cast<std::size_t>(lateral_layer_[f])] += face_coefficient[f];
+        else if (axial_layer_[f] >= 0)
+            sums[L + static_cast<std::size_t>(axial_layer_[f])] += face_coefficient[f];
+    }
+    for (const Real c : outlet_coefficient)
+        sums[2 * L - 1] += c;
+    mesh_->comm().sumInPlace(sums);
+    // Per layer k: the lateral mean c_k h_k (times A_xy per unit height); per pair: the axial
+    // mean c times g / area; the outlet's the same on the top layer.
+    std::vector<Real> lateral(L), axial(L, 0.0);
+    for (std::size_t k = 0; k < L; ++k)
+        lateral[k] = lateral_geometry_[k] > 0 ? sums[k] / lateral_geometry_[k] * height_[k] : 0.0;
+    for (std::size_t k = 0; k + 1 < L; ++k)
+        axial[k] = sums[L + k] / axial_geometry_[k] * axial_factor_[k];
+    const Real outlet = sums[2 * L - 1] / outlet_geometry_ * outlet_factor_;
+    for (std::size_t m = 0; m < cpl_; ++m) {
+        const Real lambda = eigenvalues_[static_cast<Eigen::Index>(m)];
+        Real previous_upper = 0;
+        for (std::size_t k = 0; k < L; ++k) {
+            Real diagonal = lambda * lateral[k] + axial[k] + (k > 0 ? axial[k - 1] : 0.0);
+            if (k + 1 == L)
+                diagonal += outlet;
+            const Real below = k > 0 ? -axial[k - 1] : 0.0;
+            const Real pivot = diagonal - below * previous_upper;
+            if (!(pivot > 0))
+                throw Fault("extruded preconditioner: pivot " + std::to_string(pivot) +
+                            " at mode " + std::to_string(m) + ", layer " + std::to_string(k) +
+                            " (the pressure matrix's face coefficients are not positive)");
+            const std::size_t at = m + cpl_ * k;
+            inverse_pivot_[at] = 1.0 / pivot;
+            previous_upper = k + 1 < L ? -axial[k] / pivot : 0.0;
+            upper_[at] = previous_upper;
+        }
+    }
+    axial_coupling_ = std::move(axial);
+}
+
+void ExtrudedPreconditioner::apply(std::span<const double> r, std::span<double> z) const {
+    TUBEBED_ASSERT(available_ && r.size() == position_.size() && z.size() == position_.size());
+    const auto n = static_cast<int>(cpl_);
+    const int columns = my_layers_;
+    for (std::size_t l = 0; l < r.size(); ++l)
+        block_[position_[l]] = r[l];
+    // Into the modes: Vᵀ R, one column per layer of this rank.
+    const bool alone = counts_.size() == 1;
+    double* modal = alone ? gathered_.data() : modal_.data();
+    cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, n, columns, n, 1.0, modes_.data(), n,
+                block_.data(), n, 0.0, modal, n);
+    if (!alone)
+        mesh_->comm().allgatherv(modal_, gathered_, counts_, displacements_);
+    // Thomas along the tube for every mode at once (mode fastest: contiguous inner loops).
+    const auto L = static_cast<std::size_t>(layers_);
+    double* g = gathered_.data();
+    for (std::size_t m = 0; m < cpl_; ++m)
+        g[m] *= inverse_pivot_[m];
+    for (std::size_t k = 1; k < L; ++k) {
+        const Real below = -axial_coupling_[k - 1];
+        double* row = g + cpl_ * k;
+        const double* previous = row - cpl_;
+        const Real* inverse = inverse_pivot_.data() + cpl_ * k;
+        for (std::size_t m = 0; m < cpl_; ++m)
+            row[m] = (row[m] - below * previous[m]) * inverse[m];
+    }
+    for (std::size_t k = L - 1; k-- > 0;) {
+        double* row = g + cpl_ * k;
+        const double* next = row + cpl_;
+        const Real* upper = upper_.data() + cpl_ * k;
+        for (std::size_t m = 0; m < cpl_; ++m)
+            row[m] -= upper[m] * next[m];
+    }
+    // Back to the cells of this rank's layers: V Ẑ.
+    cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, n, columns, n, 1.0, modes_.data(), n,
+                g + cpl_ * static_cast<std::size_t>(first_layer_), n, 0.0, block_.data(), n);
+    for (std::size_t l = 0; l < z.size(); ++l)
+        z[l] = block_[position_[l]];
+}
+
+} // namespace tubebed::fluid
