@@ -55,7 +55,8 @@ struct FluidSettings {
     ConvectionScheme convection = ConvectionScheme::limited_linear;
     bool slip_wall = false; // true: zero shear and zero normal velocity at the wall
 
-    // Pressure (PETSc KSP, options prefix pressure_; default CG + GAMG).
+    // Pressure (PETSc KSP, options prefix pressure_; CG with the extruded preconditioner where it
+    // applies, else GAMG).
     Real pressure_absolute_tolerance = 1e-6;      // normalised residual, > 0
     Real pressure_relative_tolerance = 0.01;      // all correctors but the final one, [0, 1)
     Real pressure_final_relative_tolerance = 0.0; // final corrector, [0, 1)
