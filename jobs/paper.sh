@@ -21,8 +21,9 @@
 #                 variant: --set coupling.drag=di_felice --out runs/paper-di-felice
 # Resumable: a run whose folder holds DONE is skipped; an unfinished one continues from its
 # checkpoint.h5 (written every output.checkpoint_interval), or starts again if it has none.
-# A bed settles once: a run at 0.164 m/s starts --from the settled bed of its 0.137 m/s sibling
-# when that one has settled (settling does not see the inflow, so the beds are the same).
+# A bed settles once: a run at 0.164 m/s (I-0.164-novm too) starts --from the settled bed of its
+# 0.137 m/s sibling when that one has settled (settling does not see the inflow, so the beds are
+# the same).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
@@ -42,7 +43,7 @@ while [[ $# -gt 0 ]]; do
     --results) results_only=1; shift ;;
     --out) out=$2; shift 2 ;;
     --set) overrides+=(--set "$2"); shift 2 ;;
-    -h | --help) sed -n '2,25p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,26p' "$0"; exit 0 ;;
     *) echo "paper.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -97,12 +98,13 @@ run_one() {
     return 0
   fi
   mkdir -p "$dir"
-  local start=$SECONDS where=(-o "$dir") sibling="$out/${1%-0.164}-0.137"
+  local start=$SECONDS where=(-o "$dir") sibling="$out/${1%%-0.164*}-0.137"
   if [[ -f "$dir/checkpoint.h5" ]]; then
     echo "paper.sh: $name continues from its checkpoint"
     where=(--restart "$dir")
-  elif [[ "$name" == *-0.164 && -f "$sibling/settled.h5" ]]; then
-    # The same bed settles the same way whatever the later inflow: reuse it.
+  elif [[ "$name" == *-0.164* && -f "$sibling/settled.h5" ]]; then
+    # The same bed settles the same way whatever the later inflow: reuse it (the run without
+    # virtual mass too, so that the force's effect on t_inv is measured from one bed).
     echo "paper.sh: $name starts from the settled bed of $(basename "$sibling")"
     where=(-o "$dir" --from "$sibling")
   fi

@@ -34,8 +34,10 @@ ExtrudedPreconditioner::ExtrudedPreconditioner(const fields::LocalMesh& mesh) : 
     cpl_ = static_cast<std::size_t>(global.cellsPerLayer());
     layers_ = global.numLayers();
     const auto owned = idx(mesh.numOwned());
-    // A dense cross-section factor of 4000² is 128 MB: beyond that the mesh is not a tube's.
-    constexpr std::size_t max_cells_per_layer = 4000;
+    // Each application costs 2 × cells per layer multiply-adds per cell (a V-cycle of GAMG a few
+    // dozen): at 320 per layer it is half a V-cycle's time, at 2000 about three, which the fewer
+    // iterations no longer repay; the start-up eigendecomposition grows as the cube.
+    constexpr std::size_t max_cells_per_layer = 2000;
     if (cpl_ == 0 || layers_ < 2 ||
         cpl_ * static_cast<std::size_t>(layers_) != static_cast<std::size_t>(global.numCells()))
         fail("the mesh is not one cross-section extruded in layers");
