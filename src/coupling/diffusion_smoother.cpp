@@ -8,6 +8,7 @@
 #include <algorithm>
 #include <cblas.h>
 #include <cmath>
+#include <cstdint>
 #include <string>
 #include <tuple>
 #include <utility>
@@ -88,6 +89,7 @@ struct DiffusionSmoother::Separable {
     std::vector<int> layer_of;
     std::vector<std::size_t> in_layer_of;
     mutable std::vector<Real> gathered, scratch;
+    mutable std::vector<int> share_counts, share_displacements; // per rank, of a shared product
     mutable Eigen::MatrixXd modal; // the cross-section product's modal stage, reused
 };
 
@@ -469,9 +471,13 @@ void DiffusionSmoother::setActiveLayers(int first, int last) {
 
 // Deposit: input on the active layers, output on them widened by the band; sample: output on
 // the active layers, input widened by the band. Every rank fills its owned cells of the input
-// window into a global buffer (zeros elsewhere), one sum over ranks makes it whole (each entry
-// comes from one rank plus zeros: exact), then every rank applies the factors and keeps its
-// local cells, halo included.
+// window into a global buffer (zeros elsewhere) and one sum over ranks makes it whole (each entry
+// comes from one rank plus zeros: exact). The dense cross-section product is the cost, and the
+// ranks share it: each applies it to its share of the window's layers (a deposit's input, a
+// sample's output after the axial factor) and one gather hands every rank the whole window; the
+// cheap axial factor each rank applies where it needs it. A deposit applies D_z ⊗ D_xy as xy then
+// z, a sample its transpose as z then xy, on any partition: every entry's arithmetic is the same
+// whatever the rank count, and a bed inside one rank's slab no longer leaves the others idle.
 void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
                                         bool deposit) const {
     const Separable& s = *separable_;
@@ -492,6 +498,8 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
     const auto in_layers = static_cast<std::size_t>(in_hi - in_lo + 1);
     const auto out_layers = static_cast<std::size_t>(out_hi - out_lo + 1);
     const std::size_t layer_size = cpl * k;
+    const parallel::Communicator& comm = cells_->halo().comm();
+    const int ranks = comm.size(), rank = comm.rank();
 
     // Layer-major, and within a layer component-major: a layer is a cpl × k column-major block,
     // so consecutive layers form one cpl × (layers·k) matrix and the cross-section factor is a
@@ -504,7 +512,7 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
             static_cast<Eigen::Index>(count) * static_cast<Eigen::Index>(k));
     };
     // D_xy (deposit) or its transpose (sample) on a block of layers, in place.
-    const auto crossSection = [&s](Eigen::Map<Eigen::MatrixXd>& block, bool forward) {
+    const auto crossSection = [&s](Eigen::Map<Eigen::MatrixXd>&& block, bool forward) {
         const Eigen::Index columns = block.cols();
         if (s.xy_dense.size() > 0) {
             s.modal.resize(block.rows(), columns);
@@ -518,6 +526,30 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
             blockProduct(second, false, s.modal.data(), columns, block.data());
         }
     };
+    // Rank r's share of the window's layers [lo, hi] starts at layer shareStart(lo, hi, r).
+    const auto shareStart = [ranks](int lo, int hi, int r) {
+        return lo + static_cast<int>(static_cast<std::int64_t>(hi - lo + 1) * r / ranks);
+    };
+    // The cross-section product on this rank's share of a window, then every share everywhere.
+    const auto shareCrossSection = [&](std::vector<Real>& data, int lo, int hi, bool forward) {
+        const int first = shareStart(lo, hi, rank), next = shareStart(lo, hi, rank + 1);
+        if (next > first)
+            crossSection(layerBlock(data, first - lo, next - first), forward);
+        if (ranks == 1)
+            return;
+        std::vector<int>& counts = s.share_counts;
+        std::vector<int>& displacements = s.share_displacements;
+        counts.resize(static_cast<std::size_t>(ranks));
+        displacements.resize(static_cast<std::size_t>(ranks));
+        for (int r = 0; r < ranks; ++r) {
+            const int begin = shareStart(lo, hi, r) - lo, end = shareStart(lo, hi, r + 1) - lo;
+            displacements[static_cast<std::size_t>(r)] = begin * static_cast<int>(layer_size);
+            counts[static_cast<std::size_t>(r)] = (end - begin) * static_cast<int>(layer_size);
+        }
+        comm.allgathervInPlace(
+            std::span<double>(data.data(), static_cast<std::size_t>(hi - lo + 1) * layer_size),
+            counts, displacements);
+    };
     std::vector<Real>& in = s.gathered;
     in.assign(in_layers * layer_size, 0.0);
     for (std::size_t l = 0; l < owned; ++l) {
@@ -529,35 +561,31 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
         for (std::size_t j = 0; j < k; ++j)
             block[j * cpl] = values[l * k + j];
     }
-    cells_->halo().comm().sumInPlace(std::span<double>(in));
+    comm.sumInPlace(std::span<double>(in));
 
     std::vector<Real>& out = s.scratch;
     out.assign(out_layers * layer_size, 0.0);
-    // The two factors commute, and the dense cross-section product is the cost: it runs either
-    // on the input layers before z (a deposit whose active layers are fewer than this rank's
-    // output layers: one rank) or on this rank's output layers after z (a sample, or a deposit
-    // on a slab of a few ranks). Deposit applies D_z ⊗ D_xy, sample its transpose.
-    const int row_lo = std::max(out_lo, s.local_first_layer);
-    const int row_hi = std::min(out_hi, s.local_last_layer);
-    const bool xy_first = deposit && static_cast<int>(in_layers) < row_hi - row_lo + 1;
-    if (xy_first) {
-        auto block = layerBlock(in, 0, static_cast<int>(in_layers));
-        crossSection(block, true);
-    }
-    for (int row = row_lo; row <= row_hi; ++row) {
-        Real* target = out.data() + static_cast<std::size_t>(row - out_lo) * layer_size;
-        for (int col = std::max(in_lo, row - s.band); col <= std::min(in_hi, row + s.band); ++col) {
-            const Real weight = deposit ? s.deposit_z(row, col) : s.deposit_z(col, row);
-            if (weight == 0)
-                continue;
-            const Real* source = in.data() + static_cast<std::size_t>(col - in_lo) * layer_size;
-            for (std::size_t e = 0; e < layer_size; ++e)
-                target[e] += weight * source[e];
+    // D_z (deposit) or its transpose (sample) from `in` into the output layers [row_lo, row_hi].
+    const auto axial = [&](int row_lo, int row_hi) {
+        for (int row = row_lo; row <= row_hi; ++row) {
+            Real* target = out.data() + static_cast<std::size_t>(row - out_lo) * layer_size;
+            for (int col = std::max(in_lo, row - s.band); col <= std::min(in_hi, row + s.band);
+                 ++col) {
+                const Real weight = deposit ? s.deposit_z(row, col) : s.deposit_z(col, row);
+                if (weight == 0)
+                    continue;
+                const Real* source = in.data() + static_cast<std::size_t>(col - in_lo) * layer_size;
+                for (std::size_t e = 0; e < layer_size; ++e)
+                    target[e] += weight * source[e];
+            }
         }
-    }
-    if (!xy_first && row_hi >= row_lo) {
-        auto block = layerBlock(out, row_lo - out_lo, row_hi - row_lo + 1);
-        crossSection(block, deposit);
+    };
+    if (deposit) {
+        shareCrossSection(in, in_lo, in_hi, true);
+        axial(std::max(out_lo, s.local_first_layer), std::min(out_hi, s.local_last_layer));
+    } else {
+        axial(shareStart(out_lo, out_hi, rank), shareStart(out_lo, out_hi, rank + 1) - 1);
+        shareCrossSection(out, out_lo, out_hi, false);
     }
     for (std::size_t l = 0; l < local; ++l) {
         const int layer = layerOf(l);

@@ -26,8 +26,9 @@
 //   G = exp(−τ M_z⁻¹A_z) ⊗ exp(−τ M_xy⁻¹A_xy): a dense cross-section factor and a banded axial
 //   one, each from a symmetric eigendecomposition at start-up (entrywise ≥ 0: no ripples). A
 //   smoothing then gathers the active layers (those holding particle weights, and the axial
-//   band around them) on every rank by one sum over ranks, applies the two factors and keeps
-//   the local cells: the same arithmetic on any partition, and no cost where no particle is.
+//   band around them) on every rank by one sum over ranks; the ranks share the dense
+//   cross-section product by layers and gather the result, and each keeps its local cells: the
+//   same arithmetic on any partition, and no cost where no particle is.
 //   The Chebyshev expansion remains for other meshes.
 // - implicit_euler: `steps` steps of (M + Δτ A) y = q, q ← q − Δτ A y (flux form: conserves
 //   whatever y is), solved by Chebyshev iteration with Jacobi preconditioning and a fixed count

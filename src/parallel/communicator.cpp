@@ -195,6 +195,13 @@ void Communicator::allgatherv(std::span<const double> values, std::span<double> 
              "MPI_Allgatherv");
 }
 
+void Communicator::allgathervInPlace(std::span<double> all, std::span<const int> counts,
+                                     std::span<const int> displacements) const {
+    checkMpi(MPI_Allgatherv(MPI_IN_PLACE, 0, MPI_DATATYPE_NULL, all.data(), counts.data(),
+                            displacements.data(), MPI_DOUBLE, comm_),
+             "MPI_Allgatherv");
+}
+
 std::string Communicator::broadcast(const std::string& text, int root) const {
     auto length = static_cast<std::int64_t>(text.size());
     checkMpi(MPI_Bcast(&length, 1, MPI_INT64_T, root, comm_), "MPI_Bcast");

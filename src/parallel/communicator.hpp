@@ -70,6 +70,9 @@ public:
     // allocation, no exchange of the counts): for gathers repeated many times per step.
     void allgatherv(std::span<const double> values, std::span<double> all,
                     std::span<const int> counts, std::span<const int> displacements) const;
+    // The same where each rank's part already sits in `all` at its displacement.
+    void allgathervInPlace(std::span<double> all, std::span<const int> counts,
+                           std::span<const int> displacements) const;
 
     // The root's string on every rank.
     std::string broadcast(const std::string& text, int root = 0) const;
