@@ -18,11 +18,17 @@
 // gather of the modal residual (cells_per_layer × layers values) and the tridiagonal sweeps,
 // which every rank runs over the whole tube. Needs every rank to own whole layers (slab
 // partitions); available() says whether it applies.
+//
+// A cross-section that a quarter turn about the axis maps onto itself (the O-grids) has modes
+// that are even, odd or a pair under that turn: combining each orbit's four cells into those
+// symmetry coordinates (an orthogonal map, O(cells)) splits the dense products into three
+// blocks of n/4, n/4 and n/2, 3/8 of the multiply-adds. The same operator, the same inverse.
 
 #include "core/types.hpp"
 #include "fields/local_mesh.hpp"
 
 #include <Eigen/Dense>
+#include <array>
 #include <span>
 #include <string>
 #include <vector>
@@ -31,13 +37,19 @@ namespace tubebed::fluid {
 
 class ExtrudedPreconditioner {
 public:
-    // Collective: every rank learns whether all can use it.
-    explicit ExtrudedPreconditioner(const fields::LocalMesh& mesh);
+    // Collective: every rank learns whether all can use it. use_symmetry = false keeps the
+    // dense cross-section products even where the quarter-turn symmetry would split them.
+    explicit ExtrudedPreconditioner(const fields::LocalMesh& mesh, bool use_symmetry = true);
 
     bool available() const { return available_; }
     // Why not, when not available.
     const std::string& reason() const { return reason_; }
     int cellsPerLayer() const { return static_cast<int>(cpl_); }
+    // "320 cross-section modes in blocks of 80, 80 and 160 by the quarter-turn symmetry", or
+    // "… modes" when dense.
+    std::string describeModes() const;
+    // The sizes of the cross-section blocks (one block of cellsPerLayer() when dense).
+    std::vector<int> blockSizes() const;
 
     // The matrix's face coefficients (per local face, as the fluid solver assembles them) and
     // the outlet's (per outlet face): the per-layer means and the tridiagonal factors.
@@ -49,6 +61,12 @@ public:
 
 private:
     void fail(const std::string& why);
+    // The quarter-turn blocks of S = M^{-1/2} A_xy M^{-1/2}, or false (then the dense modes).
+    bool splitBySymmetry(const mesh::Mesh& global, const Eigen::VectorXd& area,
+                         const Eigen::MatrixXd& s);
+    // Cells (cpl × columns) to symmetry coordinates scaled by M^{-1/2}, and back with the scale.
+    void toSymmetry(const double* cells, double* symmetric, int columns) const;
+    void fromSymmetry(const double* symmetric, double* cells, int columns) const;
 
     const fields::LocalMesh* mesh_;
     bool available_ = false;
@@ -59,8 +77,19 @@ private:
     std::vector<Real> height_;          // per layer
     std::vector<Real> axial_factor_;    // per layer pair (k, k+1): g_f / area
     Real outlet_factor_ = 0;            // outlet g_f / area
-    Eigen::MatrixXd modes_;             // V, cpl × cpl, Vᵀ M_xy V = I
-    Eigen::VectorXd eigenvalues_;       // Λ
+    Eigen::MatrixXd modes_;             // V, cpl × cpl, Vᵀ M_xy V = I (dense)
+    // Symmetric: per orbit of the quarter turn its four cells (q, Rq, R²q, R³q), the cells the
+    // turn fixes, M^{-1/2} per cell, and per block its first row in the symmetry coordinates
+    // and its orthonormal modes W_b (V = M^{-1/2} Q diag(W_b)); modal order follows the blocks.
+    struct Block {
+        int offset = 0, size = 0;
+        Eigen::MatrixXd modes;
+    };
+    std::vector<std::array<std::size_t, 4>> orbits_;
+    std::vector<std::size_t> fixed_;
+    std::vector<Real> inverse_root_;
+    std::vector<Block> blocks_;
+    Eigen::VectorXd eigenvalues_; // Λ
     // Per-face classification for update(): the layer of a lateral face (or −1), the lower
     // layer of an axial face counted on this rank (or −1); and the geometric sums per class.
     std::vector<int> lateral_layer_, axial_layer_;
@@ -70,7 +99,7 @@ private:
     std::vector<Real> inverse_pivot_, upper_;
     std::vector<Real> axial_coupling_; // per layer pair: the mean axial coefficient c g / area
     std::vector<int> counts_, displacements_; // of the gathered modal blocks, per rank
-    mutable std::vector<Real> block_, modal_, gathered_;
+    mutable std::vector<Real> block_, modal_, gathered_, symmetric_;
 };
 
 } // namespace tubebed::fluid

@@ -159,7 +159,7 @@ std::string FluidSolver::describePressureSolve() const {
         return pressureSolverName() +
                ", the extruded preconditioner (exact inverse of the "
                "layer-averaged Laplacian, " +
-               std::to_string(extruded_->cellsPerLayer()) + " cross-section modes)";
+               extruded_->describeModes() + ")";
     std::string text = pressureSolverName();
     if (settings_.pressure_preconditioner == PressurePreconditioner::petsc)
         text += " (fluid.pressure_preconditioner = petsc)";

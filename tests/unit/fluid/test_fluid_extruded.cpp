@@ -66,9 +66,9 @@ void coefficients(const fluidcase::FluidCase& c, bool within_layer, std::vector<
 
 // max |apply(A x) − x| / max |x| over the ranks, x random (the same global field on any
 // partition).
-Real inverseError(const fluidcase::FluidCase& c, bool within_layer) {
+Real inverseError(const fluidcase::FluidCase& c, bool within_layer, bool use_symmetry = true) {
     const fields::LocalMesh& local = *c.local;
-    fluid::ExtrudedPreconditioner preconditioner(local);
+    fluid::ExtrudedPreconditioner preconditioner(local, use_symmetry);
     EXPECT_TRUE(preconditioner.available()) << preconditioner.reason();
     if (!preconditioner.available())
         return 1.0;
@@ -104,6 +104,42 @@ TEST(ExtrudedPreconditioner, InvertsTheLayerAveragedLaplacianOnSlabs) {
     const fluidcase::FluidCase c(smallTube(), settings, comm, fluidcase::Partitioner::slabs);
     EXPECT_LT(inverseError(c, false), 1e-9);
     EXPECT_GT(inverseError(c, true), 1e-3);
+    EXPECT_LT(inverseError(c, false, false), 1e-9);
+}
+
+// The O-grid's quarter-turn symmetry splits the cross-section into blocks of n/4, n/4 and n/2
+// (its 16 core cells and 3 × 16 ring cells form 16 orbits of four); the split operator is the
+// dense one in other coordinates, so both give the same z to round-off (1e-12 of max |z|, the
+// products' error being about 1e-15) for coefficients that vary within a layer too.
+TEST(ExtrudedPreconditioner, SplitsTheOGridByItsQuarterTurn) {
+    const parallel::Communicator comm;
+    fluid::FluidSettings settings;
+    settings.pressure_preconditioner = fluid::PressurePreconditioner::petsc;
+    const fluidcase::FluidCase c(smallTube(), settings, comm, fluidcase::Partitioner::slabs);
+    const fields::LocalMesh& local = *c.local;
+    fluid::ExtrudedPreconditioner split(local), dense(local, false);
+    ASSERT_TRUE(split.available()) << split.reason();
+    const int n = split.cellsPerLayer();
+    EXPECT_EQ(split.blockSizes(), (std::vector<int>{n / 4, n / 4, n / 2}));
+    EXPECT_EQ(dense.blockSizes(), (std::vector<int>{n}));
+    std::vector<Real> face, outlet;
+    coefficients(c, true, face, outlet);
+    split.update(face, outlet);
+    dense.update(face, outlet);
+    std::vector<Real> r(static_cast<std::size_t>(local.numOwned()));
+    for (std::size_t i = 0; i < r.size(); ++i) {
+        std::mt19937_64 random(static_cast<std::uint64_t>(local.cell_global[i]) + 7);
+        r[i] = std::uniform_real_distribution<Real>(-1.0, 1.0)(random);
+    }
+    std::vector<Real> z_split(r.size()), z_dense(r.size());
+    split.apply(r, z_split);
+    dense.apply(r, z_dense);
+    Real difference = 0, scale = 0;
+    for (std::size_t i = 0; i < r.size(); ++i) {
+        difference = std::max(difference, std::abs(z_split[i] - z_dense[i]));
+        scale = std::max(scale, std::abs(z_dense[i]));
+    }
+    EXPECT_LT(comm.max(difference), 1e-12 * comm.max(scale));
 }
 
 TEST(ExtrudedPreconditioner, IsRefusedOnMetisPartitions) {
