@@ -23,11 +23,12 @@ inline Vec3 componentGradient(const Real* g, int j) {
     return Vec3(g[j], g[3 + j], g[6 + j]);
 }
 
-// Face value of one component by the chosen scheme, given the upwind cell C and downwind D.
+// Face value of one component by the chosen scheme, given the upwind cell C and downwind D;
+// lambda is the linear interpolation's weight of D (φ_linear = φ_C + λ (φ_D − φ_C)).
 // The scheme is a template parameter so that the linear and upwind loops load no geometry.
 template <ConvectionScheme scheme>
-inline Real faceValue(Real phi_c, Real phi_d, Real phi_linear, const Vec3& grad_c, const Vec3& d,
-                      const Vec3& to_face) {
+inline Real faceValue(Real phi_c, Real phi_d, Real phi_linear, Real lambda, const Vec3& grad_c,
+                      const Vec3& d, const Vec3& to_face) {
     if constexpr (scheme == ConvectionScheme::upwind) {
         return phi_c;
     } else if constexpr (scheme == ConvectionScheme::linear) {
@@ -35,16 +36,14 @@ inline Real faceValue(Real phi_c, Real phi_d, Real phi_linear, const Vec3& grad_
     } else if constexpr (scheme == ConvectionScheme::linear_upwind) {
         return phi_c + grad_c.dot(to_face);
     } else {
-        // OpenFOAM's limitedLinear(1): r = 2 d·∇φ_C / (φ_D − φ_C) − 1, ψ = clamp(2r, 0, 1).
+        // OpenFOAM's limitedLinear(1): r = 2 d·∇φ_C / Δ − 1 with Δ = φ_D − φ_C, ψ = clamp(2r, 0,
+        // 1), φ_f = φ_C + ψ λ Δ with λ Δ = φ_linear − φ_C. Without the division: ψ Δ is 2r Δ =
+        // 4 d·∇φ_C − 2Δ clamped to the interval between 0 and Δ (0 when Δ = 0, as the limit).
         const Real difference = phi_d - phi_c;
-        const Real gradient_term = 2.0 * d.dot(grad_c);
-        const Real small = 1e-300;
-        const Real r =
-            gradient_term /
-                (std::abs(difference) > small ? difference : std::copysign(small, difference)) -
-            1.0;
-        const Real limiter = std::clamp(2.0 * r, 0.0, 1.0);
-        return phi_c + limiter * (phi_linear - phi_c);
+        const Real scaled = 4.0 * d.dot(grad_c) - 2.0 * difference;
+        const Real limited =
+            std::clamp(scaled, std::min(difference, 0.0), std::max(difference, 0.0));
+        return phi_c + lambda * limited;
     }
 }
 
@@ -84,10 +83,11 @@ void FluidSolver::assembleMomentumFaces() {
             const Vec3 d = mesh_.centre[down] - mesh_.centre[up];
             const Vec3 to_face = mesh_.face_centre[f] - mesh_.centre[up];
             const Real* g_up = &grad_u_[9 * up];
+            const Real lambda = from_owner ? 1 - w : w;
             for (int j = 0; j < 3; ++j) {
                 const Real phi_c = u_old_[up][j];
                 const Real phi_linear = w * u_old_[o][j] + (1 - w) * u_old_[n][j];
-                const Real value = faceValue<scheme>(phi_c, u_old_[down][j], phi_linear,
+                const Real value = faceValue<scheme>(phi_c, u_old_[down][j], phi_linear, lambda,
                                                      componentGradient(g_up, j), d, to_face);
                 explicit_owner[j] -= flux * (value - phi_c);
             }
