@@ -38,14 +38,26 @@ std::size_t idx(LocalIndex i) {
     return static_cast<std::size_t>(i);
 }
 
+// The derivatives below are wanted on the owned cells a mask marks (numLocal() entries, or all
+// when null): a face none of whose cells is marked is skipped, so a marked cell's sums are the
+// same, term for term, as without the mask, and an unmarked cell's are left incomplete.
+bool skipFace(const std::vector<char>* mask, std::size_t o, std::size_t n) {
+    return mask != nullptr && (*mask)[o] == 0 && (*mask)[n] == 0;
+}
+bool skipCell(const std::vector<char>* mask, std::size_t c) {
+    return mask != nullptr && (*mask)[c] == 0;
+}
+
 // Gauss gradient of a cell field on the owned cells; zero gradient on the inlet and the wall,
 // `outlet_value` on the outlet (p_rgh = 0 there) or zero gradient when it is not given.
 void gaussGradient(const fields::LocalMesh& mesh, std::span<const Real> phi, bool outlet_zero,
-                   std::vector<Vec3>& gradient) {
+                   const std::vector<char>* mask, std::vector<Vec3>& gradient) {
     const auto owned = idx(mesh.numOwned());
     gradient.assign(idx(mesh.numLocal()), Vec3::Zero());
     for (std::size_t f = 0; f < mesh.numFaces(); ++f) {
         const auto o = idx(mesh.face_owner[f]), n = idx(mesh.face_neighbour[f]);
+        if (skipFace(mask, o, n))
+            continue;
         const Real w = mesh.face_weight[f];
         const Vec3 flux = (w * phi[o] + (1 - w) * phi[n]) * mesh.face_area[f];
         if (o < owned)
@@ -58,18 +70,20 @@ void gaussGradient(const fields::LocalMesh& mesh, std::span<const Real> phi, boo
         const bool zero = outlet_zero && p == static_cast<int>(mesh::Patch::outlet);
         for (std::size_t b = 0; b < faces.size(); ++b) {
             const auto c = idx(faces.owner[b]);
-            gradient[c] += (zero ? 0.0 : phi[c]) * faces.area[b];
+            if (!skipCell(mask, c))
+                gradient[c] += (zero ? 0.0 : phi[c]) * faces.area[b];
         }
     }
     for (std::size_t c = 0; c < owned; ++c)
-        gradient[c] /= mesh.volume[c];
+        if (!skipCell(mask, c))
+            gradient[c] /= mesh.volume[c];
 }
 
 // Per owned cell: ∂u/∂t + (u·∇)u (m/s², the fluid's material acceleration) and μ∇²u (N/m³, the
 // divergence of the viscous stress of an incompressible fluid; orthogonal part, walls as
 // no-slip unless slip, inlet and outlet zero gradient).
 void materialAcceleration(const fields::LocalMesh& mesh, const fields::VectorField& u,
-                          const fields::VectorField& u_old, Real dt,
+                          const fields::VectorField& u_old, Real dt, const std::vector<char>* mask,
                           fields::VectorField& material) {
     // The three components' Gauss gradients (zero-gradient boundaries) in one pass over the
     // faces: the same sums, term for term, as three passes of gaussGradient.
@@ -77,6 +91,8 @@ void materialAcceleration(const fields::LocalMesh& mesh, const fields::VectorFie
     std::vector<Vec3> gradient(3 * local, Vec3::Zero()); // gradient[3c + j] = ∇u_j at c
     for (std::size_t f = 0; f < mesh.numFaces(); ++f) {
         const auto o = idx(mesh.face_owner[f]), n = idx(mesh.face_neighbour[f]);
+        if (skipFace(mask, o, n))
+            continue;
         const Real w = mesh.face_weight[f];
         for (std::size_t j = 0; j < 3; ++j) {
             const Vec3 flux =
@@ -92,11 +108,15 @@ void materialAcceleration(const fields::LocalMesh& mesh, const fields::VectorFie
         const fields::BoundaryFaces& faces = mesh.patch[static_cast<std::size_t>(p)];
         for (std::size_t b = 0; b < faces.size(); ++b) {
             const auto c = idx(faces.owner[b]);
+            if (skipCell(mask, c))
+                continue;
             for (std::size_t j = 0; j < 3; ++j)
                 gradient[3 * c + j] += u[c][static_cast<int>(j)] * faces.area[b];
         }
     }
     for (std::size_t c = 0; c < owned; ++c) {
+        if (skipCell(mask, c))
+            continue;
         Vec3 convection;
         for (std::size_t j = 0; j < 3; ++j)
             convection[static_cast<int>(j)] = u[c].dot(gradient[3 * c + j] / mesh.volume[c]);
@@ -105,11 +125,13 @@ void materialAcceleration(const fields::LocalMesh& mesh, const fields::VectorFie
 }
 
 void viscousStressDivergence(const fields::LocalMesh& mesh, const fields::VectorField& u,
-                             Real viscosity, bool slip_wall,
+                             Real viscosity, bool slip_wall, const std::vector<char>* mask,
                              fields::VectorField& stress_divergence) {
     const auto owned = idx(mesh.numOwned());
     for (std::size_t f = 0; f < mesh.numFaces(); ++f) {
         const auto o = idx(mesh.face_owner[f]), n = idx(mesh.face_neighbour[f]);
+        if (skipFace(mask, o, n))
+            continue;
         const Vec3 flux = viscosity * mesh.face_delta[f] * (u[n] - u[o]);
         if (o < owned)
             stress_divergence[o] += flux;
@@ -120,26 +142,28 @@ void viscousStressDivergence(const fields::LocalMesh& mesh, const fields::Vector
         const fields::BoundaryFaces& wall = mesh.boundary(mesh::Patch::wall);
         for (std::size_t b = 0; b < wall.size(); ++b) {
             const auto c = idx(wall.owner[b]);
-            stress_divergence[c] -= viscosity * wall.delta[b] * u[c];
+            if (!skipCell(mask, c))
+                stress_divergence[c] -= viscosity * wall.delta[b] * u[c];
         }
     }
     for (std::size_t c = 0; c < owned; ++c)
-        stress_divergence[c] /= mesh.volume[c];
+        if (!skipCell(mask, c))
+            stress_divergence[c] /= mesh.volume[c];
 }
 
 // Either may be skipped (a scene without virtual mass or viscous force needs neither).
 void fluidDerivatives(const fields::LocalMesh& mesh, const fields::VectorField& u,
                       const fields::VectorField& u_old, Real dt, Real viscosity, bool slip_wall,
-                      bool with_material, bool with_stress, fields::VectorField& material,
-                      fields::VectorField& stress_divergence) {
+                      bool with_material, bool with_stress, const std::vector<char>* mask,
+                      fields::VectorField& material, fields::VectorField& stress_divergence) {
     const auto local = idx(mesh.numLocal());
     material.assign(local, Vec3::Zero());
     stress_divergence.assign(local, Vec3::Zero());
     if (with_material)
-        materialAcceleration(mesh, u, u_old, dt, material);
+        materialAcceleration(mesh, u, u_old, dt, mask, material);
     if (!with_stress)
         return;
-    viscousStressDivergence(mesh, u, viscosity, slip_wall, stress_divergence);
+    viscousStressDivergence(mesh, u, viscosity, slip_wall, mask, stress_divergence);
 }
 
 // ∂ε/∂t = ∇·J per owned cell from the solid superficial velocity J (m/s, per local cell, halo
@@ -629,15 +653,19 @@ void CoupledLoop::sampleFluid(std::vector<coupling::FluidAtParticle>& at) {
         void_fraction_->sampleUnfiltered(eps_, eps_p);
     std::vector<Vec3> gradient;
     fields::VectorField material, stress;
+    // Only the cells the filter reads (the bed's layers and the band around them, when it says
+    // so): the derivatives and the copy into its input cost nothing in the empty tube above.
+    const std::vector<char>* mask =
+        void_fraction_->sampleInputMask(sample_mask_) ? &sample_mask_ : nullptr;
     {
         ScopedTimer timer("coupling.fluid_derivatives"); // per cell: the load balance's model
         if (force_settings_.pressure_gradient)
-            gaussGradient(*local_, fluid_->modifiedPressure(), true, gradient);
+            gaussGradient(*local_, fluid_->modifiedPressure(), true, mask, gradient);
         else
             gradient.assign(local, Vec3::Zero());
         fluidDerivatives(*local_, u, previous_velocity_, fluid_dt_, case_.fluid.viscosity,
                          case_.fluid.slip_wall, force_settings_.virtual_mass,
-                         force_settings_.viscous, material, stress);
+                         force_settings_.viscous, mask, material, stress);
     }
     // u and those of ∇p_rgh, ∇·τ and Du_f/Dt that the forces use, interleaved: one pass of the
     // filter samples them all, and a scene without a force pays neither its derivative nor its
@@ -659,6 +687,8 @@ void CoupledLoop::sampleFluid(std::vector<coupling::FluidAtParticle>& at) {
     const std::size_t components = 3 * fields.size();
     std::vector<Real> cells(local * components, 0.0), sampled(n * components);
     for (std::size_t c = 0; c < owned; ++c) {
+        if (skipCell(mask, c))
+            continue;
         Real* row = cells.data() + c * components;
         for (std::size_t f = 0; f < fields.size(); ++f)
             for (int k = 0; k < 3; ++k)

@@ -462,6 +462,19 @@ int DiffusionSmoother::crossSectionModes() const {
     return separable_ ? separable_->xy_modes : 0;
 }
 
+bool DiffusionSmoother::sampleInputMask(std::vector<char>& mask) const {
+    if (!separable_)
+        return false;
+    const Separable& s = *separable_;
+    const int lo = std::max(0, s.first_active - s.band);
+    const int hi = std::min(s.layers - 1, s.last_active + s.band);
+    const auto owned = static_cast<std::size_t>(cells_->numOwned());
+    mask.assign(static_cast<std::size_t>(cells_->numLocal()), 0);
+    for (std::size_t l = 0; l < owned; ++l)
+        mask[l] = s.layer_of[l] >= lo && s.layer_of[l] <= hi ? 1 : 0;
+    return true;
+}
+
 void DiffusionSmoother::setActiveLayers(int first, int last) {
     if (!separable_)
         return;

@@ -71,6 +71,10 @@ public:
     // not computed (left 0). Default: every layer; first > last: none.
     void setActiveLayers(int first, int last);
     bool isSeparable() const { return separable_ != nullptr; }
+    // Separable form only: marks (1) the owned cells whose values smoothSample reads under the
+    // active layers (those layers widened by the band; the rest of its input is ignored) and
+    // returns true; false when every owned cell is read. mask: numLocal() entries.
+    bool sampleInputMask(std::vector<char>& mask) const;
     // Cross-section modes the separable kernel keeps (0 when not separable).
     int crossSectionModes() const;
 

@@ -364,6 +364,10 @@ void VoidFraction::depositInterleaved(std::span<const Real> per_particle, std::s
         cells_->halo().exchange(cells, components);
 }
 
+bool VoidFraction::sampleInputMask(std::vector<char>& mask) const {
+    return smoother_ && smoother_->sampleInputMask(mask);
+}
+
 void VoidFraction::sampleInterleaved(std::span<const Real> field, std::span<Real> per_particle,
                                      int components, bool filtered) const {
     const auto k = static_cast<std::size_t>(components);

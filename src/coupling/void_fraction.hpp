@@ -183,6 +183,10 @@ public:
                             int components) const;
     void sampleInterleaved(std::span<const Real> field, std::span<Real> per_particle,
                            int components, bool filtered = true) const;
+    // After compute(): marks the owned cells whose field values a filtered sample reads (the
+    // separable filter reads the particles' layers and its band) and returns true; false when
+    // it reads every owned cell. mask: numLocal() entries.
+    bool sampleInputMask(std::vector<char>& mask) const;
 
 private:
     void computeWeights(const particles::ParticleStore& store, VoidFractionReport& report);
