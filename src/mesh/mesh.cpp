@@ -130,11 +130,12 @@ void Mesh::buildSection() {
         }
     }
 
-    // Bucket grid: about one quad per bucket. A quad goes into every bucket its bounding box
-    // touches, with the same monotone coordinate→bucket map as the queries, so a point inside
-    // a quad always finds it in its own bucket.
-    grid_nx_ = grid_ny_ =
-        std::max(1, static_cast<int>(std::ceil(std::sqrt(static_cast<double>(cells_per_layer_)))));
+    // Bucket grid: about four buckets per quad, so that a bucket's list holds one or two quads
+    // (at one per bucket the overlapping bounding boxes left four to test). A quad goes into
+    // every bucket its bounding box touches, with the same monotone coordinate→bucket map as the
+    // queries, so a point inside a quad always finds it in its own bucket.
+    grid_nx_ = grid_ny_ = std::max(
+        1, static_cast<int>(std::ceil(2.0 * std::sqrt(static_cast<double>(cells_per_layer_)))));
     grid_dx_ = std::max(section_hi_.x - section_lo_.x, extent * 1e-12) / grid_nx_;
     grid_dy_ = std::max(section_hi_.y - section_lo_.y, extent * 1e-12) / grid_ny_;
     const auto bucket_x = [this](double x) {
