@@ -685,7 +685,14 @@ void CoupledLoop::sampleFluid(std::vector<coupling::FluidAtParticle>& at) {
         targets.push_back(&coupling::FluidAtParticle::material_acceleration);
     }
     const std::size_t components = 3 * fields.size();
-    std::vector<Real> cells(local * components, 0.0), sampled(n * components);
+    // Kept between steps: with a mask the filter reads the marked cells only, so the others need
+    // no clearing.
+    std::vector<Real>& cells = sample_input_;
+    if (mask == nullptr)
+        cells.assign(local * components, 0.0);
+    else
+        cells.resize(local * components);
+    std::vector<Real> sampled(n * components);
     for (std::size_t c = 0; c < owned; ++c) {
         if (skipCell(mask, c))
             continue;

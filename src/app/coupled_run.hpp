@@ -176,7 +176,8 @@ private:
     coupling::MomentumBalance last_balance_;
     std::unordered_map<GlobalId, Vec3> acceleration_; // mean dv/dt over the last fluid step
     fields::VectorField previous_velocity_;           // fluid u at the start of the last step
-    std::vector<char> sample_mask_; // the cells the filtered sample reads, per local cell
+    std::vector<char> sample_mask_;  // the cells the filtered sample reads, per local cell
+    std::vector<Real> sample_input_; // the sampled fields interleaved per local cell
 };
 
 // The inflow at time t of the flow stage: fluid.inlet_velocity, ramped linearly from 0 over

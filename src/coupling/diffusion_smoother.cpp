@@ -491,8 +491,8 @@ void DiffusionSmoother::setActiveLayers(int first, int last) {
 // cheap axial factor each rank applies where it needs it. A deposit applies D_z ⊗ D_xy as xy then
 // z, a sample its transpose as z then xy, on any partition: every entry's arithmetic is the same
 // whatever the rank count, and a bed inside one rank's slab no longer leaves the others idle.
-void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
-                                        bool deposit) const {
+void DiffusionSmoother::separableSmooth(std::span<const Real> input, std::span<Real> values,
+                                        int components, bool deposit, bool whole_output) const {
     const Separable& s = *separable_;
     const auto k = static_cast<std::size_t>(components);
     const std::size_t cpl = s.cells_per_layer;
@@ -501,7 +501,8 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
     const int active_lo = s.first_active, active_hi = s.last_active;
     const auto layerOf = [&s](std::size_t l) { return s.layer_of[l]; };
     if (active_hi < active_lo) {
-        std::fill(values.begin(), values.end(), 0.0);
+        if (whole_output)
+            std::fill(values.begin(), values.end(), 0.0);
         return;
     }
     const int wide_lo = std::max(0, active_lo - s.band);
@@ -572,7 +573,7 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
         const std::size_t c = s.in_layer_of[l];
         Real* block = in.data() + static_cast<std::size_t>(layer - in_lo) * layer_size + c;
         for (std::size_t j = 0; j < k; ++j)
-            block[j * cpl] = values[l * k + j];
+            block[j * cpl] = input[l * k + j];
     }
     comm.sumInPlace(std::span<double>(in));
 
@@ -604,7 +605,8 @@ void DiffusionSmoother::separableSmooth(std::span<Real> values, int components,
         const int layer = layerOf(l);
         Real* destination = values.data() + l * k;
         if (layer < out_lo || layer > out_hi) {
-            std::fill_n(destination, k, 0.0);
+            if (whole_output)
+                std::fill_n(destination, k, 0.0);
             continue;
         }
         const std::size_t c = s.in_layer_of[l];
@@ -621,7 +623,7 @@ void DiffusionSmoother::smoothDeposit(std::span<Real> values, int components) co
     if (values.size() != local)
         throw InternalError("diffusion smoothing: field size does not match the local cells");
     if (separable_) {
-        separableSmooth(values, components, true);
+        separableSmooth(values, values, components, true, true);
         return;
     }
     if (tau_ > 0 && settings_.scheme == DiffusionScheme::heat_kernel) {
@@ -647,7 +649,7 @@ void DiffusionSmoother::smoothSample(std::span<Real> values, int components) con
     if (values.size() != local)
         throw InternalError("diffusion smoothing: field size does not match the local cells");
     if (separable_) {
-        separableSmooth(values, components, false);
+        separableSmooth(values, values, components, false, true);
         return;
     }
     exchange(values, components);
@@ -665,6 +667,16 @@ void DiffusionSmoother::smoothSample(std::span<Real> values, int components) con
             exchange(values, components);
         }
     }
+}
+
+void DiffusionSmoother::sampleActiveLayers(std::span<const Real> input, std::span<Real> output,
+                                           int components) const {
+    const std::size_t local =
+        static_cast<std::size_t>(cells_->numLocal()) * static_cast<std::size_t>(components);
+    if (!separable_ || input.size() != local || output.size() != local)
+        throw InternalError("diffusion smoothing: sampleActiveLayers needs the separable form and "
+                            "fields of the local cells");
+    separableSmooth(input, output, components, false, false);
 }
 
 } // namespace tubebed::coupling

@@ -82,6 +82,11 @@ public:
     // entries hold the smoothed field and the halo entries are refreshed. Collective.
     void smoothDeposit(std::span<Real> values, int components) const;
     void smoothSample(std::span<Real> values, int components) const;
+    // Separable form only: smoothSample of `input` into `output` (numLocal() × components each),
+    // written on the active layers' cells only (the rest of `output` is left as it was): what a
+    // sample at particles reads, without the copies of the whole field.
+    void sampleActiveLayers(std::span<const Real> input, std::span<Real> output,
+                            int components) const;
 
     // Matrix products (and halo exchanges) per smoothing of a field.
     int iterationsPerSolve() const { return iterations_; }
@@ -91,7 +96,9 @@ public:
     struct Separable; // the two factors (diffusion_smoother.cpp)
 
 private:
-    void separableSmooth(std::span<Real> values, int components, bool deposit) const;
+    // input and output may be the same; whole_output: also zero the cells outside the window.
+    void separableSmooth(std::span<const Real> input, std::span<Real> output, int components,
+                         bool deposit, bool whole_output) const;
     void solve(std::span<const Real> rhs, std::span<Real> solution, int components) const;
     // heat_kernel: values ← p(Op) values, Op = A M⁻¹ (deposit) or M⁻¹ A (sample).
     void heatKernel(std::span<Real> values, int components, bool deposit) const;

@@ -374,11 +374,17 @@ void VoidFraction::sampleInterleaved(std::span<const Real> field, std::span<Real
     if (per_particle.size() != weights_.numParticles() * k ||
         field.size() != static_cast<std::size_t>(cells_->numLocal()) * k)
         throw InternalError("void fraction sample: sizes do not match the last compute()");
-    scratch_.assign(field.begin(), field.end());
-    if (filtered && smoother_)
-        smoother_->smoothSample(scratch_, components);
-    else
-        cells_->halo().exchange(std::span<Real>(scratch_), components);
+    if (filtered && smoother_ && smoother_->isSeparable()) {
+        // The particles' cells lie in the active layers, which is all this writes.
+        scratch_.resize(field.size());
+        smoother_->sampleActiveLayers(field, scratch_, components);
+    } else {
+        scratch_.assign(field.begin(), field.end());
+        if (filtered && smoother_)
+            smoother_->smoothSample(scratch_, components);
+        else
+            cells_->halo().exchange(std::span<Real>(scratch_), components);
+    }
     for (std::size_t i = 0; i < weights_.numParticles(); ++i) {
         const auto cell = weights_.cellsOf(i);
         const auto weight = weights_.weightsOf(i);
