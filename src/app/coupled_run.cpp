@@ -442,7 +442,8 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
         smoother != nullptr && smoother->isSeparable())
         logInfo() << "coupling: the diffusion filter as the exact separable heat kernel, "
                   << smoother->crossSectionModes() << " of " << domain.mesh.cellsPerLayer()
-                  << " cross-section modes";
+                  << " cross-section modes"
+                  << (smoother->crossSectionSplit() ? ", split by the quarter-turn symmetry" : "");
 
     // ---- fluid, started from the superficial inflow through the bed
     // A settling stage or a ramp starts from still water.

@@ -3,6 +3,7 @@
 #include "coupling/diffusion_smoother.hpp"
 
 #include "core/error.hpp"
+#include "mesh/quarter_turn.hpp"
 
 #include <Eigen/Dense>
 #include <algorithm>
@@ -79,6 +80,10 @@ struct DiffusionSmoother::Separable {
     Eigen::MatrixXd xy_left;  // M^{1/2} V_r e^{−τΛ_r}
     Eigen::MatrixXd xy_right; // M^{−1/2} V_r
     Eigen::MatrixXd xy_dense; // D_xy itself when dense, columns summing to 1; else empty
+    // Dense with the section's quarter turn (mesh/quarter_turn.hpp): D_xy's three diagonal
+    // blocks in symmetry coordinates, the product then costing 3/8 of the dense one.
+    std::optional<mesh::QuarterTurn> xy_turn;
+    std::array<Eigen::MatrixXd, 3> xy_blocks;
     int xy_modes = 0;
     Eigen::MatrixXd deposit_z; // D_z, entries below 1e-13 of the largest dropped
     int band = 0;              // D_z(i, j) = 0 for |i − j| > band
@@ -90,7 +95,7 @@ struct DiffusionSmoother::Separable {
     std::vector<std::size_t> in_layer_of;
     mutable std::vector<Real> gathered, scratch;
     mutable std::vector<int> share_counts, share_displacements; // per rank, of a shared product
-    mutable Eigen::MatrixXd modal; // the cross-section product's modal stage, reused
+    mutable Eigen::MatrixXd modal, turned; // the cross-section product's stages, reused
 };
 
 namespace {
@@ -209,6 +214,13 @@ std::unique_ptr<DiffusionSmoother::Separable> makeSeparable(const mesh::Mesh& me
             d.col(j) /= d.col(j).sum();
         separable->xy_left.resize(0, 0);
         separable->xy_right.resize(0, 0);
+        // D_xy commutes with the turn up to round-off (1e-12 of its largest entry allows for
+        // the clipping and normalization above, which act alike on every orbit).
+        if (std::optional<mesh::QuarterTurn> turn = mesh::QuarterTurn::find(mesh))
+            if (auto blocks = turn->split(d, 1e-12)) {
+                separable->xy_turn = std::move(turn);
+                separable->xy_blocks = std::move(*blocks);
+            }
     }
     separable->deposit_z = depositKernel(a_z, height, tau);
     // Drop the axial tail (≤ 1e-13 of the peak) to get a band; then make every column sum to 1
@@ -458,6 +470,10 @@ void DiffusionSmoother::heatKernel(std::span<Real> values, int components, bool 
         values[i] = result[i];
 }
 
+bool DiffusionSmoother::crossSectionSplit() const {
+    return separable_ && separable_->xy_turn.has_value();
+}
+
 int DiffusionSmoother::crossSectionModes() const {
     return separable_ ? separable_->xy_modes : 0;
 }
@@ -528,7 +544,21 @@ void DiffusionSmoother::separableSmooth(std::span<const Real> input, std::span<R
     // D_xy (deposit) or its transpose (sample) on a block of layers, in place.
     const auto crossSection = [&s](Eigen::Map<Eigen::MatrixXd>&& block, bool forward) {
         const Eigen::Index columns = block.cols();
-        if (s.xy_dense.size() > 0) {
+        if (s.xy_turn) {
+            const mesh::QuarterTurn& turn = *s.xy_turn;
+            const auto rows = static_cast<int>(block.rows());
+            s.modal.resize(block.rows(), columns);
+            s.turned.resize(block.rows(), columns);
+            turn.toSymmetry(block.data(), s.modal.data(), static_cast<int>(columns));
+            for (std::size_t b = 0; b < s.xy_blocks.size(); ++b) {
+                const mesh::QuarterTurn::Block& part = turn.blocks()[b];
+                cblas_dgemm(CblasColMajor, forward ? CblasNoTrans : CblasTrans, CblasNoTrans,
+                            part.size, static_cast<int>(columns), part.size, 1.0,
+                            s.xy_blocks[b].data(), part.size, s.modal.data() + part.offset, rows,
+                            0.0, s.turned.data() + part.offset, rows);
+            }
+            turn.fromSymmetry(s.turned.data(), block.data(), static_cast<int>(columns));
+        } else if (s.xy_dense.size() > 0) {
             s.modal.resize(block.rows(), columns);
             blockProduct(s.xy_dense, !forward, block.data(), columns, s.modal.data());
             block = s.modal;

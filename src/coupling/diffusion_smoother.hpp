@@ -77,6 +77,8 @@ public:
     bool sampleInputMask(std::vector<char>& mask) const;
     // Cross-section modes the separable kernel keeps (0 when not separable).
     int crossSectionModes() const;
+    // Whether the dense cross-section factor runs in the quarter turn's three blocks.
+    bool crossSectionSplit() const;
 
     // values: numLocal() × components, interleaved. Reads the owned entries; on return the owned
     // entries hold the smoothed field and the halo entries are refreshed. Collective.

@@ -3,6 +3,7 @@
 #include "fluid/extruded_preconditioner.hpp"
 
 #include "core/error.hpp"
+#include "mesh/quarter_turn.hpp"
 
 #include <algorithm>
 #include <cblas.h>
@@ -226,161 +227,48 @@ ExtrudedPreconditioner::ExtrudedPreconditioner(const fields::LocalMesh& mesh, bo
     block_.assign(cpl_ * static_cast<std::size_t>(my_layers_), 0.0);
     modal_.assign(block_.size(), 0.0);
     gathered_.assign(cpl_ * L, 0.0);
-    if (!blocks_.empty())
+    if (turn_)
         symmetric_.assign(block_.size(), 0.0);
     available_ = true;
 }
 
 bool ExtrudedPreconditioner::splitBySymmetry(const mesh::Mesh& global, const Eigen::VectorXd& area,
                                              const Eigen::MatrixXd& s) {
-    // The quarter turn (x, y) -> (−y, x) as a permutation of the first layer's cells: each
-    // centre must land on another's, to a millionth of the cell's size, with the same area.
-    const std::vector<Vec3>& centres = global.cellCentres();
-    std::vector<std::size_t> turn(cpl_);
-    for (std::size_t q = 0; q < cpl_; ++q) {
-        const Vec3& c = centres[q];
-        const GlobalId image = global.locateInSection(-c.y(), c.x());
-        if (image < 0 || static_cast<std::size_t>(image) >= cpl_)
-            return false;
-        const auto r = static_cast<std::size_t>(image);
-        const Real size = std::sqrt(area[static_cast<Eigen::Index>(q)]);
-        if (std::abs(centres[r].x() + c.y()) > 1e-6 * size ||
-            std::abs(centres[r].y() - c.x()) > 1e-6 * size ||
-            !close(area[static_cast<Eigen::Index>(r)], area[static_cast<Eigen::Index>(q)]))
-            return false;
-        turn[q] = r;
-    }
-    std::vector<std::array<std::size_t, 4>> orbits;
-    std::vector<std::size_t> fixed;
-    std::vector<bool> seen(cpl_, false);
-    for (std::size_t q = 0; q < cpl_; ++q) {
-        if (seen[q])
-            continue;
-        if (turn[q] == q) {
-            fixed.push_back(q);
-            seen[q] = true;
-            continue;
-        }
-        const std::array<std::size_t, 4> orbit{q, turn[q], turn[turn[q]], turn[turn[turn[q]]]};
-        if (turn[orbit[3]] != q)
-            return false;
-        for (std::size_t k = 0; k < 4; ++k) {
-            if (seen[orbit[k]] || (k > 0 && orbit[k] == q))
-                return false;
-            seen[orbit[k]] = true;
-        }
-        orbits.push_back(orbit);
-    }
-    if (orbits.empty())
+    std::optional<mesh::QuarterTurn> turn = mesh::QuarterTurn::find(global);
+    if (!turn)
         return false;
-    // Symmetry coordinates per orbit: even (1, 1, 1, 1)/2, odd (1, −1, 1, −1)/2 and the pair
-    // (1, 0, −1, 0)/√2, (0, 1, 0, −1)/√2; the fixed cells join the even block.
-    const auto n4 = static_cast<Eigen::Index>(orbits.size());
-    const auto nf = static_cast<Eigen::Index>(fixed.size());
-    const auto n = static_cast<Eigen::Index>(cpl_);
-    const Real half = 0.5, root_half = std::sqrt(0.5);
-    const Eigen::Index odd = n4 + nf, pair = 2 * n4 + nf;
-    Eigen::MatrixXd q_map = Eigen::MatrixXd::Zero(n, n);
-    for (Eigen::Index j = 0; j < n4; ++j) {
-        const auto& o = orbits[static_cast<std::size_t>(j)];
-        const auto cell = [&o](int k) { return static_cast<Eigen::Index>(o[k]); };
-        for (int k = 0; k < 4; ++k) {
-            q_map(cell(k), j) = half;
-            q_map(cell(k), odd + j) = k % 2 == 0 ? half : -half;
-        }
-        q_map(cell(0), pair + j) = root_half;
-        q_map(cell(2), pair + j) = -root_half;
-        q_map(cell(1), pair + n4 + j) = root_half;
-        q_map(cell(3), pair + n4 + j) = -root_half;
-    }
-    for (Eigen::Index f = 0; f < nf; ++f)
-        q_map(static_cast<Eigen::Index>(fixed[static_cast<std::size_t>(f)]), n4 + f) = 1.0;
-    Eigen::MatrixXd t = q_map.transpose() * s * q_map;
-    std::vector<Block> blocks{{0, static_cast<int>(odd), {}},
-                              {static_cast<int>(odd), static_cast<int>(n4), {}},
-                              {static_cast<int>(pair), static_cast<int>(2 * n4), {}}};
-    // The operator must commute with the turn: what couples two blocks is round-off or the
-    // symmetry is not there.
-    Eigen::MatrixXd coupling = t;
-    for (const Block& b : blocks)
-        coupling.block(b.offset, b.offset, b.size, b.size).setZero();
-    if (coupling.cwiseAbs().maxCoeff() > 1e-10 * s.cwiseAbs().maxCoeff())
+    // S commutes with the turn where the section has it: what couples two blocks is round-off.
+    const auto parts = turn->split(s, 1e-10);
+    if (!parts)
         return false;
-    eigenvalues_.resize(n);
-    for (Block& b : blocks) {
-        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(
-            t.block(b.offset, b.offset, b.size, b.size));
+    eigenvalues_.resize(static_cast<Eigen::Index>(cpl_));
+    for (std::size_t b = 0; b < parts->size(); ++b) {
+        const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen((*parts)[b]);
         if (eigen.info() != Eigen::Success)
             throw InternalError("extruded preconditioner: eigendecomposition failed");
-        b.modes = eigen.eigenvectors();
-        eigenvalues_.segment(b.offset, b.size) = eigen.eigenvalues().cwiseMax(0.0);
+        block_modes_[b] = eigen.eigenvectors();
+        const mesh::QuarterTurn::Block& block = turn->blocks()[b];
+        eigenvalues_.segment(block.offset, block.size) = eigen.eigenvalues().cwiseMax(0.0);
     }
-    orbits_ = std::move(orbits);
-    fixed_ = std::move(fixed);
-    blocks_ = std::move(blocks);
+    turn_ = std::move(turn);
     inverse_root_.resize(cpl_);
     for (std::size_t q = 0; q < cpl_; ++q)
         inverse_root_[q] = 1.0 / std::sqrt(area[static_cast<Eigen::Index>(q)]);
     return true;
 }
 
-void ExtrudedPreconditioner::toSymmetry(const double* cells, double* symmetric, int columns) const {
-    const std::size_t n4 = orbits_.size(), nf = fixed_.size();
-    const std::size_t odd = n4 + nf, pair = 2 * n4 + nf;
-    const Real root_half = std::sqrt(0.5);
-    const Real* scale = inverse_root_.data();
-    for (int c = 0; c < columns; ++c) {
-        const double* x = cells + cpl_ * static_cast<std::size_t>(c);
-        double* y = symmetric + cpl_ * static_cast<std::size_t>(c);
-        for (std::size_t j = 0; j < n4; ++j) {
-            const auto& o = orbits_[j];
-            const double a = x[o[0]] * scale[o[0]], b = x[o[1]] * scale[o[1]];
-            const double d = x[o[2]] * scale[o[2]], e = x[o[3]] * scale[o[3]];
-            y[j] = 0.5 * ((a + d) + (b + e));
-            y[odd + j] = 0.5 * ((a + d) - (b + e));
-            y[pair + j] = root_half * (a - d);
-            y[pair + n4 + j] = root_half * (b - e);
-        }
-        for (std::size_t f = 0; f < nf; ++f)
-            y[n4 + f] = x[fixed_[f]] * scale[fixed_[f]];
-    }
-}
-
-void ExtrudedPreconditioner::fromSymmetry(const double* symmetric, double* cells,
-                                          int columns) const {
-    const std::size_t n4 = orbits_.size(), nf = fixed_.size();
-    const std::size_t odd = n4 + nf, pair = 2 * n4 + nf;
-    const Real root_half = std::sqrt(0.5);
-    const Real* scale = inverse_root_.data();
-    for (int c = 0; c < columns; ++c) {
-        const double* y = symmetric + cpl_ * static_cast<std::size_t>(c);
-        double* x = cells + cpl_ * static_cast<std::size_t>(c);
-        for (std::size_t j = 0; j < n4; ++j) {
-            const auto& o = orbits_[j];
-            const double even = 0.5 * (y[j] + y[odd + j]), alternate = 0.5 * (y[j] - y[odd + j]);
-            const double first = root_half * y[pair + j], second = root_half * y[pair + n4 + j];
-            x[o[0]] = (even + first) * scale[o[0]];
-            x[o[1]] = (alternate + second) * scale[o[1]];
-            x[o[2]] = (even - first) * scale[o[2]];
-            x[o[3]] = (alternate - second) * scale[o[3]];
-        }
-        for (std::size_t f = 0; f < nf; ++f)
-            x[fixed_[f]] = y[n4 + f] * scale[fixed_[f]];
-    }
-}
-
 std::vector<int> ExtrudedPreconditioner::blockSizes() const {
-    if (blocks_.empty())
+    if (!turn_)
         return {static_cast<int>(cpl_)};
     std::vector<int> sizes;
-    for (const Block& b : blocks_)
+    for (const mesh::QuarterTurn::Block& b : turn_->blocks())
         sizes.push_back(b.size);
     return sizes;
 }
 
 std::string ExtrudedPreconditioner::describeModes() const {
     std::string text = std::to_string(cpl_) + " cross-section modes";
-    if (blocks_.empty())
+    if (!turn_)
         return text;
     const std::vector<int> sizes = blockSizes();
     return text + " in blocks of " + std::to_string(sizes[0]) + ", " + std::to_string(sizes[1]) +
@@ -440,15 +328,17 @@ void ExtrudedPreconditioner::apply(std::span<const double> r, std::span<double> 
     // Into the modes: Vᵀ R, one column per layer of this rank.
     const bool alone = counts_.size() == 1;
     double* modal = alone ? gathered_.data() : modal_.data();
-    if (blocks_.empty()) {
+    if (!turn_) {
         cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, n, columns, n, 1.0, modes_.data(), n,
                     block_.data(), n, 0.0, modal, n);
     } else {
-        toSymmetry(block_.data(), symmetric_.data(), columns);
-        for (const Block& b : blocks_)
+        turn_->toSymmetry(block_.data(), symmetric_.data(), columns, inverse_root_.data());
+        for (std::size_t k = 0; k < block_modes_.size(); ++k) {
+            const mesh::QuarterTurn::Block& b = turn_->blocks()[k];
             cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, b.size, columns, b.size, 1.0,
-                        b.modes.data(), b.size, symmetric_.data() + b.offset, n, 0.0,
+                        block_modes_[k].data(), b.size, symmetric_.data() + b.offset, n, 0.0,
                         modal + b.offset, n);
+        }
     }
     if (!alone)
         mesh_->comm().allgatherv(modal_, gathered_, counts_, displacements_);
@@ -474,15 +364,17 @@ void ExtrudedPreconditioner::apply(std::span<const double> r, std::span<double> 
     }
     // Back to the cells of this rank's layers: V Ẑ.
     const double* mine = g + cpl_ * static_cast<std::size_t>(first_layer_);
-    if (blocks_.empty()) {
+    if (!turn_) {
         cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, n, columns, n, 1.0, modes_.data(), n,
                     mine, n, 0.0, block_.data(), n);
     } else {
-        for (const Block& b : blocks_)
+        for (std::size_t k = 0; k < block_modes_.size(); ++k) {
+            const mesh::QuarterTurn::Block& b = turn_->blocks()[k];
             cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, b.size, columns, b.size, 1.0,
-                        b.modes.data(), b.size, mine + b.offset, n, 0.0,
+                        block_modes_[k].data(), b.size, mine + b.offset, n, 0.0,
                         symmetric_.data() + b.offset, n);
-        fromSymmetry(symmetric_.data(), block_.data(), columns);
+        }
+        turn_->fromSymmetry(symmetric_.data(), block_.data(), columns, inverse_root_.data());
     }
     for (std::size_t l = 0; l < z.size(); ++l)
         z[l] = block_[position_[l]];

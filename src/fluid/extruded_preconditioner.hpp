@@ -26,9 +26,11 @@
 
 #include "core/types.hpp"
 #include "fields/local_mesh.hpp"
+#include "mesh/quarter_turn.hpp"
 
 #include <Eigen/Dense>
 #include <array>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -64,9 +66,6 @@ private:
     // The quarter-turn blocks of S = M^{-1/2} A_xy M^{-1/2}, or false (then the dense modes).
     bool splitBySymmetry(const mesh::Mesh& global, const Eigen::VectorXd& area,
                          const Eigen::MatrixXd& s);
-    // Cells (cpl × columns) to symmetry coordinates scaled by M^{-1/2}, and back with the scale.
-    void toSymmetry(const double* cells, double* symmetric, int columns) const;
-    void fromSymmetry(const double* symmetric, double* cells, int columns) const;
 
     const fields::LocalMesh* mesh_;
     bool available_ = false;
@@ -78,17 +77,11 @@ private:
     std::vector<Real> axial_factor_;    // per layer pair (k, k+1): g_f / area
     Real outlet_factor_ = 0;            // outlet g_f / area
     Eigen::MatrixXd modes_;             // V, cpl × cpl, Vᵀ M_xy V = I (dense)
-    // Symmetric: per orbit of the quarter turn its four cells (q, Rq, R²q, R³q), the cells the
-    // turn fixes, M^{-1/2} per cell, and per block its first row in the symmetry coordinates
-    // and its orthonormal modes W_b (V = M^{-1/2} Q diag(W_b)); modal order follows the blocks.
-    struct Block {
-        int offset = 0, size = 0;
-        Eigen::MatrixXd modes;
-    };
-    std::vector<std::array<std::size_t, 4>> orbits_;
-    std::vector<std::size_t> fixed_;
+    // With the quarter turn (mesh/quarter_turn.hpp): its map, M^{-1/2} per cell and per block
+    // the orthonormal modes W_b (V = M^{-1/2} Q diag(W_b)); the modal order follows the blocks.
+    std::optional<mesh::QuarterTurn> turn_;
     std::vector<Real> inverse_root_;
-    std::vector<Block> blocks_;
+    std::array<Eigen::MatrixXd, 3> block_modes_;
     Eigen::VectorXd eigenvalues_; // Λ
     // Per-face classification for update(): the layer of a lateral face (or −1), the lower
     // layer of an axial face counted on this rank (or −1); and the geometric sums per class.

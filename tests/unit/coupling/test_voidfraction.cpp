@@ -522,7 +522,8 @@ TEST(Exchange, MomentumBalanceToRoundOff) {
 // The separable form is the exact exp(−τ M⁻¹A) on an extruded mesh; the Chebyshev expansion
 // approximates the same operator to its tolerance (1e-12 here), so the two must agree to that
 // order on a deposit and a sample, on any partition. The separable path must also be the one
-// taken on a tube (a silent fallback would only be slower) and its deposit conserves the total.
+// taken on a tube (a silent fallback would only be slower) and its deposit conserves the total;
+// the dense cross-section factor runs split by the section's quarter turn.
 TEST(VoidFraction, SeparableKernelIsTheChebyshevOperator) {
     const Communicator world;
     const mesh::Mesh& m = tube(); // 0.09 m: the deposit fills the lower half
@@ -539,6 +540,9 @@ TEST(VoidFraction, SeparableKernelIsTheChebyshevOperator) {
             const DiffusionSmoother chebyshev(*setup.cells, settings);
             ASSERT_TRUE(separable.isSeparable());
             ASSERT_FALSE(chebyshev.isSeparable());
+            // The dense factor runs in the O-grid's quarter-turn blocks: the split is what the
+            // Chebyshev operator checks here.
+            EXPECT_EQ(separable.crossSectionSplit(), bandwidth == 0.012);
             const auto local = static_cast<std::size_t>(setup.cells->numLocal());
             const auto owned = static_cast<std::size_t>(setup.cells->numOwned());
             constexpr int k = 3;
