@@ -610,19 +610,24 @@ void DiffusionSmoother::separableSmooth(std::span<const Real> input, std::span<R
     std::vector<Real>& out = s.scratch;
     out.assign(out_layers * layer_size, 0.0);
     // D_z (deposit) or its transpose (sample) from `in` into the output layers [row_lo, row_hi].
+    // One BLAS product: out's rows (layers) [row_lo, row_hi] = in's layers within the band of
+    // them times D_z's block (transposed for a deposit: D_z(row, col) weighs in's layer col).
     const auto axial = [&](int row_lo, int row_hi) {
-        for (int row = row_lo; row <= row_hi; ++row) {
-            Real* target = out.data() + static_cast<std::size_t>(row - out_lo) * layer_size;
-            for (int col = std::max(in_lo, row - s.band); col <= std::min(in_hi, row + s.band);
-                 ++col) {
-                const Real weight = deposit ? s.deposit_z(row, col) : s.deposit_z(col, row);
-                if (weight == 0)
-                    continue;
-                const Real* source = in.data() + static_cast<std::size_t>(col - in_lo) * layer_size;
-                for (std::size_t e = 0; e < layer_size; ++e)
-                    target[e] += weight * source[e];
-            }
-        }
+        if (row_hi < row_lo)
+            return;
+        const int col_lo = std::max(in_lo, row_lo - s.band);
+        const int col_hi = std::min(in_hi, row_hi + s.band);
+        if (col_hi < col_lo)
+            return;
+        const auto ld = static_cast<Eigen::Index>(s.deposit_z.rows());
+        const Real* weights = deposit ? s.deposit_z.data() + row_lo + col_lo * ld
+                                      : s.deposit_z.data() + col_lo + row_lo * ld;
+        cblas_dgemm(CblasColMajor, CblasNoTrans, deposit ? CblasTrans : CblasNoTrans,
+                    static_cast<int>(layer_size), row_hi - row_lo + 1, col_hi - col_lo + 1, 1.0,
+                    in.data() + static_cast<std::size_t>(col_lo - in_lo) * layer_size,
+                    static_cast<int>(layer_size), weights, static_cast<int>(ld), 0.0,
+                    out.data() + static_cast<std::size_t>(row_lo - out_lo) * layer_size,
+                    static_cast<int>(layer_size));
     };
     if (deposit) {
         shareCrossSection(in, in_lo, in_hi, true);
