@@ -28,7 +28,9 @@
 //   smoothing then gathers the active layers (those holding particle weights, and the axial
 //   band around them) on every rank by one sum over ranks; the ranks share the dense
 //   cross-section product by layers and gather the result, and each keeps its local cells: the
-//   same arithmetic on any partition, and no cost where no particle is.
+//   same arithmetic on any partition, and no cost where no particle is. A dense cross-section
+//   factor on a section with the quarter-turn symmetry runs in its three blocks
+//   (mesh/quarter_turn.hpp), 3/8 of the dense product's cost.
 //   The Chebyshev expansion remains for other meshes.
 // - implicit_euler: `steps` steps of (M + Δτ A) y = q, q ← q − Δτ A y (flux form: conserves
 //   whatever y is), solved by Chebyshev iteration with Jacobi preconditioning and a fixed count

@@ -21,8 +21,9 @@
 //
 // A cross-section that a quarter turn about the axis maps onto itself (the O-grids) has modes
 // that are even, odd or a pair under that turn: combining each orbit's four cells into those
-// symmetry coordinates (an orthogonal map, O(cells)) splits the dense products into three
-// blocks of n/4, n/4 and n/2, 3/8 of the multiply-adds. The same operator, the same inverse.
+// symmetry coordinates (an orthogonal map, O(cells), mesh/quarter_turn.hpp) splits the dense
+// products into three blocks of n/4, n/4 and n/2, 3/8 of the multiply-adds. The same operator,
+// the same inverse.
 
 #include "core/types.hpp"
 #include "fields/local_mesh.hpp"
