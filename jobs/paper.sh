@@ -202,6 +202,10 @@ fi
     "higher at rest than the experiment's: jobs/settling-study/README.md."
   if [[ ${#finished[@]} -gt 0 ]]; then
     echo
+    echo "## Against the goals (python3 -m postproc compare)"
+    echo
+    cat "$out/post/headline.md"
+    echo
     echo "## Per run (python3 -m postproc table)"
     echo
     cat "$out/post/table.md"

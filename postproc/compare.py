@@ -34,17 +34,46 @@ def match(reference, case, velocity):
     return best if abs(best["U"] - velocity) <= 0.02 * best["U"] else None
 
 
+def headline(table, t_inv):
+    """The goals' figures: the mean and the largest relative difference of the heights after the
+    inversion (z_top, z_int) and at rest, over the runs with a reference; and t_inv of every run
+    X against X-novm, the same run without virtual mass."""
+    lines = []
+    for label, quantities, goal in (("after the inversion (z_top, z_int)", ("z_top", "z_int"),
+                                     "goal: each within 10 %, their mean within 5 %"),
+                                    ("at rest (z_top,ini, z_int,ini)", ("z_top_ini", "z_int_ini"),
+                                     "goal: within 5 %")):
+        rows = [r for r in table if r["quantity"] in quantities
+                and math.isfinite(r["relative_difference"])]
+        if not rows:
+            continue
+        mean = sum(r["relative_difference"] for r in rows) / len(rows)
+        worst = max(rows, key=lambda r: abs(r["relative_difference"]))
+        runs = len({r["run"] for r in rows})
+        lines.append(f"- Heights {label}, {runs} run(s): mean difference {100 * mean:+.1f} %, "
+                     f"largest {100 * worst['relative_difference']:+.1f} % "
+                     f"({worst['run']} {worst['quantity']}); {goal}.")
+    for name, with_vm in sorted(t_inv.items()):
+        without = t_inv.get(name + "-novm")
+        if without is None or not (math.isfinite(with_vm) and math.isfinite(without)):
+            continue
+        change = with_vm - without
+        lines.append(f"- Virtual mass: t_inv of {name} {with_vm:.2f} s with it, {without:.2f} s "
+                     f"without ({name}-novm): {change:+.2f} s ({100 * change / without:+.1f} %).")
+    return "\n".join(lines) + "\n" if lines else "- No run with a reference.\n"
+
 def main(args):
     reference = scene.read_reference(args.reference)
     out = args.out or os.path.join(args.run_dir[0], "post")
     os.makedirs(out, exist_ok=True)
-    table = []
+    table, t_inv = [], {}
     for run_dir in args.run_dir:
         ctx = common.Context(argparse.Namespace(run_dir=run_dir, out=os.path.join(run_dir, "post"),
                                                 flow_start=args.flow_start, hmf=None))
         case = args.case or scene.case_name(ctx.run.species_counts())
         velocity = ctx.run.inlet_velocity()
         summary = heights.analyse(ctx)["summary"]
+        t_inv[ctx.run.name] = summary["t_inv"]
         ref = match(reference, case, velocity) if case else None
         for q in QUANTITIES:
             value = summary[q]
@@ -68,6 +97,8 @@ def main(args):
     markdown = "\n".join(lines) + "\n"
     with open(os.path.join(out, "compare.md"), "w", encoding="utf-8") as handle:
         handle.write(markdown)
+    with open(os.path.join(out, "headline.md"), "w", encoding="utf-8") as handle:
+        handle.write(headline(table, t_inv))
 
     fig, ax = plt.subplots(figsize=(style.SINGLE_COLUMN, style.SINGLE_COLUMN * 0.9))
     markers = dict(zip(QUANTITIES, "o^sDvP"))

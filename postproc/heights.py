@@ -64,6 +64,7 @@ def analyse(ctx, after=None):
         "z_top": top_mean / d, "z_int": int_mean / d,
         "sigma_ztop": top_std / d, "sigma_zint": int_std / d,
         "rest_time": rest["time"], "window_start": ctx.flow_start + after,
+        "t_inv": after if source == "t_inv" else math.nan,
         "window_source": source, "window_samples": int(window.sum()),
     }
     return {"times": times, "z_top": top, "z_int": interface, "summary": summary}

@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 import synthetic
-from postproc import bedheights, caseyaml, geometry, runio
+from postproc import bedheights, caseyaml, compare, geometry, runio
 from conftest import ROOT
 
 
@@ -256,6 +256,24 @@ def test_compare_against_the_experiment(inversion_run):
         sim, ref = float(r["simulated"]), float(r["reference"])
         assert float(r["relative_difference"]) == pytest.approx((sim - ref) / ref, rel=1e-12), q
     assert "compare.md" in out
+    # The headline's mean after the inversion is that of z_top's and z_int's differences.
+    with open(os.path.join(inversion_run["dir"], "post", "headline.md"), encoding="utf-8") as f:
+        headline = f.read()
+    mean = (float(rows["z_top"]["relative_difference"])
+            + float(rows["z_int"]["relative_difference"])) / 2
+    assert f"Heights after the inversion (z_top, z_int), 1 run(s): mean difference " \
+        f"{100 * mean:+.1f} %" in headline
+
+
+def test_compare_headline_pairs_the_run_without_virtual_mass():
+    table = [{"run": "I-0.164", "quantity": "z_top", "relative_difference": 0.1},
+             {"run": "I-0.164", "quantity": "z_int", "relative_difference": -0.3},
+             {"run": "I-0.164-novm", "quantity": "z_top", "relative_difference": 0.2}]
+    text = compare.headline(table, {"I-0.164": 5.5, "I-0.164-novm": 6.0, "II-0.137": 9.0})
+    assert "2 run(s): mean difference +0.0 %, largest -30.0 % (I-0.164 z_int)" in text
+    assert "t_inv of I-0.164 5.50 s with it, 6.00 s without (I-0.164-novm): -0.50 s (-8.3 %)" \
+        in text
+    assert "II-0.137" not in text
 
 
 def test_contact_network(tmp_path):
