@@ -215,7 +215,7 @@ ExtrudedPreconditioner::ExtrudedPreconditioner(const fields::LocalMesh& mesh, bo
     // decomposes the same matrix with the same code: the same modes everywhere.
     const Eigen::VectorXd inverse_root = area.cwiseSqrt().cwiseInverse();
     const Eigen::MatrixXd s = inverse_root.asDiagonal() * a_xy * inverse_root.asDiagonal();
-    if (!use_symmetry || !splitBySymmetry(global, area, s)) {
+    if (!use_symmetry || !splitBySymmetry(global, inverse_root, s)) {
         const Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> eigen(s);
         if (eigen.info() != Eigen::Success)
             throw InternalError("extruded preconditioner: eigendecomposition failed");
@@ -232,7 +232,8 @@ ExtrudedPreconditioner::ExtrudedPreconditioner(const fields::LocalMesh& mesh, bo
     available_ = true;
 }
 
-bool ExtrudedPreconditioner::splitBySymmetry(const mesh::Mesh& global, const Eigen::VectorXd& area,
+bool ExtrudedPreconditioner::splitBySymmetry(const mesh::Mesh& global,
+                                             const Eigen::VectorXd& inverse_root,
                                              const Eigen::MatrixXd& s) {
     std::optional<mesh::QuarterTurn> turn = mesh::QuarterTurn::find(global);
     if (!turn)
@@ -251,9 +252,7 @@ bool ExtrudedPreconditioner::splitBySymmetry(const mesh::Mesh& global, const Eig
         eigenvalues_.segment(block.offset, block.size) = eigen.eigenvalues().cwiseMax(0.0);
     }
     turn_ = std::move(turn);
-    inverse_root_.resize(cpl_);
-    for (std::size_t q = 0; q < cpl_; ++q)
-        inverse_root_[q] = 1.0 / std::sqrt(area[static_cast<Eigen::Index>(q)]);
+    inverse_root_.assign(inverse_root.data(), inverse_root.data() + inverse_root.size());
     return true;
 }
 

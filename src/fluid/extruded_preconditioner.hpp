@@ -65,7 +65,7 @@ public:
 private:
     void fail(const std::string& why);
     // The quarter-turn blocks of S = M^{-1/2} A_xy M^{-1/2}, or false (then the dense modes).
-    bool splitBySymmetry(const mesh::Mesh& global, const Eigen::VectorXd& area,
+    bool splitBySymmetry(const mesh::Mesh& global, const Eigen::VectorXd& inverse_root,
                          const Eigen::MatrixXd& s);
 
     const fields::LocalMesh* mesh_;

@@ -12,6 +12,8 @@ std::optional<QuarterTurn> QuarterTurn::find(const Mesh& mesh) {
         return std::nullopt;
     const std::vector<Vec3>& centres = mesh.cellCentres();
     const std::vector<Real>& volumes = mesh.cellVolumes();
+    // A cell's size from its volume and the layer's height.
+    const Real height = mesh.layerZ()[1] - mesh.layerZ()[0];
     std::vector<std::size_t> turn(n);
     for (std::size_t q = 0; q < n; ++q) {
         const Vec3& c = centres[q];
@@ -19,8 +21,6 @@ std::optional<QuarterTurn> QuarterTurn::find(const Mesh& mesh) {
         if (image < 0 || static_cast<std::size_t>(image) >= n)
             return std::nullopt;
         const auto r = static_cast<std::size_t>(image);
-        // The cell's size from its volume and the layer's height.
-        const Real height = mesh.layerZ()[1] - mesh.layerZ()[0];
         const Real size = std::sqrt(volumes[q] / height);
         if (std::abs(centres[r].x() + c.y()) > 1e-6 * size ||
             std::abs(centres[r].y() - c.x()) > 1e-6 * size ||
