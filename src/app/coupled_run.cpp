@@ -1020,10 +1020,13 @@ public:
     // What a checkpoint needs of the output: when the next contact network falls due.
     void addTo(io::CheckpointData& data) const { contacts_.addTo(data); }
 
-    // Before a checkpoint: the sidecars list every snapshot written so far.
+    // Before a checkpoint (collective): every snapshot written so far committed to its file and
+    // listed in its sidecar.
     void updateSidecars() {
-        if (particles_)
+        if (particles_) {
+            particles_->commit();
             particles_->updateSidecar();
+        }
         fields_->updateSidecar();
     }
 
@@ -1100,8 +1103,8 @@ void writeSettlingCheckpoint(const parallel::Communicator& comm, CoupledLoop& lo
 // clock, which counts from the insertion and so runs ahead of the flow stage's. A fault found
 // by one rank (a DEM guard, a particle leaving the tube) leaves the others in a collective of
 // the step, and unwinding would wait for them in the output files' collective close: with
-// several ranks the finding rank reports and aborts here. Every snapshot is flushed when
-// written, so the files keep what was written.
+// several ranks the finding rank reports and aborts here. The files keep what was committed:
+// every field snapshot, and the particle snapshots up to at most 2 s of wall time before.
 CouplingStepReport stepInStage(CoupledLoop& loop, const char* stage, std::string_view advice = {}) {
     try {
         return loop.step();
@@ -1263,6 +1266,7 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
         // The settled bed for runs started --from this one (after the t = 0 snapshot, whose
         // contact network needs the pair list of the last force computation); as the flow
         // stage's first checkpoint too, so that a restart no longer settles.
+        output.updateSidecars(); // the t = 0 snapshot committed before the checkpoint
         const io::CheckpointData settled = loop().checkpointData();
         io::writeCheckpoint(comm, (folder / "settled.h5").string(), settled);
         if (checkpoint_every > 0 || std::filesystem::exists(checkpoint_path))

@@ -259,8 +259,12 @@ public:
     // What a checkpoint needs of the output: when the next contact network falls due.
     void addTo(io::CheckpointData& data) const { contacts_.addTo(data); }
 
-    // Before a checkpoint: the sidecar lists every snapshot written so far.
-    void updateSidecar() { particles_->updateSidecar(); }
+    // Before a checkpoint (collective): every snapshot written so far committed to the file and
+    // listed in the sidecar.
+    void updateSidecar() {
+        particles_->commit();
+        particles_->updateSidecar();
+    }
 
     bool particlesDue(std::int64_t step) const { return particles_due_.due(step); }
     bool monitorDue(std::int64_t step) const { return monitor_due_.due(step); }

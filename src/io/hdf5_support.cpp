@@ -295,11 +295,21 @@ void flush(hid_t file, const std::string& path) {
 
 void commitSnapshotGroup(hid_t file, hid_t group, const std::string& name,
                          const std::string& path) {
+    commitSnapshotGroups(file, std::span<const hid_t>(&group, 1),
+                         std::span<const std::string>(&name, 1), path);
+}
+
+void commitSnapshotGroups(hid_t file, std::span<const hid_t> groups,
+                          std::span<const std::string> names, const std::string& path) {
+    if (groups.size() != names.size())
+        throw InternalError("commitSnapshotGroups: " + std::to_string(groups.size()) +
+                            " groups for " + std::to_string(names.size()) + " names");
     ParallelFile parallel; // reached once for both flushes
     reach(file, parallel, path);
     flushReached(file, parallel, path);
-    if (H5Olink(group, file, name.c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
-        fail(path, "cannot link snapshot group " + name);
+    for (std::size_t k = 0; k < groups.size(); ++k)
+        if (H5Olink(groups[k], file, names[k].c_str(), H5P_DEFAULT, H5P_DEFAULT) < 0)
+            fail(path, "cannot link snapshot group " + names[k]);
     flushReached(file, parallel, path);
 }
 

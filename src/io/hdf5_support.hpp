@@ -10,6 +10,7 @@
 #include <array>
 #include <cstdint>
 #include <hdf5.h>
+#include <span>
 #include <string>
 #include <utility>
 #include <vector>
@@ -87,6 +88,9 @@ Handle createGroup(hid_t location, const std::string& name, const std::string& p
 // update of the root group's links, not the long write of the snapshot's datasets. Collective.
 Handle createUnlinkedGroup(hid_t file, const std::string& path);
 void commitSnapshotGroup(hid_t file, hid_t group, const std::string& name, const std::string& path);
+// Several at once, with the same two flushes: before the links and after them.
+void commitSnapshotGroups(hid_t file, std::span<const hid_t> groups,
+                          std::span<const std::string> names, const std::string& path);
 
 // A dataset of shape (rows) if columns == 0, else (rows, columns).
 Handle createDataset(hid_t location, const std::string& name, hid_t file_type, hsize_t rows,

@@ -3,9 +3,12 @@
 #include "io/particle_writer.hpp"
 
 #include "core/error.hpp"
+#include "core/log.hpp"
 #include "io/hdf5_support.hpp"
 #include "io/xdmf.hpp"
 
+#include <algorithm>
+#include <chrono>
 #include <cstddef>
 #include <filesystem>
 #include <numeric>
@@ -61,7 +64,16 @@ struct ParticleWriter::State {
     std::string path;
     hdf5::Handle file;
     hdf5::Handle transfer;
-    std::vector<XdmfParticleStep> steps;
+    std::vector<XdmfParticleStep> steps; // committed
+    // Written but not yet linked: an unlinked group lives while its handle is open.
+    struct Pending {
+        hdf5::Handle group;
+        std::string name;
+        XdmfParticleStep step;
+    };
+    std::vector<Pending> pending;
+    double commit_lag = XdmfSidecar::max_lag_seconds;
+    std::chrono::steady_clock::time_point last_commit = std::chrono::steady_clock::now();
     std::optional<XdmfSidecar> sidecar;       // on rank 0
     std::set<std::int64_t> polyvertex_counts; // the /polyvertex/n_<count> datasets written
 };
@@ -108,7 +120,47 @@ ParticleWriter::ParticleWriter(const parallel::Communicator& comm, std::string p
     hdf5::flush(s.file.get(), s.path);
 }
 
-ParticleWriter::~ParticleWriter() = default;
+ParticleWriter::~ParticleWriter() {
+    // Every rank gets here together (the end of a run, or a fault all ranks raise); a fault
+    // found by one rank of several aborts instead, losing what waits for its commit.
+    try {
+        if (state_)
+            commit();
+    } catch (const std::exception& error) {
+        logError() << "particles.h5: the last snapshots were not committed: " << error.what();
+    }
+}
+
+void ParticleWriter::setCommitLag(double seconds) {
+    state_->commit_lag = std::max(0.0, seconds);
+}
+
+double ParticleWriter::commitLag() const {
+    return state_->commit_lag;
+}
+
+void ParticleWriter::commit() {
+    State& s = *state_;
+    // Every rank holds the same pending snapshots, so all return here or none.
+    if (s.pending.empty())
+        return;
+    const hdf5::SilenceErrors quiet;
+    std::vector<hid_t> groups;
+    std::vector<std::string> names;
+    for (const State::Pending& p : s.pending) {
+        groups.push_back(p.group.get());
+        names.push_back(p.name);
+    }
+    hdf5::commitSnapshotGroups(s.file.get(), groups, names, s.path);
+    for (State::Pending& p : s.pending) {
+        s.steps.push_back(p.step);
+        if (s.sidecar)
+            s.sidecar->add(
+                particleGridXdmf(std::filesystem::path(s.path).filename().string(), p.step));
+    }
+    s.pending.clear();
+    s.last_commit = std::chrono::steady_clock::now();
+}
 
 const std::string& ParticleWriter::path() const {
     return state_->path;
@@ -124,13 +176,15 @@ void ParticleWriter::updateSidecar() {
 }
 
 std::int64_t ParticleWriter::snapshots() const {
-    return static_cast<std::int64_t>(state_->steps.size());
+    return static_cast<std::int64_t>(state_->steps.size() + state_->pending.size());
 }
 
 void ParticleWriter::write(std::int64_t step, double time, const ParticleColumns& columns,
                            const ContactList* contacts) {
     const std::size_t n = columns.id.size();
-    TUBEBED_ASSERT(state_->steps.empty() || step > state_->steps.back().step);
+    TUBEBED_ASSERT(state_->pending.empty()
+                       ? state_->steps.empty() || step > state_->steps.back().step
+                       : step > state_->pending.back().step.step);
     const parallel::Communicator& comm = state_->comm;
     // Checked on every rank together, so that a bad rank cannot leave the others waiting in a
     // collective call.
@@ -210,14 +264,16 @@ void ParticleWriter::write(std::int64_t step, double time, const ParticleColumns
     // Written last: a group with a `time` attribute is a complete snapshot.
     hdf5::writeInt64Attribute(group.get(), "step", step, path);
     hdf5::writeDoubleAttribute(group.get(), "time", time, path);
-    hdf5::commitSnapshotGroup(state_->file.get(), group.get(), name, path);
-    group.reset();
+    state_->pending.push_back({std::move(group), name, {step, time, total}});
 
-    state_->steps.push_back({step, time, total});
-    if (comm.isRoot()) {
-        state_->sidecar->add(particleGridXdmf(std::filesystem::path(path).filename().string(),
-                                              state_->steps.back()));
-    }
+    // Bounded in count too: each pending snapshot holds an open group.
+    constexpr std::size_t most_pending = 256;
+    const double waited =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - state_->last_commit)
+            .count();
+    const bool due = waited >= state_->commit_lag || state_->pending.size() >= most_pending;
+    if (comm.max(comm.isRoot() && due ? 1 : 0) != 0) // rank 0's clock decides for all
+        commit();
 }
 
 } // namespace tubebed::io

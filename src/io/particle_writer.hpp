@@ -3,10 +3,13 @@
 // particles of every rank as rows of the datasets id, species, radius, position, velocity,
 // omega, force_fluid, force_contact, and optionally the contact list `contacts`. Rows are
 // written collectively with parallel HDF5, each rank's block placed by an exclusive scan of the
-// per-rank counts, so their order follows the ranks (readers sort by id). Each snapshot is
-// flushed as soon as it is written, so a killed run leaves a file readable up to the last
-// complete snapshot; the XDMF sidecar (particles.xdmf next to it) is rewritten atomically after
-// it (once large, at most 2 s of wall time behind: xdmf.hpp), so it is always valid.
+// per-rank counts, so their order follows the ranks (readers sort by id). Snapshots are
+// committed (flushed, linked under their names, flushed again) in batches: at the first snapshot
+// written 2 s of wall time or more after the last commit, before every checkpoint (commit()) and
+// at the end. A flush syncs the file to disk, 19 of the 25 ms a snapshot took on 2 ranks when
+// each was committed alone. A killed run leaves a file readable up to the last commit; the XDMF
+// sidecar (particles.xdmf next to it) lists committed snapshots only and is rewritten
+// atomically after them (once large, at most 2 s of wall time behind: xdmf.hpp).
 // The resolved case file is stored as the file attribute `case_yaml`. Layout: docs/output.md.
 
 #include "core/types.hpp"
@@ -60,8 +63,10 @@ public:
     ParticleWriter(const ParticleWriter&) = delete;
     ParticleWriter& operator=(const ParticleWriter&) = delete;
 
-    // Collective: one snapshot, group step_<step>. Steps must increase from call to call.
-    // Throws InternalError if the spans of a rank disagree in length, Fault if writing fails.
+    // Collective: one snapshot, group step_<step>, committed with the others pending once the
+    // last commit lies commitLag() or more behind (on rank 0's clock). Steps must increase from
+    // call to call. Throws InternalError if the spans of a rank disagree in length, Fault if
+    // writing fails.
     void write(std::int64_t step, double time, const ParticleColumns& columns,
                const ContactList* contacts = nullptr);
     void write(std::int64_t step, double time, const particles::ParticleStore& store,
@@ -69,12 +74,19 @@ public:
         write(step, time, ownedColumns(store), contacts);
     }
 
+    // Collective: links the pending snapshots into the file and flushes it (before a checkpoint,
+    // so that a restart finds every snapshot up to it). The destructor does it too.
+    void commit();
+    // Wall seconds a written snapshot may wait for its commit; 0 commits each one at once.
+    void setCommitLag(double seconds);
+    double commitLag() const;
+
     const std::string& path() const;
     std::string xdmfPath() const;
     // Not collective: brings the sidecar up to date now (it may lag by up to 2 s of wall time
     // once it is large; see xdmf.hpp). Also done by the destructor. Call before a checkpoint.
     void updateSidecar();
-    std::int64_t snapshots() const;
+    std::int64_t snapshots() const; // written, committed or pending
 
 private:
     struct State;

@@ -7,7 +7,7 @@ set_tests_properties(test_io_mpi PROPERTIES TIMEOUT 300)
 
 add_executable(io_crash_tool io_crash_tool.cpp)
 target_link_libraries(io_crash_tool PRIVATE tubebed_warnings tubebed::io)
-foreach(mode between during)
+foreach(mode between during batched)
   add_test(NAME io_restart_killed_run_readable_${mode}
            COMMAND ${CMAKE_COMMAND} -DMPIEXEC=${MPIEXEC_EXECUTABLE} -DTOOL=$<TARGET_FILE:io_crash_tool>
                    -DFOLDER=${PROJECT_BINARY_DIR}/test-output/io/killed-${mode} -DMODE=${mode}

@@ -5,7 +5,10 @@
 // MODE during: killed by a timer while snapshots are being written one after the other, so
 // almost surely in the middle of one; at least three complete ones must be readable, every
 // snapshot that is complete (has its `time`) must hold exact data, and the XDMF sidecars may
-// only list complete snapshots. Exit status 0 = pass; failures are printed.
+// only list complete snapshots. Both commit each particle snapshot at once (commit lag 0).
+// MODE batched: as between, with the particle snapshots committed only by an explicit commit()
+// after the second: exactly those two must be readable (a killed run keeps what was committed),
+// and the three field snapshots. Exit status 0 = pass; failures are printed.
 // TUBEBED_CRASH_DELAY_US sets the timer of MODE during (default 40 000 µs); kill_scan.sh next
 // to this file scans it to find the moments at which a kill damages a file.
 
@@ -37,6 +40,7 @@ using namespace tubebed;
 constexpr GlobalId particles_per_rank = 20000; // ~3 MB per snapshot: a write takes a while
 constexpr int layers = 40, cells_per_layer = 25;
 constexpr int max_snapshots = 25;
+constexpr int committed_when_batched = 2;
 constexpr int complete_before_kill = 3;
 
 double particleValue(GlobalId id, std::int64_t step, int component) {
@@ -83,12 +87,14 @@ int write(const fs::path& folder, const std::string& mode) {
     std::vector<Vec3> velocity(cells.size(), Vec3::Zero());
 
     io::ParticleWriter particle_writer(comm, (folder / "particles.h5").string(), "name: crash\n");
+    const bool batched = mode == "batched";
+    particle_writer.setCommitLag(batched ? 3600.0 : 0.0);
     io::FieldWriter field_writer(comm, (folder / "fields.h5").string(), "name: crash\n", points,
                                  vertices);
     io::MonitorWriter monitor(comm, (folder / "monitor.csv").string());
     for (std::int64_t step = 0; step < max_snapshots; ++step) {
         if (step == complete_before_kill) {
-            if (mode == "between")
+            if (mode == "between" || batched)
                 std::raise(SIGKILL);
             // Every rank dies at once a moment later, whatever it is doing then.
             // The delay can be set to scan for the moments at which a kill corrupts a file.
@@ -107,6 +113,8 @@ int write(const fs::path& folder, const std::string& mode) {
         }
         particle_writer.write(step, timeOf(step),
                               {id, species, radius, position, zero, zero, zero, zero});
+        if (batched && step == committed_when_batched - 1)
+            particle_writer.commit();
         for (std::size_t k = 0; k < cells.size(); ++k)
             eps[k] = p[k] = cellValue(cells[k], step);
         field_writer.write(step, timeOf(step), {cells, eps, velocity, p});
@@ -192,6 +200,10 @@ int check(const fs::path& folder, const std::string& mode, int ranks) {
     if (mode == "between") {
         expect(particle_times.size() == complete_before_kill, "exactly 3 particle snapshots");
         expect(field_times.size() == complete_before_kill, "exactly 3 field snapshots");
+    } else if (mode == "batched") {
+        expect(particle_times.size() == committed_when_batched,
+               "exactly the 2 committed particle snapshots");
+        expect(field_times.size() == complete_before_kill, "exactly 3 field snapshots");
     } else {
         expect(particle_times.size() >= complete_before_kill, "at least 3 particle snapshots");
         expect(field_times.size() >= complete_before_kill, "at least 3 field snapshots");
@@ -234,7 +246,7 @@ int main(int argc, char** argv) {
             return 1;
         }
     }
-    std::cerr << "usage: io_crash_tool write FOLDER between|during (under mpiexec)\n"
-                 "       io_crash_tool check FOLDER between|during RANKS\n";
+    std::cerr << "usage: io_crash_tool write FOLDER between|during|batched (under mpiexec)\n"
+                 "       io_crash_tool check FOLDER between|during|batched RANKS\n";
     return 2;
 }
