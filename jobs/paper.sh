@@ -149,18 +149,36 @@ for pid in "${pids[@]}"; do
   wait "$pid" || failed=1
 done
 
-finished=()
+# The committed copies follow the runs: cases/paper/RESULTS.md for the paper's own settings,
+# cases/preview/RESULTS.md for the preview, cases/presets/results-NAME/RESULTS.md for a preset
+# (each with its small figures in figures/ there, and its tables in records/).
+publish=
+[[ $preview -eq 0 && -z "$preset" && "$out" == runs/paper ]] && publish=cases/paper
+[[ $preview -eq 1 && "$out" == runs/paper-preview ]] && publish=cases/preview
+[[ -n "$preset" && "$out" == "runs/paper-$preset" ]] && publish=cases/presets/results-$preset
+# A campaign run in parts (other machines, other days): the tables of the runs finished then,
+# kept in $publish/records, stand for those whose folders are not here.
+records=
+[[ -n "$publish" && -f "$publish/records/table.csv" ]] && records=$publish/records
+earlier=()
+[[ -n "$records" ]] && earlier=(--earlier "$records")
+
+finished=() recorded=()
 for name in "${runs[@]}"; do
-  [[ -f "$out/$name/DONE" ]] && finished+=("$out/$name")
+  if [[ -f "$out/$name/DONE" ]]; then
+    finished+=("$out/$name")
+  elif [[ -n "$records" ]] && grep -q "^$name," "$records/table.csv"; then
+    recorded+=("$name")
+  fi
 done
 python=$(tubebed_python)
 mkdir -p "$out/post"
 # The drag laws' own heights for all eight runs, the yardstick whatever has finished.
 "$python" -m postproc equilibrium --out "$out/post" >/dev/null
 if [[ ${#finished[@]} -gt 0 ]]; then
-  "$python" -m postproc compare "${finished[@]}" --out "$out/post"
-  "$python" -m postproc support "${finished[@]}" --out "$out/post" >/dev/null
-  "$python" -m postproc table "${finished[@]}" --out "$out/post" >/dev/null
+  "$python" -m postproc compare "${finished[@]}" --out "$out/post" "${earlier[@]}"
+  "$python" -m postproc support "${finished[@]}" --out "$out/post" "${earlier[@]}" >/dev/null
+  "$python" -m postproc table "${finished[@]}" --out "$out/post" "${earlier[@]}" >/dev/null
   # The paper's figures of case II (profiles and contact networks every 3 s to 21 s) and a
   # typical particle's path per species for every run.
   for dir in "${finished[@]}"; do
@@ -186,9 +204,15 @@ fi
   fi
   echo
   echo "Written by jobs/paper.sh from the runs in $out (figures in $out/post):" \
-    "${#finished[@]} of ${#runs[@]} finished."
+    "$((${#finished[@]} + ${#recorded[@]})) of ${#runs[@]} finished."
   for name in "${runs[@]}"; do
-    [[ -f "$out/$name/DONE" ]] || echo "- $name: not finished"
+    [[ -f "$out/$name/DONE" ]] && continue
+    if [[ " ${recorded[*]} " == *" $name "* ]]; then
+      echo "- $name: finished in an earlier part of the campaign; its rows come from" \
+        "$records (its figures, if any, from then)"
+    else
+      echo "- $name: not finished"
+    fi
   done
   if [[ $preview -eq 0 && -z "$preset" ]]; then
     echo
@@ -223,29 +247,31 @@ fi
   echo
   tail -n +5 "$out/post/equilibrium.md"
 } >"$out/RESULTS.md"
-# The committed copies follow the runs: cases/paper/RESULTS.md for the paper's own settings,
-# cases/preview/RESULTS.md for the preview, cases/presets/results-NAME/RESULTS.md for a preset
-# (each with its small figures in figures/ there).
-publish=
-[[ $preview -eq 0 && -z "$preset" && "$out" == runs/paper ]] && publish=cases/paper
-[[ $preview -eq 1 && "$out" == runs/paper-preview ]] && publish=cases/preview
-[[ -n "$preset" && "$out" == "runs/paper-$preset" ]] && publish=cases/presets/results-$preset
 if [[ -n "$publish" ]]; then
   mkdir -p "$publish/figures"
   cp "$out/RESULTS.md" "$publish/RESULTS.md"
+  # A recorded run's figures are those committed when it finished.
+  reported() { [[ -f "$out/$1/DONE" || " ${recorded[*]} " == *" $1 "* ]]; }
   for figure in compare equilibrium II-0.137/profiles II-0.164/profiles II-0.137/contacts \
     II-0.164/contacts; do
-    [[ -f "$out/post/$figure.png" ]] || continue
-    cp "$out/post/$figure.png" "$publish/figures/${figure//\//-}.png"
+    [[ -f "$out/post/$figure.png" ]] && cp "$out/post/$figure.png" "$publish/figures/${figure//\//-}.png"
+    [[ "$figure" != */* ]] || reported "${figure%%/*}" || continue
+    [[ -f "$publish/figures/${figure//\//-}.png" ]] || continue
     printf '\n![%s](figures/%s.png)\n' "$figure" "${figure//\//-}" >>"$publish/RESULTS.md"
   done
-  for dir in "${finished[@]}"; do
-    name=$(basename "$dir")
-    [[ -f "$out/post/$name/trajectories.png" ]] || continue
-    cp "$out/post/$name/trajectories.png" "$publish/figures/$name-trajectories.png"
+  for name in "${runs[@]}"; do
+    reported "$name" || continue
+    [[ -f "$out/post/$name/trajectories.png" ]] &&
+      cp "$out/post/$name/trajectories.png" "$publish/figures/$name-trajectories.png"
+    [[ -f "$publish/figures/$name-trajectories.png" ]] || continue
     printf '\n![%s trajectories](figures/%s-trajectories.png)\n' "$name" "$name" \
       >>"$publish/RESULTS.md"
   done
+  # The tables of every run finished so far, for a later part of the campaign.
+  if [[ ${#finished[@]} -gt 0 ]]; then
+    mkdir -p "$publish/records"
+    cp "$out/post/compare.csv" "$out/post/table.csv" "$out/post/support.csv" "$publish/records/"
+  fi
 fi
 echo "paper.sh: $out/RESULTS.md"
 exit $failed

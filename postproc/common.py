@@ -76,6 +76,36 @@ def write_csv(path, header, rows):
     return path
 
 
+def read_csv(path):
+    """The rows of a CSV written by write_csv, as dicts; numbers as floats (nan kept)."""
+    with open(path, newline="", encoding="utf-8") as handle:
+        rows = list(csv.DictReader(handle))
+    for row in rows:
+        for key, value in row.items():
+            try:
+                row[key] = float(value)
+            except (TypeError, ValueError):
+                pass
+    return rows
+
+
+def earlier_rows(folder, name, present):
+    """The rows of folder/name (a table an earlier call wrote, e.g. the committed records of
+    a campaign run in parts) whose run is not among `present`, the runs analysed now."""
+    if not folder:
+        return []
+    path = os.path.join(folder, name)
+    if not os.path.exists(path):
+        return []
+    return [r for r in read_csv(path) if r.get("run") not in present]
+
+
+def add_earlier_argument(parser):
+    parser.add_argument("--earlier", default=None, metavar="DIR",
+                        help="a folder with this tool's CSV from earlier runs (e.g. a campaign's "
+                             "committed records): its rows of runs not given here are added")
+
+
 def _cell(value):
     if isinstance(value, float):
         return "nan" if math.isnan(value) else repr(value)

@@ -24,6 +24,7 @@ def add_arguments(parser):
     parser.add_argument("--case", default=None, help="reference case of every run (I..IV)")
     parser.add_argument("--out", default=None, help="output folder (default FIRST_RUN/post)")
     parser.add_argument("--flow-start", type=float, default=None, help="as for heights")
+    common.add_earlier_argument(parser)
 
 
 def match(reference, case, velocity):
@@ -82,6 +83,17 @@ def main(args):
             table.append({"run": ctx.run.name, "dir": run_dir, "case": case or "?", "U": velocity,
                           "quantity": q, "simulated": value, "reference": expected,
                           "relative_difference": relative})
+    # Earlier runs: their rows as they were written, and t_inv from table.csv beside them.
+    present = {r["run"] for r in table}
+    earlier = common.earlier_rows(args.earlier, "compare.csv", present)
+    if earlier:
+        table = sorted(table + [{"run": r["run"], "dir": None, "case": r["case"], "U": r["U_m_s"],
+                                 "quantity": r["quantity"], "simulated": r["simulated"],
+                                 "reference": r["reference"],
+                                 "relative_difference": r["relative_difference"]}
+                                for r in earlier], key=lambda r: r["run"])
+        for r in common.earlier_rows(args.earlier, "table.csv", present):
+            t_inv[r["run"]] = r["t_inv"]
     common.write_csv(os.path.join(out, "compare.csv"),
                      ["run", "case", "U_m_s", "quantity", "simulated", "reference",
                       "relative_difference"],
@@ -123,7 +135,7 @@ def main(args):
     worst = max((abs(r["relative_difference"]) for r in finite if r["quantity"] in
                  ("z_top_ini", "z_int_ini", "z_top", "z_int")), default=math.nan)
     common.print_summary("compare", [
-        f"{len(args.run_dir)} run(s) against {os.path.basename(args.reference)}; "
+        f"{len({r['run'] for r in table})} run(s) against {os.path.basename(args.reference)}; "
         f"largest relative difference of a mean height: "
         f"{'n/a' if not math.isfinite(worst) else f'{100 * worst:.1f} %'}",
         f"table {os.path.join(out, 'compare.md')}", f"figure {png}"])

@@ -32,6 +32,7 @@ def add_arguments(parser):
                         help="start of the window, s after the flow start (default: half of "
                              "the run)")
     parser.add_argument("--out", default=None, help="output folder (default FIRST_RUN/post)")
+    common.add_earlier_argument(parser)
 
 
 def analyse(run_dir, after=None):
@@ -88,6 +89,13 @@ def main(args):
     out = args.out or os.path.join(args.run_dir[0], "post")
     os.makedirs(out, exist_ok=True)
     rows = [analyse(d, args.after) for d in args.run_dir]
+    earlier = common.earlier_rows(args.earlier, "support.csv", {r["run"] for r in rows})
+    if earlier:
+        rows = sorted(rows + [{"run": r["run"], "window": (r["window_start_s"], r["window_end_s"]),
+                               "support": r["dp_over_weight"], "rms_speed": r["rms_speed_m_s"],
+                               "at_rest": r["share_at_rest"], "gap": r["mean_longest_gap_D"],
+                               "with_gap": r["share_with_gap"], "state": r["state"]}
+                              for r in earlier], key=lambda r: r["run"])
     header = ["run", "window_start_s", "window_end_s", "dp_over_weight", "rms_speed_m_s",
               "share_at_rest", "mean_longest_gap_D", "share_with_gap", "state"]
     common.write_csv(os.path.join(out, "support.csv"), header,

@@ -23,6 +23,7 @@ def add_arguments(parser):
     parser.add_argument("run_dir", metavar="RUN_DIR", nargs="+", help="run folders")
     parser.add_argument("--out", default=None, help="output folder (default FIRST_RUN/post)")
     parser.add_argument("--flow-start", type=float, default=None, help="as for heights")
+    common.add_earlier_argument(parser)
 
 
 def row_of(run_dir, flow_start=None):
@@ -56,6 +57,9 @@ def main(args):
         except RunError as error:
             rows.append({"run": os.path.basename(os.path.normpath(run_dir)),
                          "status": f"unreadable: {error}"})
+    earlier = common.earlier_rows(args.earlier, "table.csv", {r["run"] for r in rows})
+    if earlier:
+        rows = sorted(rows + earlier, key=lambda r: r["run"])
     keys = [k for k, _ in COLUMNS]
     common.write_csv(os.path.join(out, "table.csv"), ["run"] + keys + ["status"],
                      [[r["run"]] + [r.get(k, math.nan) for k in keys] + [r.get("status", "")]

@@ -904,11 +904,16 @@ void CoupledLoop::checkExplicitStability() const {
     for (std::size_t i = 0; i < n && failure.empty(); ++i) {
         // The integrator's mass: with an implicit added mass, m + m_a.
         const Real mass = store_.mass[i] + (implicit_added_mass_ ? forces_[i].added_mass : 0.0);
-        std::ostringstream why;
-        why.precision(4);
         const Real drag_ratio = forces_[i].drag_coefficient * fluid_dt_ / mass;
         const Real mass_ratio = forces_[i].added_mass / store_.mass[i];
-        if (!semi_implicit_drag_ && drag_ratio >= 1) {
+        const bool drag_unstable = !semi_implicit_drag_ && drag_ratio >= 1;
+        const bool mass_unstable =
+            !implicit_added_mass_ && force_settings_.virtual_mass && mass_ratio >= 1;
+        if (!drag_unstable && !mass_unstable)
+            continue; // the message is built only for a failure
+        std::ostringstream why;
+        why.precision(4);
+        if (drag_unstable) {
             why << "explicit drag unstable at particle " << store_.id[i] << " (species "
                 << store_.species[i] << ", at " << store_.position[i].transpose()
                 << " m): beta dt_f / m = " << drag_ratio
@@ -917,7 +922,7 @@ void CoupledLoop::checkExplicitStability() const {
                 << " s); use coupling.drag_treatment: semi_implicit or time.fluid_dt < "
                 << mass / forces_[i].drag_coefficient << " s";
             failure = why.str();
-        } else if (!implicit_added_mass_ && force_settings_.virtual_mass && mass_ratio >= 1) {
+        } else {
             why << "explicit virtual mass unstable at particle " << store_.id[i] << " (species "
                 << store_.species[i] << "): added mass / particle mass = " << mass_ratio
                 << " >= 1; use coupling.virtual_mass_treatment: implicit (form code)";

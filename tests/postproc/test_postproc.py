@@ -265,6 +265,44 @@ def test_compare_against_the_experiment(inversion_run):
         f"{100 * mean:+.1f} %" in headline
 
 
+def test_compare_and_table_take_earlier_runs_from_their_records(inversion_run, tmp_path):
+    """A campaign run in parts: the rows of runs finished earlier (their CSVs) join those of the
+    runs given, a run given replaces its earlier rows, and the headline averages over all."""
+    from postproc import common as postproc_common
+    records, out = tmp_path / "records", tmp_path / "post"
+    records.mkdir()
+    run_cli("compare", inversion_run["dir"], "--out", str(out))
+    name = read_csv(str(out / "compare.csv"))[0]["run"]  # compare names a run by its case
+    folder = os.path.basename(inversion_run["dir"])  # table by its folder
+    # The run itself as an earlier record with other values (to be replaced), and one more.
+    postproc_common.write_csv(str(records / "compare.csv"),
+                              ["run", "case", "U_m_s", "quantity", "simulated", "reference",
+                               "relative_difference"],
+                              [[name, "I", 0.137, "z_top", 99.0, 4.4, 21.5],
+                               ["II-0.137", "II", 0.137, "z_top", 7.17, 6.7, 0.07],
+                               ["II-0.137", "II", 0.137, "z_int", 3.3, 3.0, 0.1]])
+    keys = ["z_top_ini", "z_int_ini", "z_top", "z_int", "sigma_ztop", "sigma_zint", "delta1",
+            "sigma1", "delta2", "sigma2", "delta_ratio", "t_inv", "A", "wall_hours", "ranks"]
+    postproc_common.write_csv(str(records / "table.csv"), ["run"] + keys + ["status"],
+                              [[folder] + [99.0] * len(keys) + ["inverted"],
+                               ["II-0.137"] + [1.0] * 11 + [9.11, 2.0, 1.0, 1.0, "inverted"]])
+    run_cli("compare", inversion_run["dir"], "--out", str(out), "--earlier", str(records))
+    rows = read_csv(str(out / "compare.csv"))
+    assert [r["run"] for r in rows].count("II-0.137") == 2
+    mine = [r for r in rows if r["run"] == name]
+    assert len(mine) == len(compare.QUANTITIES) and all(float(r["simulated"]) != 99.0
+                                                        for r in mine)
+    after = [float(r["relative_difference"]) for r in rows if r["quantity"] in ("z_top", "z_int")]
+    headline = (out / "headline.md").read_text()
+    assert f"2 run(s): mean difference {100 * sum(after) / len(after):+.1f} %" in headline
+    run_cli("table", inversion_run["dir"], "--out", str(out), "--earlier", str(records))
+    table_rows = {r["run"]: r for r in read_csv(str(out / "table.csv"))}
+    assert set(table_rows) == {folder, "II-0.137"}
+    assert float(table_rows["II-0.137"]["t_inv"]) == 9.11 and \
+        float(table_rows[folder]["t_inv"]) != 99.0
+    assert "| II-0.137 | 1 |" in (out / "table.md").read_text()
+
+
 def test_compare_headline_pairs_the_run_without_virtual_mass():
     table = [{"run": "I-0.164", "quantity": "z_top", "relative_difference": 0.1},
              {"run": "I-0.164", "quantity": "z_int", "relative_difference": -0.3},
