@@ -172,6 +172,30 @@ bool DemSystem::needsRebuild() const {
     return store_.numOwned() != 0 && verlet_.needsRebuild(store_);
 }
 
+MotionSinceRebuild DemSystem::motionSinceRebuild() const {
+    MotionSinceRebuild motion;
+    const std::size_t n = store_.numOwned();
+    if (n == 0)
+        return motion;
+    motion.displacement = verlet_.maxDisplacement(store_);
+    Real fastest_squared = 0;
+    for (std::size_t i = 0; i < n; ++i)
+        fastest_squared = std::max(fastest_squared, store_.velocity[i].squaredNorm());
+    motion.speed = std::sqrt(fastest_squared);
+    return motion;
+}
+
+int subStepsWithoutRebuildCheck(const MotionSinceRebuild& motion, Real skin, Real time_step,
+                                int most) {
+    const Real left = 0.5 * skin - motion.displacement;
+    if (!(left >= 0))
+        return 0;
+    constexpr Real speed_factor = 2.0, speed_floor = 0.05; // m/s
+    const Real per_step = (speed_factor * motion.speed + speed_floor) * time_step;
+    const Real steps = std::floor(left / per_step);
+    return steps >= most ? most : static_cast<int>(steps);
+}
+
 void DemSystem::finishStep() {
     computeForces();
     const Real checksum = kick<true>();

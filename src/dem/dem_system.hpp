@@ -62,6 +62,21 @@ struct DemStatistics {
     std::size_t candidate_pairs = 0; // in the current Verlet list
 };
 
+// Since the neighbour lists were built: the largest displacement of an owned particle, m, and
+// the largest speed now, m/s (both 0 without particles).
+struct MotionSinceRebuild {
+    Real displacement = 0;
+    Real speed = 0;
+};
+
+// How many sub-steps after this one may skip the rebuild check (needsRebuild) over every rank,
+// from the largest displacement and speed of all particles: while no particle can have moved
+// more than half the skin, taking its speed as at most twice the fastest one's plus 0.05 m/s
+// (a collision of the heavier bead with the lighter one gives at most 1.46 times, the held
+// fluid force a few mm/s over `most` sub-steps). 0: a particle is beyond it now, rebuild.
+int subStepsWithoutRebuildCheck(const MotionSinceRebuild& motion, Real skin, Real time_step,
+                                int most);
+
 class DemSystem {
 public:
     // Validates the settings, checks the time step (InputError unless accepted) and selects
@@ -81,6 +96,8 @@ public:
     void beginStep();
     // Local: has an owned particle moved more than half the skin since the last rebuild?
     bool needsRebuild() const;
+    // Local (owned particles); with subStepsWithoutRebuildCheck over the ranks' maxima.
+    MotionSinceRebuild motionSinceRebuild() const;
     // Writes the shear history the pair list carries into the store's history columns. Before
     // the store's particles move, are reordered or have their history read; rebuildNeighbours()
     // refuses to run without it after a step. Idempotent.

@@ -136,6 +136,21 @@ TEST(DemTimeStep, RefusesALongStepUnlessAccepted) {
     EXPECT_NO_THROW(dem::checkTimeStep(s));
 }
 
+TEST(DemRebuild, ChecksAgainWhileNoParticleCanHaveCrossedHalfTheSkin) {
+    const Real skin = 5e-4, dt = 1e-6;
+    // Beyond half the skin: rebuild now.
+    EXPECT_EQ(dem::subStepsWithoutRebuildCheck({2.6e-4, 0.0}, skin, dt, 50), 0);
+    // 50 µm left at 2 × 1 m/s + 0.05 m/s: 24 sub-steps of 2.05 µm (the 25th could cross it).
+    EXPECT_EQ(dem::subStepsWithoutRebuildCheck({2.0e-4, 1.0}, skin, dt, 50), 24);
+    const Real moved = 24 * (2 * 1.0 + 0.05) * dt;
+    EXPECT_LE(2.0e-4 + moved, 0.5 * skin);
+    EXPECT_GT(2.0e-4 + moved + (2 * 1.0 + 0.05) * dt, 0.5 * skin);
+    // A bed at rest is still checked every `most` sub-steps.
+    EXPECT_EQ(dem::subStepsWithoutRebuildCheck({0.0, 0.0}, skin, dt, 50), 50);
+    // A non-finite displacement is never taken for a safe one.
+    EXPECT_EQ(dem::subStepsWithoutRebuildCheck({std::nan(""), 0.0}, skin, dt, 50), 0);
+}
+
 TEST(DemGuards, AnOverlapBeyondTheLimitStopsWithIdsAndPositions) {
     const auto s = testing::paperSettings(0.5, 0.5);
     particles::ParticleStore store;
