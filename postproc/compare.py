@@ -85,14 +85,14 @@ def main(args):
                           "relative_difference": relative})
     # Earlier runs: their rows as they were written, and t_inv from table.csv beside them.
     present = {r["run"] for r in table}
-    earlier = common.earlier_rows(args.earlier, "compare.csv", present)
+    earlier = common.earlier_rows(getattr(args, "earlier", None), "compare.csv", present)
     if earlier:
         table = sorted(table + [{"run": r["run"], "dir": None, "case": r["case"], "U": r["U_m_s"],
                                  "quantity": r["quantity"], "simulated": r["simulated"],
                                  "reference": r["reference"],
                                  "relative_difference": r["relative_difference"]}
                                 for r in earlier], key=lambda r: r["run"])
-        for r in common.earlier_rows(args.earlier, "table.csv", present):
+        for r in common.earlier_rows(getattr(args, "earlier", None), "table.csv", present):
             t_inv[r["run"]] = r["t_inv"]
     common.write_csv(os.path.join(out, "compare.csv"),
                      ["run", "case", "U_m_s", "quantity", "simulated", "reference",

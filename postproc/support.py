@@ -89,7 +89,7 @@ def main(args):
     out = args.out or os.path.join(args.run_dir[0], "post")
     os.makedirs(out, exist_ok=True)
     rows = [analyse(d, args.after) for d in args.run_dir]
-    earlier = common.earlier_rows(args.earlier, "support.csv", {r["run"] for r in rows})
+    earlier = common.earlier_rows(getattr(args, "earlier", None), "support.csv", {r["run"] for r in rows})
     if earlier:
         rows = sorted(rows + [{"run": r["run"], "window": (r["window_start_s"], r["window_end_s"]),
                                "support": r["dp_over_weight"], "rms_speed": r["rms_speed_m_s"],

@@ -57,7 +57,7 @@ def main(args):
         except RunError as error:
             rows.append({"run": os.path.basename(os.path.normpath(run_dir)),
                          "status": f"unreadable: {error}"})
-    earlier = common.earlier_rows(args.earlier, "table.csv", {r["run"] for r in rows})
+    earlier = common.earlier_rows(getattr(args, "earlier", None), "table.csv", {r["run"] for r in rows})
     if earlier:
         rows = sorted(rows + earlier, key=lambda r: r["run"])
     keys = [k for k, _ in COLUMNS]
