@@ -135,10 +135,6 @@ void ParticleWriter::setCommitLag(double seconds) {
     state_->commit_lag = std::max(0.0, seconds);
 }
 
-double ParticleWriter::commitLag() const {
-    return state_->commit_lag;
-}
-
 void ParticleWriter::commit() {
     State& s = *state_;
     // Every rank holds the same pending snapshots, so all return here or none.

@@ -64,7 +64,7 @@ public:
     ParticleWriter& operator=(const ParticleWriter&) = delete;
 
     // Collective: one snapshot, group step_<step>, committed with the others pending once the
-    // last commit lies commitLag() or more behind (on rank 0's clock). Steps must increase from
+    // last commit lies the commit lag or more behind (on rank 0's clock). Steps must increase from
     // call to call. Throws InternalError if the spans of a rank disagree in length, Fault if
     // writing fails.
     void write(std::int64_t step, double time, const ParticleColumns& columns,
@@ -77,9 +77,9 @@ public:
     // Collective: links the pending snapshots into the file and flushes it (before a checkpoint,
     // so that a restart finds every snapshot up to it). The destructor does it too.
     void commit();
-    // Wall seconds a written snapshot may wait for its commit; 0 commits each one at once.
+    // Wall seconds a written snapshot may wait for its commit (default 2); 0 commits each one
+    // at once.
     void setCommitLag(double seconds);
-    double commitLag() const;
 
     const std::string& path() const;
     std::string xdmfPath() const;
