@@ -174,6 +174,55 @@ void Mesh::buildSection() {
                     fill[static_cast<std::size_t>(by) * grid_nx_ + bx]++)] =
                     static_cast<std::int32_t>(q);
     }
+    buildSectionRaster();
+}
+
+void Mesh::buildSectionRaster() {
+    // About 24 pixels across a quad: at the O-grids' 1.3 mm cells, 9 in 10 points of a particle's
+    // quadrature fall in a pixel that one quad holds, one table read instead of a bucket's quad
+    // tests (measured in the coupled loop of case II, where the void fraction locates 48 points
+    // per particle and fluid step).
+    raster_n_ = std::max(
+        1, static_cast<int>(std::ceil(24.0 * std::sqrt(static_cast<double>(cells_per_layer_)))));
+    raster_dx_ = grid_dx_ * grid_nx_ / raster_n_;
+    raster_dy_ = grid_dy_ * grid_ny_ / raster_n_;
+    raster_cells_.assign(static_cast<std::size_t>(raster_n_) * raster_n_, -1);
+    // A query's pixel index is rounded: a pixel is claimed only if it holds with this margin
+    // (a millionth of a pixel, far above the rounding of the index, far below a quad).
+    const double margin_x = 1e-6 * raster_dx_, margin_y = 1e-6 * raster_dy_;
+    const auto pixel_x = [this](double x) {
+        return std::clamp(static_cast<int>(std::floor((x - section_lo_.x) / raster_dx_)), 0,
+                          raster_n_ - 1);
+    };
+    const auto pixel_y = [this](double y) {
+        return std::clamp(static_cast<int>(std::floor((y - section_lo_.y) / raster_dy_)), 0,
+                          raster_n_ - 1);
+    };
+    for (GlobalId q = 0; q < cells_per_layer_; ++q) {
+        double x0 = section_corners_[idx(4 * q)].x, x1 = x0;
+        double y0 = section_corners_[idx(4 * q)].y, y1 = y0;
+        for (int i = 1; i < 4; ++i) {
+            const Point2& corner = section_corners_[idx(4 * q + i)];
+            x0 = std::min(x0, corner.x), x1 = std::max(x1, corner.x);
+            y0 = std::min(y0, corner.y), y1 = std::max(y1, corner.y);
+        }
+        for (int py = pixel_y(y0); py <= pixel_y(y1); ++py) {
+            const double lo_y = section_lo_.y + py * raster_dy_ - margin_y;
+            const double hi_y = section_lo_.y + (py + 1) * raster_dy_ + margin_y;
+            for (int px = pixel_x(x0); px <= pixel_x(x1); ++px) {
+                const double lo_x = section_lo_.x + px * raster_dx_ - margin_x;
+                const double hi_x = section_lo_.x + (px + 1) * raster_dx_ + margin_x;
+                // The quads are strictly convex: four corners strictly inside put the whole
+                // pixel strictly inside, where no other quad of the section reaches.
+                if (sectionQuadHoldsStrictly(q, lo_x, lo_y) &&
+                    sectionQuadHoldsStrictly(q, hi_x, lo_y) &&
+                    sectionQuadHoldsStrictly(q, lo_x, hi_y) &&
+                    sectionQuadHoldsStrictly(q, hi_x, hi_y))
+                    raster_cells_[static_cast<std::size_t>(py) * raster_n_ + px] =
+                        static_cast<std::int32_t>(q);
+            }
+        }
+    }
 }
 
 void Mesh::buildFaces() {
@@ -403,9 +452,27 @@ bool Mesh::sectionQuadContains(GlobalId section_cell, double x, double y) const 
     return true;
 }
 
+bool Mesh::sectionQuadHoldsStrictly(GlobalId section_cell, double x, double y) const {
+    const Point2* corner = &section_corners_[idx(4 * section_cell)];
+    for (int i = 0; i < 4; ++i) {
+        const Point2& a = corner[i];
+        const Point2& b = corner[(i + 1) % 4];
+        if (orient2d(a.x, a.y, b.x, b.y, x, y) <= 0)
+            return false;
+    }
+    return true;
+}
+
 GlobalId Mesh::locateInSection(double x, double y) const {
     if (!(x >= section_lo_.x && x <= section_hi_.x && y >= section_lo_.y && y <= section_hi_.y))
         return -1;
+    const int px = std::min(static_cast<int>((x - section_lo_.x) / raster_dx_), raster_n_ - 1);
+    const int py = std::min(static_cast<int>((y - section_lo_.y) / raster_dy_), raster_n_ - 1);
+    const std::int32_t held = raster_cells_[static_cast<std::size_t>(py) * raster_n_ + px];
+    return held >= 0 ? held : locateInBuckets(x, y);
+}
+
+GlobalId Mesh::locateInBuckets(double x, double y) const {
     const int bx =
         std::clamp(static_cast<int>(std::floor((x - section_lo_.x) / grid_dx_)), 0, grid_nx_ - 1);
     const int by =

@@ -123,6 +123,9 @@ private:
     void buildAdjacency();
     void buildSection();
     bool sectionQuadContains(GlobalId section_cell, double x, double y) const;
+    bool sectionQuadHoldsStrictly(GlobalId section_cell, double x, double y) const;
+    void buildSectionRaster();
+    GlobalId locateInBuckets(double x, double y) const;
 
     std::vector<Vec3> points_;
     std::vector<GlobalId> cell_vertices_;
@@ -146,6 +149,11 @@ private:
     int grid_nx_ = 1, grid_ny_ = 1;
     double grid_dx_ = 1.0, grid_dy_ = 1.0;
     std::vector<std::int32_t> bucket_offsets_, bucket_cells_; // CSR, cells ascending
+    // A finer raster over the same box: the quad that holds a pixel, slightly enlarged, strictly
+    // inside, or -1 where a pixel touches an edge (those points take the buckets).
+    int raster_n_ = 0;
+    double raster_dx_ = 1.0, raster_dy_ = 1.0;
+    std::vector<std::int32_t> raster_cells_;
     std::vector<WallEdge> wall_edges_;
     Real wall_radius_ = 0.0;
 };

@@ -216,3 +216,35 @@ TEST(LocateNearest, OverhangingPointsGoToTheNearestWallCell) {
     const Vec3 at_outlet(radius * std::cos(0.1), radius * std::sin(0.1), mesh.layerZ().back());
     EXPECT_EQ(mesh.layerOf(mesh.locateNearest(at_outlet)), mesh.numLayers() - 1);
 }
+
+TEST(Locate, PointsAHairFromAnEdgeAgreeWithBruteForce) {
+    // Most points are found in a raster of pixels that one quad holds strictly, the rest by
+    // testing quads: a point a few roundings off a shared edge must still get its own cell,
+    // whichever side of the edge it lies on.
+    const Mesh mesh = buildOGrid(stock::tube4k());
+    std::mt19937_64 random(7);
+    std::uniform_real_distribution<Real> unit(0.0, 1.0);
+    const Real z = 0.5 * (mesh.layerZ()[0] + mesh.layerZ()[1]);
+    int checked = 0;
+    for (GlobalId face = 0; face < mesh.numInternalFaces() && checked < 4000; face += 7) {
+        const auto corner = [&](int i) {
+            return mesh.points()[static_cast<std::size_t>(
+                mesh.faceVertices()[4 * static_cast<std::size_t>(face) +
+                                    static_cast<std::size_t>(i)])];
+        };
+        Vec3 a = corner(0), b = corner(1);
+        if (std::abs(a.z() - b.z()) > 0) // an axial edge of a lateral face: take the next pair
+            b = corner(3);
+        if (std::abs(a.z() - b.z()) > 0 || (a - b).norm() == 0)
+            continue;
+        const Vec3 along = b - a;
+        const Vec3 normal = Vec3(-along.y(), along.x(), 0).normalized();
+        for (const Real offset : {-1e-9, -1e-14, -1e-16, 1e-16, 1e-14, 1e-9}) {
+            const Vec3 p = a + unit(random) * along + offset * normal;
+            const Vec3 q(p.x(), p.y(), z);
+            ASSERT_EQ(mesh.locate(q), bruteForce(mesh, q).first) << "p = " << q.transpose();
+            ++checked;
+        }
+    }
+    EXPECT_GT(checked, 1000);
+}
