@@ -550,8 +550,11 @@ Real inletVelocityAt(const config::Case& c, Real time) {
     return c.fluid.inlet_velocity * std::max<Real>(0, time) / ramp;
 }
 
-void CoupledLoop::migrateToOwners(const parallel::Partition* partition) {
+void CoupledLoop::migrateToOwners(const parallel::Partition* partition,
+                                  coupling::ParticlePieces* rows) {
     ScopedTimer timer("dem.migrate");
+    if (rows == nullptr)
+        located_.reset(); // rows of the order before
     store_.clearGhosts();
     std::vector<int> destination(store_.numOwned());
     for (std::size_t i = 0; i < store_.numOwned(); ++i) {
@@ -563,6 +566,8 @@ void CoupledLoop::migrateToOwners(const parallel::Partition* partition) {
                         std::to_string(x.z()) + ") m");
         }
     }
+    if (rows != nullptr)
+        parallel::migrateRows(comm_, destination, rows->start, rows->piece);
     parallel::migrate(comm_, store_, destination);
 }
 
@@ -645,7 +650,13 @@ void CoupledLoop::demSubSteps() {
         // store, and every particle back on the fluid's slabs with lists as after a rebuild.
         dem_->keepContacts();
         dem_->storeHistory();
-        migrateToOwners();
+        // The void fraction's point location here, where the particles are spread evenly over
+        // the ranks: in the fluid's slabs one rank holds the bed and the others would wait.
+        {
+            ScopedTimer locate_timer("coupling.void_fraction");
+            located_ = void_fraction_->locate(store_);
+        }
+        migrateToOwners(nullptr, &*located_);
         ScopedTimer timer("dem.ghosts");
         *ghosts_ = parallel::GhostPlan::build(comm_, store_, *regions_, range);
         dem_->rebuildNeighbours();
@@ -734,7 +745,9 @@ void CoupledLoop::couple(CouplingStepReport& report) {
     const std::size_t n = store_.numOwned();
     {
         ScopedTimer timer("coupling.void_fraction");
-        const coupling::VoidFractionReport vf = void_fraction_->compute(store_, eps_);
+        const coupling::VoidFractionReport vf =
+            void_fraction_->compute(store_, eps_, located_ ? &*located_ : nullptr);
+        located_.reset();
         if (two_way_) {
             last_void_fraction_ = vf;
             report.void_fraction = vf;

@@ -125,7 +125,9 @@ private:
     void checkVirtualMassFeedback(const coupling::VoidFractionReport& report);
     // Every particle to the rank that owns the cell holding its centre in `partition` (the
     // fluid's unless given).
-    void migrateToOwners(const parallel::Partition* partition = nullptr);
+    // rows: one row per owned particle, moved along with them.
+    void migrateToOwners(const parallel::Partition* partition = nullptr,
+                         coupling::ParticlePieces* rows = nullptr);
     // parallel.dem_partition = particles: slabs cut by the particles' count per layer, renewed
     // with their regions when the cuts move. Collective.
     void updateDemPartition();
@@ -170,6 +172,9 @@ private:
     std::vector<coupling::ParticleState> states_;
     std::vector<coupling::FluidAtParticle> sampled_; // per owned particle, as forces_
     std::vector<GlobalId> sampled_ids_;              // the particles of forces_, in order
+    // The void fraction's pieces of the owned particles, located on the DEM's slabs at the end of
+    // the sub-steps; couple() uses them once (empty: it locates the particles itself).
+    std::optional<coupling::ParticlePieces> located_;
     coupling::MomentumSources sources_;
     coupling::VoidFractionReport last_void_fraction_;
     bool virtual_mass_feedback_warned_ = false;

@@ -126,22 +126,16 @@ VoidFraction::VoidFraction(const CouplingCells& cells, const parallel::Communica
     stamp_.assign(static_cast<std::size_t>(cells.mesh().numCells()), 0);
 }
 
-void VoidFraction::computeWeights(const particles::ParticleStore& store,
-                                  VoidFractionReport& report) {
+ParticlePieces VoidFraction::locate(const particles::ParticleStore& store) {
     const mesh::Mesh& mesh = cells_->mesh();
     const std::size_t n = store.numOwned();
-    weights_.start.assign(1, 0);
-    weights_.cell.clear();
-    weights_.weight.clear();
+    ParticlePieces result;
+    result.start.reserve(n + 1);
     Tallies tallies;
     std::vector<std::pair<GlobalId, Real>> pieces; // (global cell, weight) of one particle
-    std::vector<std::pair<LocalIndex, Real>> local;
     std::vector<GlobalId> queue;
     std::vector<GlobalId> section_cells; // diffusion: per distinct (x, y) offset of a particle
     std::vector<int> layers;             // diffusion: per distinct z offset
-    // A particle this rank cannot deposit fails every rank at once: throwing here alone would
-    // leave the others waiting in the reductions below.
-    std::string failure;
     try {
         for (std::size_t i = 0; i < n; ++i) {
             const Vec3& x = store.position[i];
@@ -223,8 +217,38 @@ void VoidFraction::computeWeights(const particles::ParticleStore& store,
                     }
                 },
                 model_);
+            for (const auto& [cell, w] : pieces)
+                result.piece.push_back({cell, w});
+            result.start.push_back(static_cast<std::int32_t>(result.piece.size()));
+        }
+    } catch (const Fault& fault) {
+        result.failure = fault.what();
+    }
+    result.wall_overhang_volume = tallies.overhang;
+    result.outside_tube_volume = tallies.outside;
+    result.wall_truncated_volume = tallies.truncated;
+    return result;
+}
+
+void VoidFraction::computeWeights(const particles::ParticleStore& store,
+                                  const ParticlePieces& located, VoidFractionReport& report) {
+    const mesh::Mesh& mesh = cells_->mesh();
+    const std::size_t n = store.numOwned();
+    weights_.start.assign(1, 0);
+    weights_.cell.clear();
+    weights_.weight.clear();
+    std::vector<std::pair<LocalIndex, Real>> local;
+    // A particle this rank cannot deposit fails every rank at once: throwing here alone would
+    // leave the others waiting in the reductions below.
+    std::string failure = located.failure;
+    if (failure.empty() && located.numParticles() != n)
+        failure = "void fraction: " + std::to_string(located.numParticles()) +
+                  " located particles for " + std::to_string(n) + " owned (internal error)";
+    try {
+        for (std::size_t i = 0; i < n && failure.empty(); ++i) {
             local.clear();
-            for (const auto& [global, w] : pieces) {
+            for (std::int32_t k = located.start[i]; k < located.start[i + 1]; ++k) {
+                const auto& [global, w] = located.piece[static_cast<std::size_t>(k)];
                 const LocalIndex l = cells_->localOf(global);
                 if (l < 0)
                     throw Fault("void fraction: particle " + std::to_string(store.id[i]) +
@@ -264,19 +288,22 @@ void VoidFraction::computeWeights(const particles::ParticleStore& store,
         }
         smoother_->setActiveLayers(comm_.min(first), comm_.max(last));
     }
-    report.wall_overhang_volume = comm_.sum(tallies.overhang);
-    report.outside_tube_volume = comm_.sum(tallies.outside);
-    report.wall_truncated_volume = comm_.sum(tallies.truncated);
+    report.wall_overhang_volume = comm_.sum(located.wall_overhang_volume);
+    report.outside_tube_volume = comm_.sum(located.outside_tube_volume);
+    report.wall_truncated_volume = comm_.sum(located.wall_truncated_volume);
 }
 
-VoidFractionReport VoidFraction::compute(const particles::ParticleStore& store,
-                                         std::span<Real> eps) {
+VoidFractionReport VoidFraction::compute(const particles::ParticleStore& store, std::span<Real> eps,
+                                         const ParticlePieces* located) {
     const auto num_local = static_cast<std::size_t>(cells_->numLocal());
     const auto num_owned = static_cast<std::size_t>(cells_->numOwned());
     if (eps.size() != num_local)
         throw InternalError("void fraction: ε needs one entry per local cell");
     VoidFractionReport report;
-    computeWeights(store, report);
+    if (located != nullptr)
+        computeWeights(store, *located, report);
+    else
+        computeWeights(store, locate(store), report);
 
     std::vector<Real> volume(store.numOwned());
     Real particle_volume = 0;

@@ -107,6 +107,23 @@ struct ParticleWeights {
     }
 };
 
+// The same before the cells are a rank's: global cells and their weights, per particle, and the
+// volumes the geometry sent elsewhere. Geometry only (the replicated mesh), so whichever rank
+// holds a particle can locate it: the coupled loop does it on the DEM's slabs, where the
+// particles are spread evenly, and sends the rows along as they go back (parallel::migrateRows).
+struct ParticlePieces {
+    struct Piece {
+        GlobalId cell = -1;
+        Real weight = 0;
+    };
+    std::vector<std::int32_t> start{0};
+    std::vector<Piece> piece;
+    // This rank's tallies, m³ (VoidFractionReport's of the same names).
+    Real wall_overhang_volume = 0, outside_tube_volume = 0, wall_truncated_volume = 0;
+    std::string failure; // a particle that could not be located, or empty
+    std::size_t numParticles() const { return start.size() - 1; }
+};
+
 struct FloorViolation {
     GlobalId cell = -1;
     Real eps = 1;                    // before any clip
@@ -160,7 +177,13 @@ public:
 
     // ε per local cell (owned computed, halo refreshed) from the owned particles of `store`, and
     // the weights of those particles. Collective. Throws Fault if the halo is too shallow.
-    VoidFractionReport compute(const particles::ParticleStore& store, std::span<Real> eps);
+    // `located`: the pieces of the store's owned particles, in their order, from locate() on
+    // whichever rank held them; null locates them here.
+    VoidFractionReport compute(const particles::ParticleStore& store, std::span<Real> eps,
+                               const ParticlePieces* located = nullptr);
+    // The pieces of the owned particles of `store`. Not collective, never throws for a
+    // particle (the failure is recorded and compute() fails every rank with it).
+    ParticlePieces locate(const particles::ParticleStore& store);
 
     const ParticleWeights& weights() const { return weights_; }
     const VoidFractionSettings& settings() const { return settings_; }
@@ -189,7 +212,8 @@ public:
     bool sampleInputMask(std::vector<char>& mask) const;
 
 private:
-    void computeWeights(const particles::ParticleStore& store, VoidFractionReport& report);
+    void computeWeights(const particles::ParticleStore& store, const ParticlePieces& located,
+                        VoidFractionReport& report);
 
     const CouplingCells* cells_;
     parallel::Communicator comm_;

@@ -427,6 +427,42 @@ void expectGhostsMatchOwners(const Communicator& comm, const ParticleStore& stor
     EXPECT_EQ(ghosts, expected);
 }
 
+TEST_P(ParallelTest, RowsMigratedWithTheirParticlesStayTheirs) {
+    // Row i of particle id g: (g mod 5) records, each (g, k): after the same destinations move
+    // both, row i must be the row of the particle now at i, empty rows and deletions included.
+    struct Record {
+        GlobalId id;
+        int k;
+    };
+    const int me = comm.rank();
+    const std::size_t per_rank = 120;
+    ParticleStore store = randomParticles(me, partition, per_rank);
+    std::mt19937_64 rng(57 + static_cast<std::uint64_t>(me));
+    std::uniform_int_distribution<int> rank(-1, comm.size() - 1);
+    std::vector<int> destination(per_rank);
+    std::vector<std::int32_t> start{0};
+    std::vector<Record> records;
+    for (std::size_t i = 0; i < per_rank; ++i) {
+        destination[i] = rank(rng);
+        const auto length = static_cast<int>(store.id[i] % 5);
+        for (int k = 0; k < length; ++k)
+            records.push_back({store.id[i], k});
+        start.push_back(static_cast<std::int32_t>(records.size()));
+    }
+    parallel::migrateRows(comm, destination, start, records);
+    parallel::migrate(comm, store, destination);
+    ASSERT_EQ(start.size(), store.numOwned() + 1);
+    ASSERT_EQ(static_cast<std::size_t>(start.back()), records.size());
+    for (std::size_t i = 0; i < store.numOwned(); ++i) {
+        ASSERT_EQ(start[i + 1] - start[i], static_cast<std::int32_t>(store.id[i] % 5))
+            << "particle " << store.id[i];
+        for (std::int32_t k = start[i]; k < start[i + 1]; ++k) {
+            EXPECT_EQ(records[static_cast<std::size_t>(k)].id, store.id[i]);
+            EXPECT_EQ(records[static_cast<std::size_t>(k)].k, k - start[i]);
+        }
+    }
+}
+
 TEST_P(ParallelTest, GhostsAreExactlyTheParticlesNearOtherRanks) {
     const double max_distance = 2.5e-3;
     const parallel::GhostRegions regions(comm, partition, grid().boxes, max_distance);
