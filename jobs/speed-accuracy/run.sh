@@ -1,11 +1,11 @@
 #!/usr/bin/env bash
 # The speed-against-accuracy study (issue 8): the points of jobs/speed-accuracy/grid.yaml
-# around cases/paper/I-0.164.yaml, one setting changed at a time, run here two at a time on
+# around paper-base.yaml (cases/paper/I-0.164.yaml, 15 s of flow), one setting changed at a time, run here two at a time on
 # one rank each, then charted by `python3 -m postproc pareto` (pareto.png, pareto.md and
 # pareto.csv in the output folder). README.md next to this file says what it runs.
 #
 # Usage: jobs/speed-accuracy/run.sh [--preview] [--chart-only] [OUT_DIR]
-#   default: the paper's settings (grid.yaml around cases/paper/I-0.164.yaml; days here) into
+#   default: the paper's settings (grid.yaml around paper-base.yaml; about 3 hours here) into
 #            runs/speed-accuracy, published to cases/paper/SPEED-ACCURACY.md
 #   --preview: the preview settings (preview-grid.yaml around preview-base.yaml, 15 s of flow;
 #            about three hours here) into runs/speed-accuracy-preview, published to
@@ -22,8 +22,9 @@ cd "$root"
 # shellcheck source=jobs/env.sh
 source jobs/env.sh
 
-base=cases/paper/I-0.164.yaml grid=jobs/speed-accuracy/grid.yaml out=runs/speed-accuracy
-publish=cases/paper settings="the paper's settings (cases/paper/I-0.164.yaml)" chart_only=0
+base=jobs/speed-accuracy/paper-base.yaml grid=jobs/speed-accuracy/grid.yaml out=runs/speed-accuracy
+publish=cases/paper chart_only=0
+settings="the paper's settings (jobs/speed-accuracy/paper-base.yaml: cases/paper/I-0.164.yaml, 15 s of flow)"
 command=jobs/speed-accuracy/run.sh given_out=''
 pareto_args=()
 while [[ $# -gt 0 ]]; do

@@ -185,7 +185,7 @@ def test_bad_linked_value_names_the_point(tmp_path):
 # ------------------------------------------------------------------- the speed-accuracy grid
 
 SPEED_ACCURACY = os.path.join(ROOT, "jobs", "speed-accuracy", "grid.yaml")
-PAPER_I = os.path.join(ROOT, "cases", "paper", "I-0.164.yaml")
+SPEED_ACCURACY_BASE = os.path.join(ROOT, "jobs", "speed-accuracy", "paper-base.yaml")
 
 
 def hertz_step_limit(case_text):
@@ -212,7 +212,7 @@ def hertz_step_limit(case_text):
 
 @needs_tubebed
 @pytest.mark.parametrize("base,grid_file", [
-    (PAPER_I, SPEED_ACCURACY),
+    (SPEED_ACCURACY_BASE, SPEED_ACCURACY),
     (os.path.join(ROOT, "jobs", "speed-accuracy", "preview-base.yaml"),
      os.path.join(ROOT, "jobs", "speed-accuracy", "preview-grid.yaml"))])
 def test_speed_accuracy_grid_is_runnable(tmp_path, base, grid_file):
