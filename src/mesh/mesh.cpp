@@ -178,12 +178,14 @@ void Mesh::buildSection() {
 }
 
 void Mesh::buildSectionRaster() {
-    // About 24 pixels across a quad: at the O-grids' 1.3 mm cells, 9 in 10 points of a particle's
-    // quadrature fall in a pixel that one quad holds, one table read instead of a bucket's quad
-    // tests (measured in the coupled loop of case II, where the void fraction locates 48 points
-    // per particle and fluid step).
-    raster_n_ = std::max(
-        1, static_cast<int>(std::ceil(24.0 * std::sqrt(static_cast<double>(cells_per_layer_)))));
+    // About 24 pixels across a quad: on tube-32k's section 88 % of points spread evenly over it
+    // fall in a pixel that one quad holds, one table read instead of a bucket's quad tests (the
+    // void fraction locates 48 points per particle and fluid step: jobs/bench/README.md).
+    // At most 1024² pixels (4 MB, built in well under a second): finer cross-sections than
+    // about 1800 quads get fewer pixels per quad and more points go to the buckets.
+    raster_n_ = std::clamp(
+        static_cast<int>(std::ceil(24.0 * std::sqrt(static_cast<double>(cells_per_layer_)))), 1,
+        1024);
     raster_dx_ = grid_dx_ * grid_nx_ / raster_n_;
     raster_dy_ = grid_dy_ * grid_ny_ / raster_n_;
     raster_cells_.assign(static_cast<std::size_t>(raster_n_) * raster_n_, -1);
