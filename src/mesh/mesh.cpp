@@ -36,6 +36,22 @@ inline std::size_t idx(GlobalId i) {
     return static_cast<std::size_t>(i);
 }
 
+// The column (or row) of a grid of n steps from lo holding coordinate v, clamped to the grid.
+int gridIndex(double v, double lo, double step, int n) {
+    return std::clamp(static_cast<int>(std::floor((v - lo) / step)), 0, n - 1);
+}
+
+// Bounding box {x0, x1, y0, y1} of a quad's four corners.
+template <typename Corner>
+std::array<double, 4> quadBox(const Corner* corner) {
+    std::array<double, 4> box = {corner[0].x, corner[0].x, corner[0].y, corner[0].y};
+    for (int i = 1; i < 4; ++i) {
+        box[0] = std::min(box[0], corner[i].x), box[1] = std::max(box[1], corner[i].x);
+        box[2] = std::min(box[2], corner[i].y), box[3] = std::max(box[3], corner[i].y);
+    }
+    return box;
+}
+
 } // namespace
 
 std::string_view patchName(Patch patch) {
@@ -139,24 +155,16 @@ void Mesh::buildSection() {
     grid_dx_ = std::max(section_hi_.x - section_lo_.x, extent * 1e-12) / grid_nx_;
     grid_dy_ = std::max(section_hi_.y - section_lo_.y, extent * 1e-12) / grid_ny_;
     const auto bucket_x = [this](double x) {
-        return std::clamp(static_cast<int>(std::floor((x - section_lo_.x) / grid_dx_)), 0,
-                          grid_nx_ - 1);
+        return gridIndex(x, section_lo_.x, grid_dx_, grid_nx_);
     };
     const auto bucket_y = [this](double y) {
-        return std::clamp(static_cast<int>(std::floor((y - section_lo_.y) / grid_dy_)), 0,
-                          grid_ny_ - 1);
+        return gridIndex(y, section_lo_.y, grid_dy_, grid_ny_);
     };
     const std::size_t buckets = static_cast<std::size_t>(grid_nx_) * grid_ny_;
     std::vector<std::array<int, 4>> quad_buckets(idx(cells_per_layer_)); // x0, x1, y0, y1
     bucket_offsets_.assign(buckets + 1, 0);
     for (GlobalId q = 0; q < cells_per_layer_; ++q) {
-        double x0 = section_corners_[idx(4 * q)].x, x1 = x0;
-        double y0 = section_corners_[idx(4 * q)].y, y1 = y0;
-        for (int i = 1; i < 4; ++i) {
-            const Point2& corner = section_corners_[idx(4 * q + i)];
-            x0 = std::min(x0, corner.x), x1 = std::max(x1, corner.x);
-            y0 = std::min(y0, corner.y), y1 = std::max(y1, corner.y);
-        }
+        const auto [x0, x1, y0, y1] = quadBox(&section_corners_[idx(4 * q)]);
         quad_buckets[idx(q)] = {bucket_x(x0), bucket_x(x1), bucket_y(y0), bucket_y(y1)};
         for (int by = bucket_y(y0); by <= bucket_y(y1); ++by)
             for (int bx = bucket_x(x0); bx <= bucket_x(x1); ++bx)
@@ -193,21 +201,13 @@ void Mesh::buildSectionRaster() {
     // (a millionth of a pixel, far above the rounding of the index, far below a quad).
     const double margin_x = 1e-6 * raster_dx_, margin_y = 1e-6 * raster_dy_;
     const auto pixel_x = [this](double x) {
-        return std::clamp(static_cast<int>(std::floor((x - section_lo_.x) / raster_dx_)), 0,
-                          raster_n_ - 1);
+        return gridIndex(x, section_lo_.x, raster_dx_, raster_n_);
     };
     const auto pixel_y = [this](double y) {
-        return std::clamp(static_cast<int>(std::floor((y - section_lo_.y) / raster_dy_)), 0,
-                          raster_n_ - 1);
+        return gridIndex(y, section_lo_.y, raster_dy_, raster_n_);
     };
     for (GlobalId q = 0; q < cells_per_layer_; ++q) {
-        double x0 = section_corners_[idx(4 * q)].x, x1 = x0;
-        double y0 = section_corners_[idx(4 * q)].y, y1 = y0;
-        for (int i = 1; i < 4; ++i) {
-            const Point2& corner = section_corners_[idx(4 * q + i)];
-            x0 = std::min(x0, corner.x), x1 = std::max(x1, corner.x);
-            y0 = std::min(y0, corner.y), y1 = std::max(y1, corner.y);
-        }
+        const auto [x0, x1, y0, y1] = quadBox(&section_corners_[idx(4 * q)]);
         for (int py = pixel_y(y0); py <= pixel_y(y1); ++py) {
             const double lo_y = section_lo_.y + py * raster_dy_ - margin_y;
             const double hi_y = section_lo_.y + (py + 1) * raster_dy_ + margin_y;
@@ -475,10 +475,8 @@ GlobalId Mesh::locateInSection(double x, double y) const {
 }
 
 GlobalId Mesh::locateInBuckets(double x, double y) const {
-    const int bx =
-        std::clamp(static_cast<int>(std::floor((x - section_lo_.x) / grid_dx_)), 0, grid_nx_ - 1);
-    const int by =
-        std::clamp(static_cast<int>(std::floor((y - section_lo_.y) / grid_dy_)), 0, grid_ny_ - 1);
+    const int bx = gridIndex(x, section_lo_.x, grid_dx_, grid_nx_);
+    const int by = gridIndex(y, section_lo_.y, grid_dy_, grid_ny_);
     const std::size_t bucket = static_cast<std::size_t>(by) * grid_nx_ + bx;
     for (auto k = bucket_offsets_[bucket]; k < bucket_offsets_[bucket + 1]; ++k) {
         const GlobalId q = bucket_cells_[static_cast<std::size_t>(k)];
