@@ -23,6 +23,12 @@ monitor.csv, particles.h5 and DONE). For every finished point (DONE present):
   repeat of a seed counts once); the sample standard deviation of each metric over the group
   is printed and, for the combined error, drawn as a shaded band (mean ± σ) on the chart:
   differences between points within the band are noise.
+- self-convergence per axis: the points that change the same keys of points.csv (one axis of
+  the grid), with the point named `base`, are compared with the costliest of them (by --cost),
+  the finest value of that setting; the differences of z_top, z_int and t_inv are given in D
+  and s and in units of the scatter σ of the base's seed group. Two runs that each scatter by
+  σ differ by σ√2 (standard deviation): within 2σ (1.4 of that) is within the scatter. Other
+  folders beside the points (e.g. a preset run on the same base) are compared with the base.
 
 Writes into SWEEP_DIR (--out to change) pareto.png (combined error against cost, both log
 axes, one panel against the experiment and one against the reference point, each point
@@ -49,6 +55,10 @@ COSTS = {"wall": "wall s per simulated s", "core": "core·s per simulated s",
 COST_KEYS = {"wall": "cost", "core": "core_cost", "cpu": "cpu_cost"}
 # The paper's simulations reached the experiment within 17 % at worst (SCENE.md): the bar.
 PAPER_WORST = 0.17
+# Within this many seed σ a difference is noise (two runs of σ each differ by σ√2; 2σ lets
+# about 84 % of pure-noise differences through).
+WITHIN_SCATTER = 2.0
+BASE_NAME = "base"  # jobs/sweep.py --one-at-a-time names the base point so
 # Fewer than two monitor rows give no time span to divide by.
 MIN_MONITOR_ROWS = 2
 RANKS = re.compile(r"^tubebed \S+: case '.*' on (\d+) ranks?, run folder", re.MULTILINE)
@@ -295,8 +305,49 @@ def analyse(args):
     scatter = {label: {key: sample_std([p[key] for p in members]) for key, _ in SCATTER_METRICS}
                for label, members in groups.items()}
     t_inv_known = any(math.isfinite(p["t_inv_vs_experiment"]) for p in finished)
-    return {"points": points, "finished": finished, "reference": reference, "groups": groups,
-            "scatter": scatter, "cost_key": cost_key, "t_inv_known": t_inv_known}
+    result = {"points": points, "finished": finished, "reference": reference, "groups": groups,
+              "scatter": scatter, "cost_key": cost_key, "t_inv_known": t_inv_known}
+    result.update(axis_comparisons(result))
+    return result
+
+
+def axis_comparisons(result):
+    """Each axis's points against its finest (costliest) point, and the folders beside the grid
+    against the base, in D, s and units of the base's seed σ."""
+    finished, groups = result["finished"], result["groups"]
+    base = next((p for p in finished if p["name"] == BASE_NAME and p["keys"] == {}), None)
+    if base is None:
+        return {"axes": [], "beside": [], "sigma": None, "base": None, "sigma_group": None}
+    label = base["group"] or next(iter(groups), None)
+    sigma = ({m: result["scatter"][label][m] for m in METRICS} if label else
+             {m: math.nan for m in METRICS})
+    key = result["cost_key"]
+    cost_of = key if all(math.isfinite(p[key]) for p in finished) else "cost"
+
+    def row(p, against, axis):
+        out = {"axis": axis, "point": p, "against": against,
+               "cost_ratio": p[cost_of] / base[cost_of] if base[cost_of] > 0 else math.nan}
+        for m in METRICS:
+            out[f"d_{m}"] = p[m] - against[m]
+            out[f"sigmas_{m}"] = out[f"d_{m}"] / sigma[m] if sigma[m] > 0 else math.nan
+        out["heights_within"] = all(abs(out[f"sigmas_{m}"]) <= WITHIN_SCATTER
+                                    for m in ("z_top", "z_int"))
+        return out
+
+    by_axis = {}
+    for p in finished:
+        keys = p["keys"]
+        if keys and set(keys) != {".".join(SEED_KEY)}:
+            by_axis.setdefault(tuple(keys), []).append(p)
+    axes = []
+    for keys, members in by_axis.items():
+        members = [base] + members
+        finest = max(members, key=lambda p: p[cost_of] if math.isfinite(p[cost_of]) else -1)
+        axis = ", ".join(keys)
+        axes += [row(p, finest, axis) for p in members if p is not finest]
+        axes.append(dict(row(finest, finest, axis), finest=True))
+    beside = [row(p, base, "(beside the grid)") for p in finished if p["keys"] is None]
+    return {"axes": axes, "beside": beside, "sigma": sigma, "base": base, "sigma_group": label}
 
 
 # ---------------------------------------------------------------------------- output
@@ -357,7 +408,38 @@ def markdown(result):
                          " | ".join(values) + " |")
     else:
         lines.append("none (no two finished points differ only in the seed).")
+    lines += axis_markdown(result)
     return "\n".join(lines) + "\n"
+
+
+def axis_markdown(result):
+    rows = result["axes"] + result["beside"]
+    if not rows:
+        return []
+    sigma, base = result["sigma"], result["base"]
+    lines = ["", "Per axis: each axis's points against its costliest point (marked *; the base is "
+             "on every axis): for a numerical setting its finest value, so self-convergence; for "
+             "a model choice the model's effect. The folders beside the grid against the "
+             f"base. Differences in D (heights) and s (t_inv), and in units of the scatter of "
+             f"{result['sigma_group'] or 'no seed group'} (σ z_top = {common.fmt(sigma['z_top'])} "
+             f"D, σ z_int = {common.fmt(sigma['z_int'])} D, σ t_inv = "
+             f"{common.fmt(sigma['t_inv'])} s); heights within {WITHIN_SCATTER:g}σ are within "
+             f"the scatter. Cost: relative to the base's ({common.fmt(base['cost'])} wall, "
+             f"{common.fmt(base['cpu_cost'])} CPU s per simulated s).", "",
+             "| axis | point | against | cost / base | Δz_top/D | Δz_top/σ | Δz_int/D | Δz_int/σ "
+             "| Δt_inv (s) | Δt_inv/σ | heights within the scatter |",
+             "|" + "---|" * 11]
+    for r in rows:
+        p = r["point"]
+        finest = r.get("finest", False)
+        cells = [r["axis"], p["name"] + (" *" if finest else ""), r["against"]["name"],
+                 common.fmt(r["cost_ratio"])]
+        for m in METRICS:
+            cells += ["" if finest else f"{r[f'd_{m}']:+.3g}",
+                      "" if finest else f"{r[f'sigmas_{m}']:+.1f}"]
+        cells.append("" if finest else ("yes" if r["heights_within"] else "no"))
+        lines.append("| " + " | ".join(c.replace("|", "\\|") for c in cells) + " |")
+    return lines
 
 
 def write_csv(result, path):

@@ -465,6 +465,8 @@ def test_pareto_of_a_synthetic_sweep(tmp_path):
     sweep_point(sweep_dir, "slow", 17, 4.0, 1.0, [1], done=False)  # running: no DONE
     # The base's case run again: the same bed, not a new realisation of the scatter.
     sweep_point(sweep_dir, "insertion_seed=1", 11, 4.05, 100.0, [2], seed.format(1))
+    # A folder beside the grid's points (not in points.csv): compared with the base.
+    beside = sweep_point(sweep_dir, "preset-x", 18, 4.45, 20.0, [1], "coupling:\n  bandwidth: 2\n")
     out = run_cli("pareto", sweep_dir)
     assert os.path.getsize(os.path.join(sweep_dir, "pareto.png")) > 10000
     table = open(os.path.join(sweep_dir, "pareto.md"), encoding="utf-8").read()
@@ -525,6 +527,29 @@ def test_pareto_of_a_synthetic_sweep(tmp_path):
         sigma = np.std([a[m] for a in members], ddof=1)
         assert f"σ {label} = {sigma:.3g}" in out, (m, out)
     assert "σ cost (s/s) = 4," in out  # 96, 100, 104
+    # Per axis: coupling.bandwidth's points (and the base) against its costliest, bandwidth=3;
+    # the folder beside the grid against the base; in D, s and the seed group's σ.
+    sigma = {m: np.std([a[m] for a in members], ddof=1) for m in ("z_top", "z_int", "t_inv")}
+    axis_rows = {tuple(c.strip() for c in line.strip("|").split("|")[:3]):
+                 [c.strip() for c in line.strip("|").split("|")[3:]]
+                 for line in table.split("Per axis:")[1].splitlines() if line.startswith("| ")}
+    finest = known["bandwidth=3"][0]
+    for (axis, name, against), answers, cost in (
+            (("coupling.bandwidth", "bandwidth=1", "bandwidth=3"), known["bandwidth=1"][0],
+             known["bandwidth=1"][1]),
+            (("coupling.bandwidth", "base", "bandwidth=3"), known["base"][0], 100.0),
+            (("(beside the grid)", "preset-x", "base"), beside, 20.0)):
+        cells = axis_rows[(axis, name, against)]
+        reference = finest if against == "bandwidth=3" else known["base"][0]
+        assert float(cells[0]) == pytest.approx(cost / 100.0, rel=5e-3)  # printed to 3 figures
+        for k, m in enumerate(("z_top", "z_int", "t_inv")):
+            difference = answers[m] - reference[m]
+            assert float(cells[1 + 2 * k]) == pytest.approx(difference, rel=5e-3, abs=1e-9)
+            assert float(cells[2 + 2 * k]) == pytest.approx(difference / sigma[m], abs=0.051)
+        within = all(abs(answers[m] - reference[m]) <= 2 * sigma[m] for m in ("z_top", "z_int"))
+        assert cells[7] == ("yes" if within else "no")
+    assert ("coupling.bandwidth", "bandwidth=3 *", "bandwidth=3") in axis_rows
+    assert not any(name == "void=big" for _, name, _ in axis_rows)  # no keys: on no axis
     # Another reference point, and a table with a t_inv column.
     with open(tmp_path / "table.csv", "w", encoding="utf-8") as handle:
         handle.write("case,U,z_top,z_int,t_inv\nI,0.164,5.8,3.2,4.0\n")
