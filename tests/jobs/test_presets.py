@@ -56,3 +56,47 @@ def test_preset_applies_to_every_paper_case(tmp_path, preset):
             assert case["mesh"]["spec"][key] == value, (name, key)
         assert case["fluid"]["inlet_velocity"] == own["fluid"]["inlet_velocity"], name
         assert [s["count"] for s in case["species"]] == [s["count"] for s in own["species"]]
+
+
+@needs_tubebed
+def test_presets_script_runs_each_preset_once_on_the_base(tmp_path):
+    """jobs/speed-accuracy/presets.sh: one folder a preset with the base and the preset merged
+    (validated by the real `tubebed check`), the run given that resolved case, DONE after a run
+    that succeeds, skipped on the next call, and a failed run reported with exit status 1. The
+    run itself is a stand-in that records its arguments (a real one takes minutes)."""
+    real = sweep.tubebed_binary()
+    log = tmp_path / "runs.txt"
+    stand_in = tmp_path / "tubebed"
+    stand_in.write_text(
+        "#!/bin/bash\n"
+        f'if [[ $1 == check ]]; then exec "{real}" "$@"; fi\n'
+        f'echo "$*" >> "{log}"\n'
+        '[[ -n "${FAIL_RUN:-}" ]] && exit 3\n'
+        "exit 0\n")
+    stand_in.chmod(0o755)
+    script = os.path.join(ROOT, "jobs", "speed-accuracy", "presets.sh")
+    base = os.path.join(ROOT, "jobs", "speed-accuracy", "paper-base.yaml")
+    out = tmp_path / "sweep"
+    env = dict(os.environ, TUBEBED_BIN=str(stand_in))
+
+    def call(*presets, **extra):
+        return subprocess.run(["bash", script, base, str(out), *presets], capture_output=True,
+                              text=True, env=dict(env, **extra), timeout=300)
+
+    first = call("fast")
+    assert first.returncode == 0, first.stdout + first.stderr
+    folder = out / "preset-fast"
+    assert (folder / "DONE").exists()
+    from postproc import caseyaml
+    case = caseyaml.loads((folder / "case.yaml").read_text())
+    assert case["name"] == "preset-fast"
+    assert case["coupling"]["drag"] == "di_felice" and case["time"]["end"] == 15
+    runs = log.read_text().splitlines()
+    assert runs == [f"run {folder}/case.yaml -o {folder}"]
+    again = call("fast")
+    assert "preset-fast: skipped (DONE)" in again.stdout
+    assert log.read_text().splitlines() == runs  # not run again
+    failed = call("faithful", FAIL_RUN="1")
+    assert failed.returncode == 1 and "preset-faithful: FAILED (exit 3" in failed.stderr
+    assert not (out / "preset-faithful" / "DONE").exists()
+    assert call("nonesuch").returncode == 2
