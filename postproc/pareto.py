@@ -32,7 +32,9 @@ monitor.csv, particles.h5 and DONE). For every finished point (DONE present):
 
 Writes into SWEEP_DIR (--out to change) pareto.png (combined error against cost, both log
 axes, one panel against the experiment and one against the reference point, each point
-labelled, the front as a step line with its points filled), pareto.md (one row per point,
+labelled, the front as a step line with its points filled), pareto-axes.png (one panel per
+axis: the differences from its costliest point in seed σ against cost, the ±2σ band shaded;
+not drawn without a base point and a seed group), pareto.md (one row per point,
 unfinished ones listed as such, then the scatter; also printed) and pareto.csv (the same
 numbers, full precision)."""
 
@@ -515,6 +517,63 @@ def figure(result, out):
     return style.save(fig, out, "pareto")
 
 
+METRIC_STYLE = {"z_top": ("o", "#D55E00", "z_top"), "z_int": ("s", "#0072B2", "z_int"),
+                "t_inv": ("^", "0.4", "t_inv")}
+
+
+def value_text(name):
+    """A point's value from its folder name (jobs/sweep.py: key=value), short enough for a tick."""
+    value = name.split("=", 1)[-1]
+    try:
+        return f"{float(value):.3g}"
+    except ValueError:
+        return value.replace("_radial_cells-", "/")[:24]
+
+
+def axes_figure(result, out):
+    """One panel per axis of the grid: each point's differences from the axis's costliest point
+    in seed σ against its cost, with the band of ±WITHIN_SCATTER σ; None without axes or σ."""
+    axes = {}
+    for r in result["axes"]:
+        axes.setdefault(r["axis"], []).append(r)
+    sigma = result["sigma"]
+    if not axes or not all(math.isfinite(sigma[m]) and sigma[m] > 0 for m in METRICS):
+        return None
+    key = result["cost_key"]
+    columns = min(3, len(axes))
+    rows = math.ceil(len(axes) / columns)
+    fig, panels = plt.subplots(rows, columns, figsize=(style.DOUBLE_COLUMN, 2.1 * rows),
+                               squeeze=False)
+    for panel, (axis, members) in zip(panels.flat, axes.items()):
+        # Cheapest first, one place a point; each labelled with its cost.
+        members = sorted(members, key=lambda r: r["point"][key])
+        places = range(len(members))
+        panel.axhspan(-WITHIN_SCATTER, WITHIN_SCATTER, color="#0072B2", alpha=0.12, lw=0,
+                      zorder=0)
+        panel.axhline(0, color="0.6", lw=0.5, zorder=1)
+        for m in METRICS:
+            marker, colour, label = METRIC_STYLE[m]
+            panel.plot(places, [0 if r.get("finest") else r[f"sigmas_{m}"] for r in members],
+                       marker=marker, color=colour, ms=3.5, lw=0.7, label=label, zorder=3)
+        panel.set_xticks(list(places))
+        panel.set_xticklabels(
+            [f"{value_text(r['point']['name'])}{' *' if r.get('finest') else ''}\n"
+             f"{common.fmt(r['point'][key])}" for r in members], fontsize=4.5)
+        panel.set_xlim(-0.5, len(members) - 0.5)
+        panel.set_title(axis if len(axis) < 48 else axis[:45] + "…", fontsize=6)
+        panel.set_ylabel("difference from * (seed σ)", fontsize=5.5)
+        panel.tick_params(axis="y", labelsize=5)
+    for panel in panels[-1]:
+        panel.set_xlabel(f"value, and its cost "
+                         f"({COSTS[next(c for c, k in COST_KEYS.items() if k == key)]})",
+                         fontsize=5.5)
+    for panel in list(panels.flat)[len(axes):]:
+        panel.set_visible(False)
+    panels.flat[0].legend(loc="best", fontsize=5)
+    fig.tight_layout()
+    return style.save(fig, out, "pareto-axes")
+
+
 def main(args):
     result = analyse(args)
     out = args.out or args.run_dir
@@ -524,6 +583,7 @@ def main(args):
         handle.write(table)
     csv_path = write_csv(result, os.path.join(out, "pareto.csv"))
     png = figure(result, out)
+    axes_png = axes_figure(result, out)
     print(table)
     points, finished = result["points"], result["finished"]
     unfinished = [p["name"] for p in points if p["status"] != "finished"]
@@ -542,5 +602,8 @@ def main(args):
                      ", ".join(f"σ {name} = {common.fmt(sigma[k])}"
                                for k, name in SCATTER_METRICS))
     lines += [f"table {os.path.join(out, 'pareto.md')}", f"table {csv_path}", f"figure {png}"]
+    if axes_png:
+        lines.append(f"figure {axes_png}")
     common.print_summary("pareto", lines)
-    return {"figures": [png], "tables": [csv_path], "markdown": table, "result": result}
+    return {"figures": [png] + ([axes_png] if axes_png else []), "tables": [csv_path],
+            "markdown": table, "result": result}

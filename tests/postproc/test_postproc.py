@@ -469,6 +469,7 @@ def test_pareto_of_a_synthetic_sweep(tmp_path):
     beside = sweep_point(sweep_dir, "preset-x", 18, 4.45, 20.0, [1], "coupling:\n  bandwidth: 2\n")
     out = run_cli("pareto", sweep_dir)
     assert os.path.getsize(os.path.join(sweep_dir, "pareto.png")) > 10000
+    assert os.path.getsize(os.path.join(sweep_dir, "pareto-axes.png")) > 10000  # one axis here
     table = open(os.path.join(sweep_dir, "pareto.md"), encoding="utf-8").read()
     assert table in out
     rows = {r["name"]: r for r in read_csv(os.path.join(sweep_dir, "pareto.csv"))}
