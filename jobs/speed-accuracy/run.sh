@@ -1,8 +1,10 @@
 #!/usr/bin/env bash
 # The speed-against-accuracy study (issue 8): the points of jobs/speed-accuracy/grid.yaml
 # around paper-base.yaml (cases/paper/I-0.164.yaml, 15 s of flow), one setting changed at a time, run here two at a time on
-# one rank each, then charted by `python3 -m postproc pareto` (pareto.png, pareto.md and
-# pareto.csv in the output folder). README.md next to this file says what it runs.
+# one rank each, then the presets of cases/presets/ on the same base (presets.sh, into
+# OUT_DIR/preset-NAME), then charted by `python3 -m postproc pareto` (pareto.png,
+# pareto-axes.png, pareto.md and pareto.csv in the output folder). README.md next to this file
+# says what it runs.
 #
 # Usage: jobs/speed-accuracy/run.sh [--preview] [--chart-only] [OUT_DIR]
 #   default: the paper's settings (grid.yaml around paper-base.yaml; about 3 hours here) into
@@ -53,6 +55,8 @@ if [[ $chart_only -eq 0 ]]; then
     --one-at-a-time --local -j 2 -n 1 || status=$?
   # Exit status 2: the grid or a case was refused, nothing ran; 1: some point failed or stopped.
   [[ $status -eq 2 ]] && exit 2
+  # The presets beside the points: their cost and heights on the same case and machine.
+  jobs/speed-accuracy/presets.sh "$base" "$out" || status=1
 fi
 "$python" -m postproc pareto "$out" "${pareto_args[@]}"
 # The committed copy follows the default folder's points (another OUT_DIR is not published).
@@ -66,6 +70,9 @@ if [[ -n "$publish" ]]; then
   done < <(tail -n +2 "$out/points.csv")
   mkdir -p "$publish/figures"
   cp "$out/pareto.png" "$publish/figures/speed-accuracy.png"
+  if [[ -f "$out/pareto-axes.png" ]]; then
+    cp "$out/pareto-axes.png" "$publish/figures/speed-accuracy-axes.png"
+  fi
   {
     echo "# Speed against accuracy at $settings"
     echo
@@ -78,6 +85,12 @@ if [[ -n "$publish" ]]; then
     echo
     echo "![error against cost](figures/speed-accuracy.png)"
     echo
+    if [[ -f "$out/pareto-axes.png" ]]; then
+      echo "Each axis against its costliest point, in run-to-run standard deviations (the table's last part):"
+      echo
+      echo "![each axis against its costliest point](figures/speed-accuracy-axes.png)"
+      echo
+    fi
     sed '1s/^# /## /' "$out/pareto.md"
   } >"$publish/SPEED-ACCURACY.md"
   echo "published: $publish/SPEED-ACCURACY.md ($finished of $points points)"
