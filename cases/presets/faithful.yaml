@@ -4,7 +4,10 @@
 # The physics stays the paper's (Gidaspow drag, diffusion void fraction of bandwidth 1 d,
 # virtual mass); only the numerics change. The inversion time is not held: it moved by 10-26 %
 # between neighbouring values of most settings, far beyond its seed-to-seed scatter (0.04 s), so
-# no setting is faithful in t_inv by that measure. Apply it after a case file:
+# no setting is faithful in t_inv by that measure. On the study at the paper's settings
+# (cases/paper/SPEED-ACCURACY.md: seed σ 0.028 D and 0.079 D) it is 7.4× cheaper than them, its
+# heights within 0.7σ of them and within 1.5σ of the 60 500-cell mesh, the costliest point.
+# Apply it after a case file:
 #   base: [../paper/II-0.164.yaml, ../presets/faithful.yaml]
 # Its keys, and why each (Δ: heights against the finest value, in seed standard deviations
 # σ z_top = 0.022 D, σ z_int = 0.063 D):

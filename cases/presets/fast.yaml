@@ -2,8 +2,9 @@
 # SPEED-ACCURACY.md) whose bed heights after the inversion stay within 10 % of the experiment
 # on the study's case I at 0.164 m/s (z_top -2.4 %, z_int +6.7 %), and on 6 of the paper's 9
 # runs (means -0.9 % and +6.2 %; the interface at 0.137 m/s stands high: cases/presets/README.md).
-# All nine finish and invert. Case II's 21 s take about 2.2 minutes on 2 ranks here
-# (jobs/bench/preset.sh fast II-0.164 2).
+# All nine finish and invert. On the study at the paper's settings (cases/paper/SPEED-ACCURACY.md)
+# it is 14× cheaper than them and the only point within 10 % (-1.8 %, +7.7 %). Case II's whole
+# run with 21 s of flow takes 76 s on 2 ranks here (END=21 jobs/bench/preset.sh fast II-0.137 2).
 # Apply it after a case file with the real materials:
 #   base: [../paper/II-0.164.yaml, ../presets/fast.yaml]
 # Its keys, and why each:
