@@ -460,6 +460,32 @@ def write_csv(result, path):
     return common.write_csv(path, CSV_COLUMNS, rows)
 
 
+LABEL_SIZE = 4.5  # pt
+LABEL_SHIFTS = [0] + [sign * step for step in range(6, 43, 6) for sign in (1, -1)]  # pt
+
+
+def label_points(ax, labelled):
+    """Each point's name beside it; where it would cover a name already placed (boxes estimated
+    from the characters), moved up or down in steps of a line, with a thin leader."""
+    ax.get_xlim(), ax.get_ylim()  # settle the autoscaled limits the transform uses
+    to_points = 72.0 / ax.figure.dpi
+    placed = []
+    height, width_per_char = 1.25 * LABEL_SIZE, 0.55 * LABEL_SIZE
+    for name, x, y in sorted(labelled, key=lambda item: (item[2], item[1])):
+        px, py = (to_points * v for v in ax.transData.transform((x, y)))
+        width = width_per_char * len(name)
+        for shift in LABEL_SHIFTS:
+            box = (px + 3, py + 2 + shift, px + 3 + width, py + 2 + shift + height)
+            if not any(box[0] < b[2] and b[0] < box[2] and box[1] < b[3] and b[1] < box[3]
+                       for b in placed):
+                break
+        placed.append(box)
+        ax.annotate(name, (x, y), xytext=(3, 2 + shift), textcoords="offset points",
+                    fontsize=LABEL_SIZE, color="0.25",
+                    arrowprops=dict(arrowstyle="-", lw=0.3, color="0.6", shrinkA=0, shrinkB=2)
+                    if abs(shift) > 0 else None)
+
+
 def draw_panel(ax, result, panel):
     finished, key = result["finished"], result["cost_key"]
     error_key = f"error_vs_{panel}"
@@ -469,8 +495,6 @@ def draw_panel(ax, result, panel):
         on_front = p[f"front_{panel}"]
         ax.plot(p[key], p[error_key], "o", ms=4, color="k", mfc="k" if on_front else "none",
                 mew=0.7, zorder=3)
-        ax.annotate(p["name"], (p[key], p[error_key]), xytext=(3, 2), textcoords="offset points",
-                    fontsize=4.5, color="0.25")
     front = sorted((p for p in finished if p[f"front_{panel}"]), key=lambda p: p[key])
     if front:
         xs = [p[key] for p in front if p[error_key] > 0]
@@ -504,6 +528,7 @@ def draw_panel(ax, result, panel):
     handles, _ = ax.get_legend_handles_labels()
     if handles:
         ax.legend(loc="best", fontsize=5.5)
+    label_points(ax, [(p["name"], p[key], p[error_key]) for p in shown])
     if not shown:
         ax.text(0.5, 0.5, "no finished point with a cost and an error", transform=ax.transAxes,
                 ha="center", va="center", fontsize=7, color="0.4")
