@@ -70,6 +70,9 @@ FluidSolver::FluidSolver(const fields::LocalMesh& mesh, const FluidSettings& set
     explicit_force_.assign(n_local_, Vec3::Zero());
     grad_p_.assign(n_local_, Vec3::Zero());
     grad_u_.assign(9 * n_local_, 0.0);
+    inverse_volume_.resize(n_owned_);
+    for (std::size_t c = 0; c < n_owned_; ++c)
+        inverse_volume_[c] = 1 / mesh.volume[c];
     rD_.assign(n_local_, 0.0);
     hbya_.assign(n_local_, Vec3::Zero());
     cell_imbalance_.assign(n_owned_, 0.0);
@@ -340,26 +343,36 @@ void FluidSolver::scalarGradient(const fields::ScalarField& phi, std::vector<Vec
         }
     }
     for (std::size_t c = 0; c < n_owned_; ++c)
-        gradient[c] /= mesh_.volume[c];
+        gradient[c] *= inverse_volume_[c];
     mesh_.halo().exchange(std::span<Vec3>(gradient));
 }
 
 void FluidSolver::velocityGradient() {
     std::fill(grad_u_.begin(), grad_u_.begin() + static_cast<std::ptrdiff_t>(9 * n_owned_), 0.0);
-    const auto add = [this](std::size_t cell, const Vec3& area, const Vec3& value, Real sign) {
-        Real* g = &grad_u_[9 * cell];
+    // The face's outer product S_f u_f once, added to the owner and taken from the neighbour.
+    const auto outer = [](const Vec3& area, const Vec3& value) {
+        std::array<Real, 9> product;
         for (int i = 0; i < 3; ++i)
             for (int j = 0; j < 3; ++j)
-                g[3 * i + j] += sign * area[i] * value[j];
+                product[idx(3 * i + j)] = area[i] * value[j];
+        return product;
+    };
+    const auto add = [this](std::size_t cell, const std::array<Real, 9>& product) {
+        Real* g = &grad_u_[9 * cell];
+        for (std::size_t k = 0; k < 9; ++k)
+            g[k] += product[k];
     };
     for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
         const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
         const Real w = mesh_.face_weight[f];
-        const Vec3 value = w * u_[o] + (1 - w) * u_[n];
+        const std::array<Real, 9> product = outer(mesh_.face_area[f], w * u_[o] + (1 - w) * u_[n]);
         if (o < n_owned_)
-            add(o, mesh_.face_area[f], value, 1.0);
-        if (n < n_owned_)
-            add(n, mesh_.face_area[f], value, -1.0);
+            add(o, product);
+        if (n < n_owned_) {
+            Real* g = &grad_u_[9 * n];
+            for (std::size_t k = 0; k < 9; ++k)
+                g[k] -= product[k];
+        }
     }
     for (int p = 0; p < mesh::num_patches; ++p) {
         const fields::BoundaryFaces& faces = mesh_.patch[idx(p)];
@@ -375,12 +388,12 @@ void FluidSolver::velocityGradient() {
                 } else
                     value = Vec3::Zero();
             }
-            add(o, faces.area[i], value, 1.0);
+            add(o, outer(faces.area[i], value));
         }
     }
     for (std::size_t c = 0; c < n_owned_; ++c)
-        for (int k = 0; k < 9; ++k)
-            grad_u_[9 * c + idx(k)] /= mesh_.volume[c];
+        for (std::size_t k = 0; k < 9; ++k)
+            grad_u_[9 * c + k] *= inverse_volume_[c];
     fields::exchange(mesh_, std::span<Real>(grad_u_), 9);
 }
 
@@ -429,7 +442,7 @@ void FluidSolver::computeHbyA() {
         const Real a = diag_mean_[c];
         for (int i = 0; i < 3; ++i)
             h[i] += (a - diag_[idx(i)][c]) * u_[c][i];
-        hbya_[c] = h / a;
+        hbya_[c] = h * (1 / a);
     }
     fields::exchange(mesh_, hbya_);
 }
@@ -571,7 +584,7 @@ void FluidSolver::pressureCorrectors(StepReport& report) {
                 grad_p_[idx(faces.owner[i])] += p_[idx(faces.owner[i])] * faces.area[i];
         }
         for (std::size_t c = 0; c < n_owned_; ++c)
-            grad_p_[c] /= mesh_.volume[c];
+            grad_p_[c] *= inverse_volume_[c];
         mesh_.halo().exchange(std::span<Vec3>(grad_p_));
         for (std::size_t c = 0; c < n_owned_; ++c)
             u_[c] = hbya_[c] - rD_[c] * grad_p_[c];

@@ -181,9 +181,11 @@ private:
     bool use_eps_rate_ = false;
     fields::VectorField particle_velocity_, explicit_force_;
     std::vector<Vec3> grad_p_;
-    bool pressure_gradient_current_ = false; // grad_p_ is the Gauss gradient of p_
-    std::vector<Real> grad_u_;               // 9 per local cell, G[3i+j] = ∂_i u_j
-    fields::ScalarField rD_;                 // D = εV/a (local)
+    bool pressure_gradient_current_ = false;        // grad_p_ is the Gauss gradient of p_
+    std::vector<Real> grad_u_;                      // 9 per local cell, G[3i+j] = ∂_i u_j
+    std::vector<Real> inverse_volume_;              // 1/V per owned cell: products, not divisions
+    std::array<std::vector<Real>, 3> inverse_diag_; // 1/a_P per component, for the sweeps
+    fields::ScalarField rD_;                        // D = εV/a (local)
     fields::VectorField hbya_;
     std::vector<Real> cell_imbalance_;
 

@@ -273,6 +273,12 @@ void FluidSolver::solveMomentumGaussSeidel(StepReport& report) {
     for (int j = 0; j < 3; ++j)
         done[idx(j)] = converged(j);
     int sweeps = 0;
+    if (!(done[0] && done[1] && done[2]))
+        for (int j = 0; j < 3; ++j) {
+            inverse_diag_[idx(j)].resize(n_owned_);
+            for (std::size_t c = 0; c < n_owned_; ++c)
+                inverse_diag_[idx(j)][c] = 1 / diag_[idx(j)][c];
+        }
     while (!(done[0] && done[1] && done[2]) && sweeps < settings_.momentum_max_iterations) {
         const auto relax = [&](std::size_t c) {
             Vec3 sum = rhs[c];
@@ -280,7 +286,7 @@ void FluidSolver::solveMomentumGaussSeidel(StepReport& report) {
                 sum -= off_[idx(k)] * u_[idx(mesh_.column[idx(k)])];
             for (int j = 0; j < 3; ++j)
                 if (!done[idx(j)])
-                    u_[c][j] = sum[j] / diag_[idx(j)][c];
+                    u_[c][j] = sum[j] * inverse_diag_[idx(j)][c];
         };
         for (std::size_t c = 0; c < n_owned_; ++c)
             relax(c);
