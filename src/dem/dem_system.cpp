@@ -435,6 +435,8 @@ void DemSystem::rebuildNeighbours() {
     std::visit([this](const auto& law) { updatePairConstants<std::decay_t<decltype(law)>>(); },
                contact_law_);
     results_.resize(pairs_.size());
+    rolling_torque_.assign(std::holds_alternative<NoRolling>(rolling_law_) ? 0 : pairs_.size(),
+                           Vec3::Zero());
     active_.assign(pairs_.size(), 0);
     forces_current_ = false;
 }
@@ -575,8 +577,10 @@ void DemSystem::computeForcesWith() {
         const Vec3 rolling = Rolling::torque(k, constants, f.normal.dot(normal));
         PairResult& out = results_[p];
         out.force = f.normal + f.tangential;
-        out.torque_i = -arm_a * lever + rolling;
-        out.torque_j = -arm_b * lever - rolling;
+        out.lever = lever;
+        out.overlap = overlap;
+        if constexpr (!std::is_same_v<Rolling, NoRolling>)
+            rolling_torque_[p] = rolling;
         active_[p] = 1;
         largest_ratio = std::max(largest_ratio, overlap / std::min(s.radius[a], s.radius[b]));
     }
@@ -589,12 +593,15 @@ void DemSystem::computeForcesWith() {
             if (!active_[p])
                 continue;
             const PairResult& r = results_[p];
+            const Real arm = s.radius[i] - 0.5 * r.overlap;
+            const Vec3 rolling =
+                std::is_same_v<Rolling, NoRolling> ? Vec3::Zero().eval() : rolling_torque_[p];
             if (accumulation_[e].is_j) {
                 force -= r.force;
-                torque += r.torque_j;
+                torque += -arm * r.lever - rolling;
             } else {
                 force += r.force;
-                torque += r.torque_i;
+                torque += -arm * r.lever + rolling;
             }
         }
         s.force[i] = force;

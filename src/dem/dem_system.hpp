@@ -151,10 +151,12 @@ private:
         std::uint32_t constants = 0; // entry of pair_constants_
         Vec3 shear = Vec3::Zero();   // δ_t of a live contact (the store's copy: storeHistory)
     };
+    // What each owned partner sums: the torques follow from the lever n × F_t and the overlap
+    // (arm = r − δ/2), so a pair stores 56 bytes instead of 72 (a large bed streams them).
     struct PairResult {
         Vec3 force = Vec3::Zero(); // on i
-        Vec3 torque_i = Vec3::Zero();
-        Vec3 torque_j = Vec3::Zero();
+        Vec3 lever = Vec3::Zero(); // n × F_t
+        Real overlap = 0;
     };
     struct Accumulation {
         std::int32_t pair = 0;
@@ -204,6 +206,7 @@ private:
     particles::VerletList verlet_;
     std::vector<Pair> pairs_;
     std::vector<PairResult> results_;
+    std::vector<Vec3> rolling_torque_; // per pair, on i; filled only with a rolling law
     std::vector<std::uint8_t> active_;
     std::vector<std::size_t> accumulation_start_; // per owned particle, CSR
     std::vector<Accumulation> accumulation_;
