@@ -457,68 +457,6 @@ void DemSystem::computeForcesWith() {
     const std::size_t num_owned = s.numOwned();
     Real largest_ratio = 0;
 
-    // Body forces and the three walls, per owned particle.
-    for (std::size_t i = 0; i < num_owned; ++i) {
-        const auto sp = static_cast<std::size_t>(s.species[i] - 1);
-        const Vec3& x = s.position[i];
-        const Real r = s.radius[i];
-        Vec3 force = s.mass[i] * species_gravity_[sp] - species_drag_[sp] * s.velocity[i];
-        Vec3 torque = Vec3::Zero();
-        const Real rho = std::sqrt(x.x() * x.x() + x.y() * x.y());
-        const Real wall_overlaps[3] = {r - (walls_.radius - rho), r - (x.z() - walls_.bottom),
-                                       r - (walls_.top - x.z())};
-        for (int w = 0; w < 3; ++w) {
-            const Real overlap = wall_overlaps[w];
-            wall_force_[3 * i + static_cast<std::size_t>(w)] = 0;
-            if (overlap <= -skin)
-                continue; // too far to have touched last step: no history to clear
-            const GlobalId wall_id = -1 - w;
-            std::int8_t& slot = wall_slot_[3 * i + static_cast<std::size_t>(w)];
-            Vec3& shear = wall_shear_[3 * i + static_cast<std::size_t>(w)];
-            if (overlap <= 0) {
-                if (slot >= 0) {
-                    s.eraseHistory(i, wall_id);
-                    slot = -1;
-                    shear = Vec3::Zero();
-                }
-                continue;
-            }
-            Vec3 normal;
-            if (w == 0)
-                normal = rho > 0 ? Vec3(-x.x() / rho, -x.y() / rho, 0) : Vec3(1, 0, 0);
-            else
-                normal = w == 1 ? Vec3(0, 0, 1) : Vec3(0, 0, -1);
-            const Real arm = r - 0.5 * overlap;
-            PairKinematics k;
-            k.overlap = overlap;
-            k.normal = normal;
-            k.relative_velocity = s.velocity[i] - arm * s.omega[i].cross(normal);
-            k.effective_radius = r;
-            k.effective_mass = s.mass[i];
-            k.relative_spin = s.omega[i];
-            if (slot < 0) {
-                slot = static_cast<std::int8_t>(s.insertHistory(i, wall_id));
-                shear = Vec3::Zero();
-                ++statistics_.wall_contacts_started;
-                const Real v_n = k.relative_velocity.dot(normal);
-                statistics_.impact_energy += 0.5 * k.effective_mass * v_n * v_n;
-                checkImpact(
-                    k.effective_mass, r,
-                    wall_table_[static_cast<std::size_t>(w) * num_species_ + sp].effective_youngs,
-                    v_n, i, -1 - w);
-            }
-            const PairConstants& c = wallConstants(i, static_cast<std::size_t>(w));
-            const ContactForce f = Contact::force(k, c, dt, shear);
-            force += f.normal + f.tangential;
-            wall_force_[3 * i + static_cast<std::size_t>(w)] = (f.normal + f.tangential).norm();
-            torque +=
-                -arm * normal.cross(f.tangential) + Rolling::torque(k, c, f.normal.dot(normal));
-            largest_ratio = std::max(largest_ratio, overlap / r);
-        }
-        s.force[i] = force;
-        s.torque[i] = torque;
-    }
-
     // Pairs, each once, in the orientation of the lower id.
     for (std::size_t p = 0; p < pairs_.size(); ++p) {
         Pair& pair = pairs_[p];
@@ -585,23 +523,79 @@ void DemSystem::computeForcesWith() {
         largest_ratio = std::max(largest_ratio, overlap / std::min(s.radius[a], s.radius[b]));
     }
 
+    // Per owned particle, in one pass: body forces, the three walls, then its pairs in
+    // ascending partner id (the partition-free order), and the sums written once.
     for (std::size_t i = 0; i < num_owned; ++i) {
-        Vec3 force = s.force[i];
-        Vec3 torque = s.torque[i];
+        const auto sp = static_cast<std::size_t>(s.species[i] - 1);
+        const Vec3& x = s.position[i];
+        const Real r = s.radius[i];
+        Vec3 force = s.mass[i] * species_gravity_[sp] - species_drag_[sp] * s.velocity[i];
+        Vec3 torque = Vec3::Zero();
+        const Real rho = std::sqrt(x.x() * x.x() + x.y() * x.y());
+        const Real wall_overlaps[3] = {r - (walls_.radius - rho), r - (x.z() - walls_.bottom),
+                                       r - (walls_.top - x.z())};
+        for (int w = 0; w < 3; ++w) {
+            const Real overlap = wall_overlaps[w];
+            if (overlap <= -skin)
+                continue; // too far to have touched last step: no history or force to clear
+            const GlobalId wall_id = -1 - w;
+            std::int8_t& slot = wall_slot_[3 * i + static_cast<std::size_t>(w)];
+            Vec3& shear = wall_shear_[3 * i + static_cast<std::size_t>(w)];
+            if (overlap <= 0) {
+                wall_force_[3 * i + static_cast<std::size_t>(w)] = 0;
+                if (slot >= 0) {
+                    s.eraseHistory(i, wall_id);
+                    slot = -1;
+                    shear = Vec3::Zero();
+                }
+                continue;
+            }
+            Vec3 normal;
+            if (w == 0)
+                normal = rho > 0 ? Vec3(-x.x() / rho, -x.y() / rho, 0) : Vec3(1, 0, 0);
+            else
+                normal = w == 1 ? Vec3(0, 0, 1) : Vec3(0, 0, -1);
+            const Real arm = r - 0.5 * overlap;
+            PairKinematics k;
+            k.overlap = overlap;
+            k.normal = normal;
+            k.relative_velocity = s.velocity[i] - arm * s.omega[i].cross(normal);
+            k.effective_radius = r;
+            k.effective_mass = s.mass[i];
+            k.relative_spin = s.omega[i];
+            if (slot < 0) {
+                slot = static_cast<std::int8_t>(s.insertHistory(i, wall_id));
+                shear = Vec3::Zero();
+                ++statistics_.wall_contacts_started;
+                const Real v_n = k.relative_velocity.dot(normal);
+                statistics_.impact_energy += 0.5 * k.effective_mass * v_n * v_n;
+                checkImpact(
+                    k.effective_mass, r,
+                    wall_table_[static_cast<std::size_t>(w) * num_species_ + sp].effective_youngs,
+                    v_n, i, -1 - w);
+            }
+            const PairConstants& c = wallConstants(i, static_cast<std::size_t>(w));
+            const ContactForce f = Contact::force(k, c, dt, shear);
+            force += f.normal + f.tangential;
+            wall_force_[3 * i + static_cast<std::size_t>(w)] = (f.normal + f.tangential).norm();
+            torque +=
+                -arm * normal.cross(f.tangential) + Rolling::torque(k, c, f.normal.dot(normal));
+            largest_ratio = std::max(largest_ratio, overlap / r);
+        }
         for (std::size_t e = accumulation_start_[i]; e < accumulation_start_[i + 1]; ++e) {
             const auto p = static_cast<std::size_t>(accumulation_[e].pair);
             if (!active_[p])
                 continue;
-            const PairResult& r = results_[p];
-            const Real arm = s.radius[i] - 0.5 * r.overlap;
+            const PairResult& result = results_[p];
+            const Real pair_arm = r - 0.5 * result.overlap;
             const Vec3 rolling =
                 std::is_same_v<Rolling, NoRolling> ? Vec3::Zero().eval() : rolling_torque_[p];
             if (accumulation_[e].is_j) {
-                force -= r.force;
-                torque += -arm * r.lever - rolling;
+                force -= result.force;
+                torque += -pair_arm * result.lever - rolling;
             } else {
-                force += r.force;
-                torque += -arm * r.lever + rolling;
+                force += result.force;
+                torque += -pair_arm * result.lever + rolling;
             }
         }
         s.force[i] = force;
