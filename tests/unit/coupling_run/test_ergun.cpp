@@ -11,7 +11,8 @@
 // the fluid's porous-medium terms together. Moduli softened 1000×: only the packing matters.
 // The fluid's wall slips, as in the porous-plug test of the fluid: Ergun's law (a wide bed) has no
 // wall shear. Measured: +2.4 % at 0.005 m/s to +0.5 % at 0.05 m/s, and +3.5 % to +1.5 % for
-// another packing of the same pour (ε 0.4927, drawn by rounding in the last bits). With a
+// another packing of the same pour (ε 0.4927, drawn by rounding in the last bits), +3.7 % to
+// +1.1 % for a third (ε 0.4970, after the fluid's divisions became products). With a
 // no-slip wall the lowest velocity gave +4.8 % and, for a third packing, +5.07 %: the wall's
 // shear is not the bed's law, and the bound would hang on the packing drawn.
 
