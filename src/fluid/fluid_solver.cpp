@@ -362,17 +362,19 @@ void FluidSolver::velocityGradient() {
         for (std::size_t k = 0; k < 9; ++k)
             g[k] += product[k];
     };
+    const auto subtract = [this](std::size_t cell, const std::array<Real, 9>& product) {
+        Real* g = &grad_u_[9 * cell];
+        for (std::size_t k = 0; k < 9; ++k)
+            g[k] -= product[k];
+    };
     for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
         const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
         const Real w = mesh_.face_weight[f];
         const std::array<Real, 9> product = outer(mesh_.face_area[f], w * u_[o] + (1 - w) * u_[n]);
         if (o < n_owned_)
             add(o, product);
-        if (n < n_owned_) {
-            Real* g = &grad_u_[9 * n];
-            for (std::size_t k = 0; k < 9; ++k)
-                g[k] -= product[k];
-        }
+        if (n < n_owned_)
+            subtract(n, product);
     }
     for (int p = 0; p < mesh::num_patches; ++p) {
         const fields::BoundaryFaces& faces = mesh_.patch[idx(p)];
