@@ -1,17 +1,22 @@
 #!/usr/bin/env bash
 # Post-processes a run folder: python3 -m postproc SUBCOMMAND RUN_DIR [options], with an
 # interpreter that has numpy, h5py and matplotlib (${PYTHON:-python3}, else /usr/bin/python3,
-# Debian's). Default subcommand: report (every figure and table, and RUN_DIR/post/report.md).
+# Debian's). Default subcommand: report (every figure and table, and RUN_DIR/post/report.md);
+# SUBCOMMAND is any of python3 -m postproc --help's.
 # Usage: jobs/postproc.sh RUN_DIR [SUBCOMMAND] [options]
 #        jobs/postproc.sh SUBCOMMAND RUN_DIR [options]
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 
 if [[ $# -lt 1 || "$1" == "-h" || "$1" == "--help" ]]; then
-  sed -n '2,6p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+  sed -n '2,7p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
   exit 2
 fi
-subcommands=" heights profiles trajectories distances inversion contacts snapshots fields compare report "
+# The subcommands postproc itself lists, so that none is mistaken for a run folder.
+# shellcheck source=jobs/env.sh
+source "$root/jobs/env.sh"
+python=$(tubebed_python)
+subcommands=" $(cd "$root" && "$python" -c 'import postproc; print(" ".join(postproc.SUBCOMMANDS))') "
 if [[ "$subcommands" == *" $1 "* ]]; then
   subcommand=$1
   shift
@@ -35,7 +40,4 @@ for arg in "$@"; do
   fi
 done
 cd "$root"
-# shellcheck source=jobs/env.sh
-source jobs/env.sh
-python=$(tubebed_python)
 exec "$python" -m postproc "$subcommand" "${args[@]}"

@@ -13,8 +13,8 @@ def add_run_arguments(parser, times=False):
     parser.add_argument("run_dir", metavar="RUN_DIR", help="the run folder")
     parser.add_argument("--out", help="output folder (default RUN_DIR/post)")
     parser.add_argument("--flow-start", type=float, default=None,
-                        help="time the inflow starts, s (default: the case's "
-                             "fluid.inflow_start, else 0)")
+                        help="time the inflow starts, s (default 0: a run's flow stage "
+                             "starts its clock with the inflow)")
     parser.add_argument("--hmf", type=float, default=None,
                         help="bed height at minimum fluidization for scaling, m (default: the "
                              "paper's value for its four beds, else z_top at rest)")

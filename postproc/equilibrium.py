@@ -11,7 +11,7 @@ z_int = N₁V₁/(A(1 − ε₁)) and z_top = z_int + N₂V₂/(A(1 − ε₂)).
 on the fluid and mixing at the interface are left out: a simulation of the same law that
 fluidizes freely should come close to these heights; one far above them holds plugs or gaps.
 
-With no RUN_DIR it takes the paper's eight runs (SCENE.md); with run folders, each one's
+With no RUN_DIR it takes the paper's eight runs (cases/paper/); with run folders, each one's
 case.yaml (species, fluid, inlet velocity, tube diameter, drag law)."""
 
 import csv

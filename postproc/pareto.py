@@ -55,7 +55,7 @@ SEED_KEY = ("dem", "insertion_seed")
 COSTS = {"wall": "wall s per simulated s", "core": "core·s per simulated s",
          "cpu": "CPU s per simulated s"}
 COST_KEYS = {"wall": "cost", "core": "core_cost", "cpu": "cpu_cost"}
-# The paper's simulations reached the experiment within 17 % at worst (SCENE.md): the bar.
+# The paper's simulations reached the experiment within 17 % at worst (Cúñez & Franklin 2020): the bar.
 PAPER_WORST = 0.17
 # Within this many seed σ a difference is noise (two runs of σ each differ by σ√2; 2σ lets
 # about 84 % of pure-noise differences through).

@@ -13,7 +13,7 @@ from . import caseyaml
 PARTICLE_COLUMNS = ("id", "species", "radius", "position", "velocity", "omega", "force_fluid",
                     "force_contact")
 FIELD_COLUMNS = ("eps", "U", "p")
-DEFAULT_DIAMETER = 0.0254  # m, the reference tube (SCENE.md), when nothing else says
+DEFAULT_DIAMETER = 0.0254  # m, the reference tube (the paper's), when nothing else says
 
 
 class RunError(RuntimeError):
@@ -227,8 +227,9 @@ class Run:
         return float(np.linalg.norm(np.asarray(g, dtype=float)))
 
     def flow_start(self):
-        """Time the inflow starts (the paper's t = 0): fluid.inflow_start if the case has it."""
-        return float((self.case.get("fluid") or {}).get("inflow_start", 0.0))
+        """Time the inflow starts (the paper's t = 0): 0, as a run's flow stage starts its clock
+        there (the settling stage before it has its own, in settling.csv)."""
+        return 0.0
 
     def species_counts(self):
         return tuple(int(s.get("count", 0)) for s in self.species())

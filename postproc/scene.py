@@ -1,4 +1,4 @@
-"""What the reference scene (Cúñez & Franklin 2020, ../shared SCENE.md) fixes and the
+"""What the reference scene (Cúñez & Franklin 2020) fixes and the
 run-independent choices the subcommands share: the paper's case names and bed heights at
 minimum fluidization, the defaults for times and thresholds."""
 

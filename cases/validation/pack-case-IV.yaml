@@ -6,7 +6,7 @@
 # (33 % solid in the cylinder the centres can reach), 1.1 s of settling.
 # jobs/bench/dem.sh pack runs this bed with three seeds in both codes (the same physics through
 # tubebed-dem-tool) and reports z_top/D, z_int/D and the solid fraction by the definitions of
-# src/dem/bed_metrics.hpp. Experiment (SCENE.md): z_top,ini/D = 6.1, z_int,ini/D = 2.0;
+# src/dem/bed_metrics.hpp. Experiment (Cúñez & Franklin 2020, Table 3): z_top,ini/D = 6.1, z_int,ini/D = 2.0;
 # LIGGGHTS (peers/RESULTS.md): 6.59 / 2.24 (3 seeds).
 # The step is 8.5 % of the shortest Hertz time at 1 m/s: restitution is then good to about 2.5 %
 # (test_dem_restitution), so the case accepts it explicitly, as the peers use it.

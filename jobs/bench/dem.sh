@@ -7,7 +7,7 @@
 #                  step and per particle-step, best of REPEATS; last line:
 #                  "dem speed-up vs LIGGGHTS: X× (1 rank), Y× (2 ranks)" (the 300- and 500-particle
 #                  beds, geometric mean of the two).
-#   dem.sh pack    pours the four beds of SCENE.md with both codes (tubebed seeds 1-3, LIGGGHTS
+#   dem.sh pack    pours the paper's four beds with both codes (tubebed seeds 1-3, LIGGGHTS
 #                  seeds 0-2; II and III one seed each) and prints z_top/D, z_int/D and the solid
 #                  fraction by the definitions of src/dem/bed_metrics.hpp, means and scatter.
 # Environment: BUILD_DIR (default build-bench), REPEATS (3), STEPS_SMALL (20000),

@@ -35,6 +35,13 @@ if [[ -n "${TUBEBED_LAUNCHER:-}" ]]; then
 fi
 
 mkdir -p "$run_dir"
+# DONE (its wall seconds) marks a finished run, as jobs/paper.sh and jobs/sweep.py do locally:
+# a requeued finished job exits at once, and paper.sh --results counts it.
+if [[ -f "$run_dir/DONE" ]]; then
+  echo "tubebed: $run_dir already finished (DONE)"
+  exit 0
+fi
+start=$SECONDS
 echo "tubebed: case $case_file, run folder $run_dir, ${SLURM_NTASKS:-2} ranks"
 # Exit status 4: stopped by the USR1 before the limit, with a checkpoint; submit again to go on.
 if [[ -f "$run_dir/checkpoint.h5" ]]; then
@@ -45,3 +52,4 @@ elif [[ -n "${TUBEBED_FROM:-}" ]]; then
 else
   "${launcher[@]}" "$tubebed" run "$case_file" -o "$run_dir"
 fi
+echo "$((SECONDS - start))" >"$run_dir/DONE"

@@ -1,5 +1,5 @@
 #!/bin/bash
-# Pours the beds of SCENE.md with LIGGGHTS 3.8 (Debian package `liggghts`) for tubebed's packing
+# Pours the paper's four beds with LIGGGHTS 3.8 (Debian package `liggghts`) for tubebed's packing
 # validation, one rank, three seeds for cases I and IV and one for II and III by default.
 # Writes OUTDIR/case<C>_s<seed>/settled.dump and a summary line per run with the heights
 # computed by liggghts_heights.py (the definitions of src/dem/bed_metrics.hpp).

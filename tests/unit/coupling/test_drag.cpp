@@ -14,7 +14,7 @@ namespace tubebed::coupling {
 namespace {
 
 constexpr Real rho_f = 1000.0, mu_f = 1.0e-3, g = 9.81;
-// SCENE.md species: alumina and aluminum beads.
+// The paper's species: alumina and aluminum beads.
 constexpr Real d1 = 6.0e-3, rho1 = 3690.0, d2 = 4.8e-3, rho2 = 2760.0;
 // The formulas are evaluated here in different algebra, so they agree to a few ulps.
 constexpr Real algebra_tol = 1e-12;

@@ -1,6 +1,6 @@
 #pragma once
-// Shared set-up of the DEM tests: the paper's two species (SCENE.md) and a few collision
-// functions that drive DemSystem on a single rank.
+// Shared set-up of the DEM tests: the paper's two species (Cúñez & Franklin 2020) and a few
+// collision functions that drive DemSystem on a single rank.
 
 #include "dem/dem_system.hpp"
 #include "dem/settings.hpp"

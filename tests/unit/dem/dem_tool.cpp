@@ -1,7 +1,7 @@
 // tubebed-dem-tool: the DEM jobs that are not tests (jobs/bench/dem.sh and the packing
 // validation call it).
 //   pack  CASE SEED OUT.dump [youngs_scale=1] [dt=1e-6] [settle_time=case's]
-//         pours a bed of SCENE.md on one rank and writes the settled bed (LIGGGHTS dump layout)
+//         pours a bed of the paper on one rank and writes the settled bed (LIGGGHTS dump layout)
 //   bench DUMP COPIES STEPS [dt=1e-6]
 //         stacks COPIES copies of a settled bed in a tube long enough, runs STEPS steps on the
 //         MPI ranks (axial slabs weighted by particles) and prints the time per step.

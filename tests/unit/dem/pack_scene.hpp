@@ -1,5 +1,5 @@
 #pragma once
-// The packing scene of SCENE.md as the peer LIGGGHTS pour sets it up
+// The paper's packing scene as the peer LIGGGHTS pour sets it up
 // (jobs/bench/peers/liggghts_pour.in): species 2 (aluminum) inserted at random in a lower
 // stretch at 33 % solid, species 1 (alumina) in a stretch 1 cm above it, both at t = 0, then
 // settling under buoyancy-reduced gravity with the stand-in linear drag (γ1 = 5.97e-3 N·s/m,
