@@ -418,7 +418,7 @@ const Schema<Case>& caseSchema() {
         s.real("time.rest_velocity", TUBEBED_MEMBER(time.rest_velocity), 0.005, greaterThan(0),
                "m/s",
                "The settling stage ends when the rms particle speed falls below this (checked "
-               "every output.monitor_interval after the first 0.1 s).");
+               "every output.monitor_interval from 0.1 s after the last species' release).");
         s.boolean("physics.fluid", TUBEBED_MEMBER(physics.fluid), true,
                   "Solve the fluid; false: a DEM-only scene (the fluid half is not built).");
         s.boolean("physics.particles", TUBEBED_MEMBER(physics.particles), true,

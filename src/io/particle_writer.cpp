@@ -175,6 +175,23 @@ std::int64_t ParticleWriter::snapshots() const {
     return static_cast<std::int64_t>(state_->steps.size() + state_->pending.size());
 }
 
+void ParticleWriter::write(std::int64_t step, double time, const particles::ParticleStore& store,
+                           const ContactList* contacts) {
+    ParticleColumns columns = ownedColumns(store);
+    const std::size_t n = store.numOwned();
+    const auto implicit =
+        std::span(store.drag_coefficient).first(std::min(n, store.drag_coefficient.size()));
+    std::vector<Vec3> fluid_force;
+    if (std::any_of(implicit.begin(), implicit.end(), [](Real beta) { return beta != 0.0; })) {
+        fluid_force.resize(n);
+        for (std::size_t i = 0; i < n; ++i)
+            fluid_force[i] = store.external_force[i] -
+                             (i < implicit.size() ? implicit[i] : 0.0) * store.velocity[i];
+        columns.force_fluid = fluid_force;
+    }
+    write(step, time, columns, contacts);
+}
+
 void ParticleWriter::write(std::int64_t step, double time, const ParticleColumns& columns,
                            const ContactList* contacts) {
     const std::size_t n = columns.id.size();

@@ -36,9 +36,10 @@ struct ParticleColumns {
     std::span<const Vec3> force_contact;
 };
 
-// The owned particles of a store. Provisional mapping until the coupling has its own columns:
-// force_fluid is store.external_force (what the fluid adds to a particle) and force_contact is
-// store.force (the contact accumulator), each as last computed.
+// The owned particles of a store: force_fluid is store.external_force (the fluid force held over
+// the DEM sub-steps) and force_contact is store.force (the contact accumulator), each as last
+// computed. A semi-implicit drag's −β v is not in external_force; ParticleWriter::write of a
+// store adds it back.
 ParticleColumns ownedColumns(const particles::ParticleStore& store);
 
 // The contacts this rank reports (each contact once over all ranks): the two particle ids (a
@@ -69,10 +70,10 @@ public:
     // writing fails.
     void write(std::int64_t step, double time, const ParticleColumns& columns,
                const ContactList* contacts = nullptr);
+    // The owned particles of a store, force_fluid the fluid's whole force on each (a
+    // semi-implicit drag's −β v, which the integrator adds, included at the current v).
     void write(std::int64_t step, double time, const particles::ParticleStore& store,
-               const ContactList* contacts = nullptr) {
-        write(step, time, ownedColumns(store), contacts);
-    }
+               const ContactList* contacts = nullptr);
 
     // Collective: links the pending snapshots into the file and flushes it (before a checkpoint,
     // so that a restart finds every snapshot up to it). The destructor does it too.

@@ -236,9 +236,44 @@ TEST(ParticleWriter, WritesTheOwnedParticlesOfAStore) {
     std::vector<std::int64_t> ids = file.readInt64("/step_00000000/id");
     ASSERT_EQ(ids.size(), static_cast<std::size_t>(num_particles));
     expectVectorColumn(file, "/step_00000000/position", ids, 0, 1);
-    // The provisional mapping: force_fluid from external_force, force_contact from force.
+    // An explicit drag: force_fluid is external_force, force_contact is force.
     expectVectorColumn(file, "/step_00000000/force_fluid", ids, 0, 4);
     expectVectorColumn(file, "/step_00000000/force_contact", ids, 0, 5);
+}
+
+TEST(ParticleWriter, AddsASemiImplicitDragBackIntoTheFluidForce) {
+    // With drag_treatment semi_implicit, external_force holds β u_f and the integrator adds
+    // −β v: the written fluid force is external_force − β v, the force the particle feels.
+    const parallel::Communicator comm;
+    const fs::path folder = outputFolder(comm, "particles-implicit");
+    particles::ParticleStore store;
+    const auto beta = [](GlobalId id) { return 0.25 * static_cast<Real>(id + 1); };
+    for (GlobalId id = comm.rank(); id < num_particles; id += comm.size()) {
+        particles::NewParticle p;
+        p.id = id;
+        p.species = speciesOf(id);
+        p.radius = value(id, 0, 0, 0);
+        p.position = vector(id, 0, 1);
+        p.velocity = vector(id, 0, 2);
+        const auto i = static_cast<std::size_t>(store.addOwned(p));
+        store.external_force[i] = vector(id, 0, 4);
+        store.drag_coefficient[i] = id == 0 ? 0.0 : beta(id); // a particle without drag too
+    }
+    {
+        io::ParticleWriter writer(comm, (folder / "particles.h5").string(), case_text);
+        writer.write(0, 0.0, store);
+    }
+    comm.barrier();
+    const H5File file((folder / "particles.h5").string());
+    const std::vector<std::int64_t> ids = file.readInt64("/step_00000000/id");
+    const std::vector<double> rows = file.readDoubles("/step_00000000/force_fluid");
+    ASSERT_EQ(rows.size(), 3 * ids.size());
+    for (std::size_t row = 0; row < ids.size(); ++row) {
+        const GlobalId id = ids[row];
+        const Vec3 expected = vector(id, 0, 4) - (id == 0 ? 0.0 : beta(id)) * vector(id, 0, 2);
+        for (int c = 0; c < 3; ++c) // the same operations as the writer's: equal to the bit
+            EXPECT_EQ(rows[3 * row + static_cast<std::size_t>(c)], expected[c]) << "id " << id;
+    }
 }
 
 TEST(BedHeights, OfADistributedBedAreThoseOfTheWholeBed) {
