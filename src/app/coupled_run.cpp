@@ -1267,6 +1267,7 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
     LoadBalancer balancer(c, comm, domain);
     auto loop_holder =
         std::make_unique<CoupledLoop>(c, domain, comm, store, start ? &*start : nullptr);
+    writeRunCase(c, comm, run_dir);
     const bool settled_here = (!start && c.time.settle > 0) || resume_settling;
     const StopSignals stop_signals;
     if (settled_here) {
@@ -1388,6 +1389,7 @@ bool runFluid(const config::Case& c, const Domain& domain, const parallel::Commu
     const auto total_steps =
         static_cast<std::int64_t>(std::ceil(c.time.end / c.time.fluid_dt - 1e-9));
     const std::int64_t first_step = restart ? solver.stepCount() + 1 : 1;
+    writeRunCase(c, comm, run_dir);
     if (restart && comm.isRoot())
         for (const auto& [name, column] :
              {std::pair{"monitor.csv", 0}, std::pair{"coupling.csv", 1}})

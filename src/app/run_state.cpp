@@ -9,6 +9,7 @@
 #include <csignal>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <span>
 
@@ -57,6 +58,19 @@ std::int64_t stepsBetweenCheckpoints(Real checkpoint_interval, Real time_step) {
     return checkpoint_interval > 0
                ? std::max<std::int64_t>(1, std::llround(checkpoint_interval / time_step))
                : std::int64_t{0};
+}
+
+void writeRunCase(const config::Case& c, const parallel::Communicator& comm,
+                  const std::string& run_dir) {
+    bool failed = false;
+    if (comm.rank() == 0) {
+        std::ofstream resolved(std::filesystem::path(run_dir) / "case.yaml");
+        resolved << config::resolvedYaml(c);
+        failed = !resolved;
+    }
+    // Every rank must learn of a failure, or the others would wait forever in a collective.
+    if (comm.max(failed ? 1 : 0) != 0)
+        throw InputError("cannot write " + (std::filesystem::path(run_dir) / "case.yaml").string());
 }
 
 void truncateRowsAfter(const std::string& path, int time_column, Real time) {

@@ -5,6 +5,7 @@
 // CSV rows that a restart writes again.
 
 #include "app/domain.hpp"
+#include "config/case.hpp"
 #include "dem/dem_system.hpp"
 #include "fluid/fluid_solver.hpp"
 #include "io/checkpoint.hpp"
@@ -32,6 +33,12 @@ bool stopRequested(const parallel::Communicator& comm);
 
 // Steps between periodic checkpoints (output.checkpoint_interval); 0: none.
 std::int64_t stepsBetweenCheckpoints(Real checkpoint_interval, Real time_step);
+
+// Collective: RUN_DIR/case.yaml, the case as resolved (every default filled in). Written once
+// every check of the start has passed, so that a refused start (a restart with a bad --set, a
+// DEM step too long for the contact law) leaves the run's own case.yaml as it was.
+void writeRunCase(const config::Case& c, const parallel::Communicator& comm,
+                  const std::string& run_dir);
 
 // Drops the rows of a CSV file (header kept) whose time (column `time_column`, from 0) is beyond
 // `time`: a restarted run writes them again. Rank 0 only.

@@ -143,16 +143,11 @@ Simulation::Simulation(config::Case simulation_case, const parallel::Communicato
       restart_dir_(std::move(restart_dir)), from_dir_(std::move(from_dir)) {}
 
 void Simulation::prepareRunDir() {
+    // Only the folder and the log here: case.yaml follows once every check passed
+    // (writeRunCase), and the log of a refused start is appended to the run's own.
     std::error_code error;
-    if (comm_.rank() == 0) {
+    if (comm_.rank() == 0)
         std::filesystem::create_directories(run_dir_, error);
-        if (!error) {
-            std::ofstream resolved(std::filesystem::path(run_dir_) / "case.yaml");
-            resolved << config::resolvedYaml(case_);
-            if (!resolved)
-                error = std::make_error_code(std::errc::io_error);
-        }
-    }
     // Every rank must learn of a failure, or the others would wait forever in a collective.
     if (comm_.max(error ? 1 : 0) != 0)
         throw InputError("cannot write the run folder '" + run_dir_ + "'" +
@@ -353,6 +348,7 @@ bool Simulation::runDem(const Domain& domain, const RunStart& run_start) {
     const Real dt = dem.timeStep();
     const auto total_steps = static_cast<std::int64_t>(std::ceil(t_end / dt - 1e-9));
     const std::int64_t first_step = restart ? dem.statistics().steps + 1 : 1;
+    writeRunCase(case_, comm_, run_dir_);
     if (restart && comm_.isRoot())
         truncateRowsAfter((folder / "monitor.csv").string(), 0, dem.time());
     DemOutput output(case_, comm_, run_dir_, dt, total_steps, run_start,

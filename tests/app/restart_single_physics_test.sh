@@ -9,7 +9,8 @@
 #     status 4 after a checkpoint, and the restart (on 1 rank) finishes the run with its monitor
 #     rows evenly spaced across the stop;
 #  3. a checkpoint restarted by a case of another kind of run is refused, naming both kinds,
-#     before the run folder is touched.
+#     before the run folder is touched;
+#  4. a restart refused by a later check (the DEM step) leaves case.yaml and the data as they were.
 # Usage: restart_single_physics_test.sh TUBEBED SOURCE_DIR WORK_DIR PYTHON
 set -euo pipefail
 tubebed=$1 source=$2 work=$3 python=$4
@@ -143,6 +144,18 @@ grep -q "a checkpoint of a DEM-only run; this case is a coupled run" "$work/mixe
   fail "mixed kinds: the error does not name both kinds"
 { cmp -s "$work/case.yaml" "$work/dem-full/case.yaml" && cmp -s "$work/log.txt" "$work/dem-full/log.txt"; } ||
   fail "mixed kinds: the refused restart changed the run folder"
+
+# 4. a restart refused by a check that needs the domain built (the DEM step against the Hertz
+#    contact time) leaves the run's files as they were; only its log tells of the attempt.
+status=0
+files=(case.yaml particles.h5 monitor.csv checkpoint.h5)
+before=$(cd "$work/dem-full" && sha256sum "${files[@]}")
+"$tubebed" run "$dem_case" --restart "$work/dem-full" "${dem_args[@]}" --set time.dem_dt=4e-4 \
+  >"$work/late.out" 2>&1 || status=$?
+[[ $status -eq 2 ]] || fail "late refusal: exit status $status (2 expected: an input error)"
+grep -q "largest allowed step" "$work/late.out" || fail "late refusal: no largest allowed step in the error"
+[[ "$(cd "$work/dem-full" && sha256sum "${files[@]}")" == "$before" ]] ||
+  fail "late refusal: the refused restart changed the run's files"
 
 echo "single-physics restart tests: $failures failure(s)"
 exit $((failures > 0))
