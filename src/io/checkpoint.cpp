@@ -116,10 +116,14 @@ void writeCheckpoint(const parallel::Communicator& comm, const std::string& path
 
 CheckpointData readCheckpoint(const std::string& path) {
     std::error_code error;
-    if (!std::filesystem::is_regular_file(path, error))
+    if (!std::filesystem::is_regular_file(path, error)) {
+        if (std::filesystem::path(path).filename() == "settled.h5")
+            throw InputError(path + ": no settled bed there (a coupled run writes settled.h5 when "
+                                    "its settling stage ends; --from needs such a run)");
         throw InputError(path +
                          ": no checkpoint there (runs write checkpoint.h5 every "
                          "output.checkpoint_interval and when stopped by SIGTERM or SIGUSR1)");
+    }
     const hdf5::SilenceErrors quiet;
     hdf5::Handle file(H5Fopen(path.c_str(), H5F_ACC_RDONLY, H5P_DEFAULT), H5Fclose);
     if (!file.valid())

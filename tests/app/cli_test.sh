@@ -122,6 +122,10 @@ expect_status 2 "restart of a DEM-only run without a checkpoint" "$tubebed" run 
 grep -q "run-dem/checkpoint.h5: no checkpoint there" "$work/err" || fail "restart of a DEM-only run: $(cat "$work/err")"
 expect_status 2 "--from in a DEM-only run" "$tubebed" run "$source/tests/cases/pour-small.yaml" --from "$work/run-dem"
 grep -q "from starts a coupled run's flow stage; this is a DEM-only run" "$work/err" || fail "--from in a DEM-only run: $(cat "$work/err")"
+expect_status 2 "--from a folder without a settled bed" "$tubebed" run "$source/tests/cases/restart-small.yaml" \
+  -o "$work/from-nothing" --from "$work/no-checkpoint"
+grep -q "no-checkpoint/settled.h5: no settled bed there" "$work/err" || fail "--from without settled.h5: $(cat "$work/err")"
+[[ ! -e "$work/from-nothing/case.yaml" ]] || fail "--from without settled.h5: the refused run wrote its case.yaml"
 
 if [[ $failures -gt 0 ]]; then
   echo "$failures check(s) failed"
