@@ -210,9 +210,9 @@ TEST(ParticleWriter, RejectsColumnsOfDifferentLengthOnEveryRank) {
     EXPECT_THROW(writer.write(0, 0.0, data.columns()), InternalError);
 }
 
-TEST(ParticleWriter, WritesTheOwnedParticlesOfAStore) {
-    const parallel::Communicator comm;
-    const fs::path folder = outputFolder(comm, "particles-store");
+// This rank's particles of snapshot 0 (every size()-th id) in a store, each column set as in
+// ownedParticles.
+particles::ParticleStore storeOfThisRank(const parallel::Communicator& comm) {
     particles::ParticleStore store;
     for (GlobalId id = comm.rank(); id < num_particles; id += comm.size()) {
         particles::NewParticle p;
@@ -226,6 +226,13 @@ TEST(ParticleWriter, WritesTheOwnedParticlesOfAStore) {
         store.external_force[i] = vector(id, 0, 4);
         store.force[i] = vector(id, 0, 5);
     }
+    return store;
+}
+
+TEST(ParticleWriter, WritesTheOwnedParticlesOfAStore) {
+    const parallel::Communicator comm;
+    const fs::path folder = outputFolder(comm, "particles-store");
+    particles::ParticleStore store = storeOfThisRank(comm);
     store.resizeGhosts(2); // ghosts are copies of other ranks' particles: never written
     {
         io::ParticleWriter writer(comm, (folder / "particles.h5").string(), case_text);
@@ -246,19 +253,10 @@ TEST(ParticleWriter, AddsASemiImplicitDragBackIntoTheFluidForce) {
     // −β v: the written fluid force is external_force − β v, the force the particle feels.
     const parallel::Communicator comm;
     const fs::path folder = outputFolder(comm, "particles-implicit");
-    particles::ParticleStore store;
+    particles::ParticleStore store = storeOfThisRank(comm);
     const auto beta = [](GlobalId id) { return 0.25 * static_cast<Real>(id + 1); };
-    for (GlobalId id = comm.rank(); id < num_particles; id += comm.size()) {
-        particles::NewParticle p;
-        p.id = id;
-        p.species = speciesOf(id);
-        p.radius = value(id, 0, 0, 0);
-        p.position = vector(id, 0, 1);
-        p.velocity = vector(id, 0, 2);
-        const auto i = static_cast<std::size_t>(store.addOwned(p));
-        store.external_force[i] = vector(id, 0, 4);
-        store.drag_coefficient[i] = id == 0 ? 0.0 : beta(id); // a particle without drag too
-    }
+    for (std::size_t i = 0; i < store.numOwned(); ++i) // one particle without drag too
+        store.drag_coefficient[i] = store.id[i] == 0 ? 0.0 : beta(store.id[i]);
     {
         io::ParticleWriter writer(comm, (folder / "particles.h5").string(), case_text);
         writer.write(0, 0.0, store);
