@@ -40,10 +40,13 @@ def main(argv=None):
         modules[name] = module
     args = parser.parse_args(argv)
     try:
-        modules[args.command].main(args)
+        result = modules[args.command].main(args)
     except RunError as error:
         print(f"postproc {args.command}: {error}", file=sys.stderr)
         return 2
+    # report: the sections that failed are named above; the rest of the report is written.
+    if isinstance(result, dict) and result.get("failed"):
+        return 1
     return 0
 
 

@@ -1,4 +1,7 @@
 # Whole-program tests of the tubebed and tubebed-mesh executables.
+# A run passes when it exits with 0 and printed its pattern (expect_finished.sh), not on the
+# pattern alone, which would let a crash after it through.
+set(expect_finished bash ${CMAKE_CURRENT_SOURCE_DIR}/expect_finished.sh)
 set(cli_script ${CMAKE_CURRENT_SOURCE_DIR}/cli_test.sh)
 add_test(NAME app_cli COMMAND bash ${cli_script} $<TARGET_FILE:tubebed> $<TARGET_FILE:tubebed-mesh>
                               ${PROJECT_SOURCE_DIR} ${CMAKE_CURRENT_BINARY_DIR}/cli)
@@ -7,24 +10,25 @@ set_tests_properties(app_cli PROPERTIES LABELS "app" ENVIRONMENT "${TUBEBED_MPI_
 # The self-test on 2 ranks, once per partitioner: every communication path checked.
 foreach(partitioner slab metis)
   add_test(NAME app_smoke_2ranks_${partitioner}
-           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe
+           COMMAND ${expect_finished} "scatter-add verified"
+                   ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe
                    $<TARGET_FILE:tubebed> selftest ${PROJECT_SOURCE_DIR}/tests/cases/smoke-4k.yaml
                    --set parallel.partitioner=${partitioner})
   set_tests_properties(app_smoke_2ranks_${partitioner} PROPERTIES
     LABELS "app;mpi" PROCESSORS 2 ENVIRONMENT "${TUBEBED_MPI_TEST_ENV}"
-    PASS_REGULAR_EXPRESSION "scatter-add verified" FAIL_REGULAR_EXPRESSION "error")
+    FAIL_REGULAR_EXPRESSION "error")
 endforeach()
 
 # A DEM-only pour on 2 ranks, both partitioners: insertion, migration and ghosts in the time loop.
 foreach(partitioner slab metis)
   add_test(NAME app_dem_pour_2ranks_${partitioner}
-           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe
+           COMMAND ${expect_finished} "100.0 %" ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe
                    $<TARGET_FILE:tubebed> run ${PROJECT_SOURCE_DIR}/tests/cases/pour-small.yaml
                    -o ${CMAKE_CURRENT_BINARY_DIR}/pour-${partitioner}
                    --set parallel.partitioner=${partitioner})
   set_tests_properties(app_dem_pour_2ranks_${partitioner} PROPERTIES
     LABELS "app;mpi" PROCESSORS 2 ENVIRONMENT "${TUBEBED_MPI_TEST_ENV}"
-    PASS_REGULAR_EXPRESSION "100.0 %" FAIL_REGULAR_EXPRESSION "error")
+    FAIL_REGULAR_EXPRESSION "error")
 endforeach()
 
 # The output of a DEM-only run read back by postproc: pour-small on 2 ranks, then
@@ -48,7 +52,7 @@ foreach(subcommand heights report)
            COMMAND ${TUBEBED_PYTHON} -m postproc ${subcommand} ${pour_output_dir})
   set_tests_properties(app_postproc_pour_${subcommand} PROPERTIES
     LABELS "postproc;app" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} FIXTURES_REQUIRED pour_output
-    ENVIRONMENT "${postproc_env}" FAIL_REGULAR_EXPRESSION "Traceback;fields: not done"
+    ENVIRONMENT "${postproc_env}" FAIL_REGULAR_EXPRESSION "Traceback;: not done"
     RESOURCE_LOCK pour_output_post)
 endforeach()
 # 0.05 s at particles every 0.01 s: t = 0, 0.01, ..., 0.05 (6); monitor every 0.005 s: 11 rows.
@@ -62,12 +66,12 @@ set_tests_properties(app_postproc_pour_snapshots PROPERTIES
 # inversion and the bed's pressure drop, then post-processed.
 set(demo_output_dir ${CMAKE_CURRENT_BINARY_DIR}/demo-run)
 add_test(NAME app_demo_inversion_run
-         COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe
+         COMMAND ${expect_finished} "100.0 %" ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} 2 --oversubscribe
                  $<TARGET_FILE:tubebed> run ${PROJECT_SOURCE_DIR}/cases/demo.yaml
                  -o ${demo_output_dir})
 set_tests_properties(app_demo_inversion_run PROPERTIES
   LABELS "app;mpi;coupling" PROCESSORS 2 TIMEOUT 900 ENVIRONMENT "${TUBEBED_MPI_TEST_ENV}"
-  FIXTURES_SETUP demo_output PASS_REGULAR_EXPRESSION "100.0 %" FAIL_REGULAR_EXPRESSION "error")
+  FIXTURES_SETUP demo_output FAIL_REGULAR_EXPRESSION "error")
 add_test(NAME app_demo_inversion_check
          COMMAND ${TUBEBED_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_demo.py ${demo_output_dir})
 set_tests_properties(app_demo_inversion_check PROPERTIES
@@ -76,7 +80,7 @@ add_test(NAME app_demo_report
          COMMAND ${TUBEBED_PYTHON} -m postproc report ${demo_output_dir})
 set_tests_properties(app_demo_report PROPERTIES
   LABELS "postproc;app" WORKING_DIRECTORY ${PROJECT_SOURCE_DIR} FIXTURES_REQUIRED demo_output
-  ENVIRONMENT "${postproc_env}" FAIL_REGULAR_EXPRESSION "Traceback")
+  ENVIRONMENT "${postproc_env}" FAIL_REGULAR_EXPRESSION "Traceback;: not done")
 
 # Partition independence of the coupled loop: case I's bed on 1 rank, 2 slab and 2 METIS ranks.
 set(partition_dirs "")
@@ -106,13 +110,13 @@ foreach(layout np1 slab metis balanced demslabs)
     set(partitioner ${layout})
   endif()
   add_test(NAME app_coupled_partition_run_${layout}
-           COMMAND ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe
+           COMMAND ${expect_finished} "100.0 %"
+                   ${MPIEXEC_EXECUTABLE} ${MPIEXEC_NUMPROC_FLAG} ${ranks} --oversubscribe
                    $<TARGET_FILE:tubebed> run ${PROJECT_SOURCE_DIR}/tests/cases/partition-case-I.yaml
                    -o ${dir} --set parallel.partitioner=${partitioner} ${extra})
   set_tests_properties(app_coupled_partition_run_${layout} PROPERTIES
     LABELS "app;mpi;coupling" PROCESSORS ${ranks} TIMEOUT 900 ENVIRONMENT "${TUBEBED_MPI_TEST_ENV}"
-    FIXTURES_SETUP coupled_partition PASS_REGULAR_EXPRESSION "100.0 %"
-    FAIL_REGULAR_EXPRESSION "error")
+    FIXTURES_SETUP coupled_partition FAIL_REGULAR_EXPRESSION "error")
 endforeach()
 add_test(NAME app_coupled_partition_check
          COMMAND ${TUBEBED_PYTHON} ${CMAKE_CURRENT_SOURCE_DIR}/check_partition.py ${partition_dirs})
