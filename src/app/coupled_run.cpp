@@ -1016,7 +1016,7 @@ io::MonitorRow monitorRow(const parallel::Communicator& comm, const CouplingStep
     return row;
 }
 
-// The run's files (DESIGN.md, "Files a run writes"): particles.h5, fields.h5 and monitor.csv,
+// The run's files (docs/output.md): particles.h5, fields.h5 and monitor.csv,
 // each at its own whole number of fluid steps. Every call is collective.
 class CoupledOutput {
 public:

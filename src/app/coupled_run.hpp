@@ -1,5 +1,5 @@
 #pragma once
-// The coupled CFD-DEM time loop (DESIGN.md, "data flow of one coupling step") and the
+// The coupled CFD-DEM time loop (docs/models.md 5) and the
 // fluid-only loop. One coupling step of Δt_f:
 //   1. n = Δt_f/Δt_p DEM sub-steps with the fluid forces of the previous step held
 //      (store.external_force; the added mass C_vm ρ_f V_p implicit in the DEM's integrator),

@@ -27,7 +27,7 @@ inline Real particleVolume(Real diameter) {
 }
 
 // Gidaspow (1994): Ergun (1952) for ε ≤ 0.8, Wen & Yu (1966) above, coded as CFDEM's
-// GidaspowDrag (PHYSICS.md 2.2), which the paper ran. Per unit particle volume:
+// GidaspowDrag (docs/models.md 2.2), which the paper ran. Per unit particle volume:
 //   ε ≤ 0.8:  β/V_p = 150 φ_s μ / (ε d² ψ²) + 1.75 ρ_f U / (d ψ)        (ψ sphericity, 1)
 //   ε > 0.8:  β/V_p = (3/4) ρ_f ε C_d U / (d ε^2.65),
 //             C_d U = 24 ν/(d ε) (1 + 0.15 Re^0.687)              (Schiller–Naumann)
@@ -67,7 +67,7 @@ struct GidaspowDrag {
 };
 
 // Di Felice (1994), Int. J. Multiphase Flow 20, 153, coded as CFDEM's DiFeliceDrag
-// (PHYSICS.md 2.3):  F = (1/8) C_d ρ_f π d² ε^(2−χ) U (u_f − v_p),
+// (docs/models.md 2.3):  F = (1/8) C_d ρ_f π d² ε^(2−χ) U (u_f − v_p),
 //   C_d = (0.63 + 4.8/√Re)²  (Dallavalle),   χ = 3.7 − 0.65 exp(−(1.5 − log₁₀Re)²/2),
 // i.e. the single-sphere drag at the superficial slip εU times ε^−χ. χ → 3.7 as Re → 0. C_d U is
 // evaluated as (0.63 √U + 4.8 √(ν/(dε)))², finite at U = 0. Fitted for 1e-2 < Re < 1e4.

@@ -9,7 +9,7 @@
 //   bandwidth_diameters · reference diameter and zero flux through the boundary (Sun & Xiao 2015;
 //   diffusion_smoother.hpp). Conserves the volume to round-off on any partition and is
 //   mesh-independent once b spans a few cells.
-// - `big_particle`: CFDEM's bigParticleVoidFraction as the paper ran it (PHYSICS.md 1.1): the
+// - `big_particle`: CFDEM's bigParticleVoidFraction as the paper ran it (docs/models.md 1.1): the
 //   cells whose centres lie within R_s = R·porosity^{1/3} of the particle centre, collected by a
 //   flood fill from the centre cell over face neighbours, share the volume equally (V/N each,
 //   weight 1/N), then ε is clipped from below at alpha_min. The clipped volume is lost (as in
@@ -70,8 +70,8 @@ struct BigParticleSettings {
 };
 
 struct DiffusionSettings {
-    // b / reference diameter. PHYSICS.md 1.5 advises 1.5–3, but in tubes of 4–5 bead diameters
-    // 2 makes packed plugs look fluidized to the drag (jobs/expansion-study).
+    // b / reference diameter. Sun & Xiao advise 1.5–3 (docs/models.md 1.5), but in tubes of 4–5
+    // bead diameters 2 makes packed plugs look fluidized to the drag (jobs/expansion-study).
     Real bandwidth_diameters = 1.0;
     DiffusionScheme scheme = DiffusionScheme::heat_kernel;
     int steps = 1; // implicit_euler only

@@ -41,7 +41,7 @@
 //
 // Mixed pairs (two species, or a particle and a wall with its own material) take the
 // arithmetic mean of the two restitution, friction and rolling-friction coefficients; the
-// elastic constants combine as in PHYSICS.md 3.1.
+// elastic constants combine as in docs/models.md 3.1.
 
 #include "core/types.hpp"
 

@@ -1,5 +1,5 @@
 #pragma once
-// The start-up check of the DEM step (PHYSICS.md 3.3, "For tubebed"). What decides is the
+// The start-up check of the DEM step (docs/models.md 3.3). What decides is the
 // resolution of a contact: the Hertz contact time at the largest expected impact speed,
 //   T_H = 2.87 (m*²/(R* Y*² v_max))^{1/5},
 // for every species pair and every species–wall pair. A step longer than

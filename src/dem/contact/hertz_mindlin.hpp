@@ -1,7 +1,7 @@
 #pragma once
 // Hertz normal force with restitution-based damping and a Mindlin tangential spring with
 // history and the Coulomb limit: LIGGGHTS `gran model hertz tangential history`, equivalent
-// to Tsuji et al., Powder Technol. 71 (1992) 239 (PHYSICS.md 3.1–3.2).
+// to Tsuji et al., Powder Technol. 71 (1992) 239 (docs/models.md 3.1–3.2).
 //
 //   S_n = 2Y*√(R*δ),  k_n = (4/3)Y*√(R*δ),  S_t = k_t = 8G*√(R*δ)
 //   γ_n = −2√(5/6) β √(S_n m*),  γ_t = −2√(5/6) β √(S_t m*)

@@ -1,4 +1,4 @@
-// Pair constants from two materials (PHYSICS.md 3.1).
+// Pair constants from two materials (docs/models.md 3.1).
 #include "dem/contact/kinematics.hpp"
 
 #include <cmath>

@@ -19,7 +19,7 @@ struct PairKinematics {
     Vec3 relative_spin = Vec3::Zero();     // ω_i − ω_j, rad/s (rolling resistance only)
 };
 
-// Constants of a pair of materials (PHYSICS.md 3.1).
+// Constants of a pair of materials (docs/models.md 3.1).
 struct PairMaterial {
     Real effective_youngs = 0; // Y*: 1/Y* = (1−ν_i²)/Y_i + (1−ν_j²)/Y_j, Pa
     Real effective_shear = 0;  // G*: 1/G* = 2(2−ν_i)(1+ν_i)/Y_i + 2(2−ν_j)(1+ν_j)/Y_j, Pa
@@ -48,7 +48,7 @@ struct ContactForce {
     bool sliding = false;
 };
 
-// β of PHYSICS.md 3.1 from a restitution coefficient e in (0, 1].
+// β of docs/models.md 3.1 from a restitution coefficient e in (0, 1].
 Real restitutionBeta(Real restitution);
 
 // Builds the constants of a pair from the two materials' Y, ν and the mixed e, μ, μ_r.

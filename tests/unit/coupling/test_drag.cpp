@@ -154,8 +154,9 @@ TEST(Drag, TerminalVelocityOfTheSceneSpecies) {
         EXPECT_NEAR(terminalVelocity(capped, diameter[s], density[s], rho_f, mu_f, g), newton,
                     1e-10);
     }
-    // PHYSICS.md 2.5 [C] (ρ_f = 998 there; 1000 here moves v by ~0.1 %): Dallavalle 0.651 and
-    // 0.454 m/s; 1 % covers the density difference and the three-digit rounding.
+    // Di Felice's law at ε = 1 is Dallavalle's C_d: 0.651 and 0.454 m/s by hand at ρ_f = 998
+    // (1000 here moves v by ~0.1 %); 1 % covers the density difference and the three-digit
+    // rounding.
     EXPECT_NEAR(terminalVelocity(DiFeliceDrag{}, d1, rho1, rho_f, mu_f, g), 0.651, 0.01 * 0.651);
     EXPECT_NEAR(terminalVelocity(DiFeliceDrag{}, d2, rho2, rho_f, mu_f, g), 0.454, 0.01 * 0.454);
 }

@@ -126,8 +126,8 @@ TEST_P(CouplingFluidized, PressureDropAndExpansion) {
                 100 * (eps / richardsonZaki(v_t_uncapped * wall) - 1), v_t_paper,
                 richardsonZaki(v_t_paper * wall),
                 100 * (eps / richardsonZaki(v_t_paper * wall) - 1), richardsonZaki(v_t));
-    // Garside & Al-Dibouni (1977), as PHYSICS.md 2 writes it: (5.1 − n)/(n − 2.7) = 0.1 Re_t^0.9,
-    // intercept v_t (1 − (d/D)^1.5) (Munroe's wall factor), capped v_t.
+    // Garside & Al-Dibouni (1977), as docs/models.md 2.5 writes it: (5.1 − n)/(n − 2.7) = 0.1
+    // Re_t^0.9, intercept v_t (1 − (d/D)^1.5) (Munroe's wall factor), capped v_t.
     const Real re_t = 1000 * bed.diameter * v_t / 1e-3;
     const Real x = 0.1 * std::pow(re_t, 0.9);
     const Real n_ga = (5.1 + 2.7 * x) / (1 + x);

@@ -138,7 +138,7 @@ inline HertzImpact hertzImpact(Real effective_mass, Real effective_radius, Real 
 }
 
 // The restitution coefficient that the damping law gives exactly: the dimensionless normal
-// motion x'' = −x^{3/2} − α x^{1/4} x', x(0) = 0, x'(0) = 1, α = √5 |β| (PHYSICS.md 3.2),
+// motion x'' = −x^{3/2} − α x^{1/4} x', x(0) = 0, x'(0) = 1, α = √5 |β| (docs/models.md 3.2),
 // integrated by RK4 with a step 1e-6 of the contact time until x returns to 0.
 inline Real exactLawRestitution(Real beta) {
     const Real alpha = std::sqrt(5.0) * std::abs(beta);

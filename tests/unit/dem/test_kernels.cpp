@@ -114,8 +114,9 @@ TEST(DemTimeStep, HertzAndRayleighTimesOfThePaperBeads) {
     dem::DemSettings s = testing::paperSettings(0.5, 0.5);
     s.time_step = 1e-6;
     const auto report = dem::timeStepReport(s);
-    // PHYSICS.md 3.3 quotes T_H ≈ 1.2e-5 s for alumina at 1 m/s and peers/RESULTS.md the
-    // Rayleigh times 1.8e-6 s (alumina, E = 300 GPa) and 2.6e-6 s: agree to the digits quoted.
+    // By hand from docs/models.md 3.3 (alumina, E = 300 GPa, ν = 0.21, ρ = 3690 kg/m³, d = 6 mm,
+    // v = 1 m/s): T_H = 2.87 (m*²/(R* Y*² v))^{1/5} ≈ 1.2e-5 s; the Rayleigh times 1.8e-6 s
+    // (alumina) and 2.6e-6 s (aluminum): agree to the digits quoted.
     EXPECT_NEAR(report.entries[0].hertz_time, 1.2e-5, 0.05e-5);
     EXPECT_NEAR(report.rayleigh_times[0], 1.8e-6, 0.05e-6);
     EXPECT_NEAR(report.rayleigh_times[1], 2.6e-6, 0.05e-6);

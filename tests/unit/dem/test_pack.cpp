@@ -6,7 +6,6 @@
 //
 // Reference: LIGGGHTS 3.8 on the same bed, seeds 0–2 (jobs/bench/peers/liggghts_pour.sh):
 // z_top,A/D = 3.995, 3.993, 4.007; z_int,A/D = 1.383, 1.406, 1.382; φ_bed = 0.499, 0.499, 0.497
-// (peers/RESULTS.md reports the same: 3.99–4.01 and 1.38–1.41).
 // Tolerance: 3 %, the 2 % goal for a three-seed mean plus 1 % for the scatter of a
 // single seed (LIGGGHTS's own seeds span 0.4 % in z_top and 1.7 % in z_int).
 
