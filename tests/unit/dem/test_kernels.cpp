@@ -43,8 +43,13 @@ TEST(DemKernel, HertzForceOfAStaticOverlapIsTheHertzLaw) {
     // Same formula evaluated in another order: round-off only.
     EXPECT_NEAR(f.normal.z(), expected, 1e-12 * expected);
     EXPECT_EQ(f.tangential, Vec3::Zero());
-    // Y* for two equal materials is E/(2(1-ν²)).
+    // Y* for two equal materials is E/(2(1-ν²)), G* is G/(2(2−ν)) = E/(4(2−ν)(1+ν)): the
+    // Mindlin stiffness 8G*√(R*δ) rests on it, and gross sliding, which most tests see, does not.
     EXPECT_NEAR(m.effective_youngs, 3e11 / (2 * (1 - 0.21 * 0.21)), 1e-3);
+    EXPECT_NEAR(m.effective_shear, 3e11 / (4 * (2 - 0.21) * (1 + 0.21)), 1e-3);
+    EXPECT_NEAR(HertzMindlin::constants(m, k.effective_radius, k.effective_mass).stiffness_t,
+                8 * 3e11 / (4 * (2 - 0.21) * (1 + 0.21)) * std::sqrt(k.effective_radius),
+                1e-12 * 8 * 3e11 * std::sqrt(k.effective_radius));
 }
 
 TEST(DemKernel, DampingResistsApproachAndSeparation) {
@@ -164,8 +169,9 @@ TEST(DemGuards, AnOverlapBeyondTheLimitStopsWithIdsAndPositions) {
         FAIL() << "the overlap must stop the run";
     } catch (const ParticleFault& e) {
         const std::string text = e.what();
-        EXPECT_NE(text.find("particle 41"), std::string::npos) << text;
-        EXPECT_NE(text.find("particle 42"), std::string::npos) << text;
+        EXPECT_NE(text.find("particle 41 (species 1) at (0, 0, 0.1) m"), std::string::npos) << text;
+        EXPECT_NE(text.find("particle 42 (species 1) at (0, 0, 0.1054) m"), std::string::npos)
+            << text;
         EXPECT_NE(text.find("overlap_guard_fraction"), std::string::npos) << text;
         // The ids travel with the fault, so that the coupling can add the fluid at each.
         EXPECT_EQ(e.particles(), (std::vector<GlobalId>{41, 42}));

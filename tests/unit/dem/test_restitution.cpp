@@ -10,6 +10,7 @@
 #include <cmath>
 #include <cstdio>
 #include <gtest/gtest.h>
+#include <numbers>
 
 namespace tubebed {
 namespace {
@@ -40,7 +41,11 @@ void effective(const dem::DemSettings& s, const PairCase& c, Real& m, Real& r, R
 TEST(DemRestitution, NormalImpactsReturnTheLawsRestitution) {
     const Real e_input = 0.5;
     const dem::DemSettings s = testing::paperSettings(e_input, 0.5);
-    const Real e_law = testing::exactLawRestitution(dem::restitutionBeta(e_input));
+    // β from e as docs/models.md 3.1 writes it, here rather than by the code under test.
+    const Real log_e = std::log(e_input);
+    const Real beta = log_e / std::sqrt(log_e * log_e + std::numbers::pi * std::numbers::pi);
+    EXPECT_NEAR(dem::restitutionBeta(e_input), beta, 1e-15);
+    const Real e_law = testing::exactLawRestitution(beta);
     std::printf("restitution: input e = %.4f, exact value of the damping law = %.5f "
                 "(dt = %.3g s = %.3g of the shortest T_H at 1 m/s)\n",
                 e_input, e_law, s.time_step, s.time_step_fraction);

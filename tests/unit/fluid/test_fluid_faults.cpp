@@ -42,7 +42,15 @@ TEST(FluidFaults, NonFiniteValueNamesFieldAndCell) {
             Vec3(0, 0, std::numeric_limits<Real>::quiet_NaN());
     const std::string message = faultOfStep(c);
     ASSERT_FALSE(message.empty()) << "no Fault on rank " << c.local->comm().rank();
-    EXPECT_NE(message.find("non-finite"), std::string::npos) << message;
+    // The owner names the field and the cell; the others say where to look.
+    if (mine)
+        EXPECT_NE(
+            message.find("a non-finite momentum source in cell " + std::to_string(cell) + " at ("),
+            std::string::npos)
+            << message;
+    else
+        EXPECT_NE(message.find("the first bad cell is on another rank"), std::string::npos)
+            << message;
     logInfo() << "fault message: " << message;
 }
 
