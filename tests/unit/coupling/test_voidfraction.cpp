@@ -586,8 +586,9 @@ TEST(VoidFraction, SeparableKernelIsTheChebyshevOperator) {
         }
 }
 
-TEST(VoidFraction, CostOnTube32k) {
-    // tube-32k, 400 beads in the lower 0.12 m: wall time of the steps the time loop calls.
+TEST(VoidFraction, ConservesVolumeOnTube32kAndPrintsItsCost) {
+    // tube-32k, 400 beads in the lower 0.12 m: the volume conserved at the paper's mesh, and the
+    // wall time of the steps the time loop calls printed (speed is measured in jobs/bench/).
     const Communicator world;
     const mesh::Mesh m = mesh::buildOGrid(tubeSpec(8, 8, 100, 0.45));
     VoidFractionSettings settings = settingsFor(VoidFractionModelKind::diffusion);
