@@ -1267,7 +1267,13 @@ bool runCoupled(const config::Case& c, const Domain& domain, const parallel::Com
     LoadBalancer balancer(c, comm, domain);
     auto loop_holder =
         std::make_unique<CoupledLoop>(c, domain, comm, store, start ? &*start : nullptr);
-    writeRunCase(c, comm, run_dir);
+    std::error_code not_comparable; // equivalent() of a folder that went away: not this one
+    const bool from_here =
+        !from_dir.empty() && std::filesystem::equivalent(from_dir, run_dir, not_comparable);
+    beginRunFolder(c, comm, run_dir,
+                   restart || resume_settling ? RunStartKind::continued
+                   : from_here                ? RunStartKind::fresh_from_here
+                                              : RunStartKind::fresh);
     const bool settled_here = (!start && c.time.settle > 0) || resume_settling;
     const StopSignals stop_signals;
     if (settled_here) {
@@ -1389,7 +1395,7 @@ bool runFluid(const config::Case& c, const Domain& domain, const parallel::Commu
     const auto total_steps =
         static_cast<std::int64_t>(std::ceil(c.time.end / c.time.fluid_dt - 1e-9));
     const std::int64_t first_step = restart ? solver.stepCount() + 1 : 1;
-    writeRunCase(c, comm, run_dir);
+    beginRunFolder(c, comm, run_dir, restart ? RunStartKind::continued : RunStartKind::fresh);
     if (restart && comm.isRoot())
         for (const auto& [name, column] :
              {std::pair{"monitor.csv", 0}, std::pair{"coupling.csv", 1}})

@@ -60,17 +60,29 @@ std::int64_t stepsBetweenCheckpoints(Real checkpoint_interval, Real time_step) {
                : std::int64_t{0};
 }
 
-void writeRunCase(const config::Case& c, const parallel::Communicator& comm,
-                  const std::string& run_dir) {
+void beginRunFolder(const config::Case& c, const parallel::Communicator& comm,
+                    const std::string& run_dir, RunStartKind kind) {
+    const std::filesystem::path folder(run_dir);
     bool failed = false;
     if (comm.rank() == 0) {
-        std::ofstream resolved(std::filesystem::path(run_dir) / "case.yaml");
+        std::ofstream resolved(folder / "case.yaml");
         resolved << config::resolvedYaml(c);
         failed = !resolved;
+        std::vector<std::string> stale;
+        if (kind != RunStartKind::continued)
+            stale.push_back("checkpoint.h5");
+        if (kind == RunStartKind::fresh)
+            stale.push_back("settled.h5");
+        for (const std::string& name : stale) {
+            std::error_code error;
+            if (std::filesystem::remove(folder / name, error))
+                logInfo() << "removed " << (folder / name).string()
+                          << " of an earlier run in this folder (this run starts afresh)";
+        }
     }
     // Every rank must learn of a failure, or the others would wait forever in a collective.
     if (comm.max(failed ? 1 : 0) != 0)
-        throw InputError("cannot write " + (std::filesystem::path(run_dir) / "case.yaml").string());
+        throw InputError("cannot write " + (folder / "case.yaml").string());
 }
 
 void truncateRowsAfter(const std::string& path, int time_column, Real time) {

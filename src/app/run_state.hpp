@@ -34,11 +34,20 @@ bool stopRequested(const parallel::Communicator& comm);
 // Steps between periodic checkpoints (output.checkpoint_interval); 0: none.
 std::int64_t stepsBetweenCheckpoints(Real checkpoint_interval, Real time_step);
 
-// Collective: RUN_DIR/case.yaml, the case as resolved (every default filled in). Written once
-// every check of the start has passed, so that a refused start (a restart with a bad --set, a
-// DEM step too long for the contact law) leaves the run's own case.yaml as it was.
-void writeRunCase(const config::Case& c, const parallel::Communicator& comm,
-                  const std::string& run_dir);
+// What a run folder holds of an earlier run when this one begins.
+enum class RunStartKind {
+    continued,       // --restart: its checkpoint and settled bed belong to this run
+    fresh,           // a new run in the folder: an earlier run's checkpoint.h5 and settled.h5 go
+    fresh_from_here, // a new run --from this very folder: its settled.h5 is the start, it stays
+};
+
+// Collective: RUN_DIR/case.yaml, the case as resolved (every default filled in), and for a fresh
+// run the earlier run's checkpoint.h5 and settled.h5 removed (a later --restart or --from would
+// otherwise take up a state that is not this run's; the log says so). Called once every check of
+// the start has passed, so that a refused start (a restart with a bad --set, a DEM step too long
+// for the contact law) leaves the run folder as it was.
+void beginRunFolder(const config::Case& c, const parallel::Communicator& comm,
+                    const std::string& run_dir, RunStartKind kind);
 
 // Drops the rows of a CSV file (header kept) whose time (column `time_column`, from 0) is beyond
 // `time`: a restarted run writes them again. Rank 0 only.

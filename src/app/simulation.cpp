@@ -144,7 +144,7 @@ Simulation::Simulation(config::Case simulation_case, const parallel::Communicato
 
 void Simulation::prepareRunDir() {
     // Only the folder and the log here: case.yaml follows once every check passed
-    // (writeRunCase), and the log of a refused start is appended to the run's own.
+    // (beginRunFolder), and the log of a refused start is appended to the run's own.
     std::error_code error;
     if (comm_.rank() == 0)
         std::filesystem::create_directories(run_dir_, error);
@@ -348,7 +348,7 @@ bool Simulation::runDem(const Domain& domain, const RunStart& run_start) {
     const Real dt = dem.timeStep();
     const auto total_steps = static_cast<std::int64_t>(std::ceil(t_end / dt - 1e-9));
     const std::int64_t first_step = restart ? dem.statistics().steps + 1 : 1;
-    writeRunCase(case_, comm_, run_dir_);
+    beginRunFolder(case_, comm_, run_dir_, restart ? RunStartKind::continued : RunStartKind::fresh);
     if (restart && comm_.isRoot())
         truncateRowsAfter((folder / "monitor.csv").string(), 0, dem.time());
     DemOutput output(case_, comm_, run_dir_, dt, total_steps, run_start,

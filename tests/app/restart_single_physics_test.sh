@@ -10,7 +10,8 @@
 #     rows evenly spaced across the stop;
 #  3. a checkpoint restarted by a case of another kind of run is refused, naming both kinds,
 #     before the run folder is touched;
-#  4. a restart refused by a later check (the DEM step) leaves case.yaml and the data as they were.
+#  4. a restart refused by a later check (the DEM step) leaves case.yaml and the data as they were;
+#  5. a fresh run over an earlier one removes the earlier checkpoint.
 # Usage: restart_single_physics_test.sh TUBEBED SOURCE_DIR WORK_DIR PYTHON
 set -euo pipefail
 tubebed=$1 source=$2 work=$3 python=$4
@@ -156,6 +157,15 @@ before=$(cd "$work/dem-full" && sha256sum "${files[@]}")
 grep -q "largest allowed step" "$work/late.out" || fail "late refusal: no largest allowed step in the error"
 [[ "$(cd "$work/dem-full" && sha256sum "${files[@]}")" == "$before" ]] ||
   fail "late refusal: the refused restart changed the run's files"
+
+# 5. a fresh run in a folder of an earlier one takes away the earlier checkpoint, which a later
+#    --restart would otherwise continue with this run's files
+cp -r "$work/dem-full" "$work/dem-again"
+"$tubebed" run "$dem_case" -o "$work/dem-again" --set time.end=0.01 \
+  --set output.checkpoint_interval=0 >"$work/dem-again.out" 2>&1 || fail "fresh run over an earlier one failed"
+[[ ! -e "$work/dem-again/checkpoint.h5" ]] || fail "fresh run: the earlier run's checkpoint.h5 is still there"
+grep -q "removed .*checkpoint.h5 of an earlier run" "$work/dem-again/log.txt" ||
+  fail "fresh run: the log does not say the earlier checkpoint was removed"
 
 echo "single-physics restart tests: $failures failure(s)"
 exit $((failures > 0))
