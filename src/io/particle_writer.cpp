@@ -179,14 +179,12 @@ void ParticleWriter::write(std::int64_t step, double time, const particles::Part
                            const ContactList* contacts) {
     ParticleColumns columns = ownedColumns(store);
     const std::size_t n = store.numOwned();
-    const auto implicit =
-        std::span(store.drag_coefficient).first(std::min(n, store.drag_coefficient.size()));
+    const auto implicit = std::span(store.drag_coefficient).first(n); // columns share a length
     std::vector<Vec3> fluid_force;
     if (std::any_of(implicit.begin(), implicit.end(), [](Real beta) { return beta != 0.0; })) {
         fluid_force.resize(n);
         for (std::size_t i = 0; i < n; ++i)
-            fluid_force[i] = store.external_force[i] -
-                             (i < implicit.size() ? implicit[i] : 0.0) * store.velocity[i];
+            fluid_force[i] = store.external_force[i] - implicit[i] * store.velocity[i];
         columns.force_fluid = fluid_force;
     }
     write(step, time, columns, contacts);
