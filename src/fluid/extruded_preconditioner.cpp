@@ -167,6 +167,11 @@ ExtrudedPreconditioner::ExtrudedPreconditioner(const fields::LocalMesh& mesh, bo
         if (!close(-a_xy(i, j), per_height))
             fail("the layers' lateral faces differ");
     }
+    face_bin_.resize(faces);
+    for (std::size_t f = 0; f < faces; ++f)
+        face_bin_[f] = static_cast<LocalIndex>(lateral_layer_[f] >= 0 ? lateral_layer_[f]
+                                               : axial_layer_[f] >= 0 ? layers_ + axial_layer_[f]
+                                                                      : 2 * layers_);
     std::vector<double> counts(L + 1, 0.0);
     for (std::size_t f = 0; f < faces; ++f)
         if (axial_layer_[f] >= 0)
@@ -278,15 +283,15 @@ void ExtrudedPreconditioner::update(std::span<const Real> face_coefficient,
                                     std::span<const Real> outlet_coefficient) {
     TUBEBED_ASSERT(available_ && face_coefficient.size() == lateral_layer_.size());
     const auto L = static_cast<std::size_t>(layers_);
-    std::vector<double> sums(2 * L, 0.0);
-    for (std::size_t f = 0; f < face_coefficient.size(); ++f) {
-        if (lateral_layer_[f] >= 0)
-            sums[static_cast<std::size_t>(lateral_layer_[f])] += face_coefficient[f];
-        else if (axial_layer_[f] >= 0)
-            sums[L + static_cast<std::size_t>(axial_layer_[f])] += face_coefficient[f];
-    }
+    // Per face its bin (no branch): a layer's lateral sum, a pair's axial one, or a last bin
+    // for the faces counted on the other rank, dropped before the reduction.
+    std::vector<double>& sums = layer_sums_;
+    sums.assign(2 * L + 1, 0.0);
+    for (std::size_t f = 0; f < face_coefficient.size(); ++f)
+        sums[idx(face_bin_[f])] += face_coefficient[f];
     for (const Real c : outlet_coefficient)
         sums[2 * L - 1] += c;
+    sums.pop_back();
     mesh_->comm().sumInPlace(sums);
     // Per layer k: the lateral mean c_k h_k (times A_xy per unit height); per pair: the axial
     // mean c times g / area; the outlet's the same on the top layer.
@@ -296,24 +301,30 @@ void ExtrudedPreconditioner::update(std::span<const Real> face_coefficient,
     for (std::size_t k = 0; k + 1 < L; ++k)
         axial[k] = sums[L + k] / axial_geometry_[k] * axial_factor_[k];
     const Real outlet = sums[2 * L - 1] / outlet_geometry_ * outlet_factor_;
-    for (std::size_t m = 0; m < cpl_; ++m) {
-        const Real lambda = eigenvalues_[static_cast<Eigen::Index>(m)];
-        Real previous_upper = 0;
-        for (std::size_t k = 0; k < L; ++k) {
-            Real diagonal = lambda * lateral[k] + axial[k] + (k > 0 ? axial[k - 1] : 0.0);
-            if (k + 1 == L)
-                diagonal += outlet;
-            const Real below = k > 0 ? -axial[k - 1] : 0.0;
-            const Real pivot = diagonal - below * previous_upper;
-            if (!(pivot > 0))
-                throw Fault("extruded preconditioner: pivot " + std::to_string(pivot) +
-                            " at mode " + std::to_string(m) + ", layer " + std::to_string(k) +
-                            " (the pressure matrix's face coefficients are not positive)");
-            const std::size_t at = m + cpl_ * k;
-            inverse_pivot_[at] = 1.0 / pivot;
-            previous_upper = k + 1 < L ? -axial[k] / pivot : 0.0;
-            upper_[at] = previous_upper;
+    // Layer by layer, every mode at once: the elimination's chain runs along the tube, and the
+    // modes' divisions are independent of each other.
+    upper_previous_.assign(cpl_, 0.0);
+    const Real* lambda = eigenvalues_.data();
+    for (std::size_t k = 0; k < L; ++k) {
+        const Real shared = axial[k] + (k > 0 ? axial[k - 1] : 0.0) + (k + 1 == L ? outlet : 0.0);
+        const Real below = k > 0 ? -axial[k - 1] : 0.0;
+        const Real above = k + 1 < L ? -axial[k] : 0.0;
+        Real* inverse = inverse_pivot_.data() + cpl_ * k;
+        Real* upper = upper_.data() + cpl_ * k;
+        bool bad = false;
+        for (std::size_t m = 0; m < cpl_; ++m) {
+            const Real pivot = lambda[m] * lateral[k] + shared - below * upper_previous_[m];
+            bad |= !(pivot > 0);
+            inverse[m] = 1.0 / pivot;
+            upper[m] = above / pivot;
+            upper_previous_[m] = upper[m];
         }
+        if (bad)
+            for (std::size_t m = 0; m < cpl_; ++m)
+                if (!(inverse[m] > 0 && std::isfinite(inverse[m])))
+                    throw Fault("extruded preconditioner: pivot " + std::to_string(1 / inverse[m]) +
+                                " at mode " + std::to_string(m) + ", layer " + std::to_string(k) +
+                                " (the pressure matrix's face coefficients are not positive)");
     }
     axial_coupling_ = std::move(axial);
 }

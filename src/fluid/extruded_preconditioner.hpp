@@ -87,10 +87,13 @@ private:
     // Per-face classification for update(): the layer of a lateral face (or −1), the lower
     // layer of an axial face counted on this rank (or −1); and the geometric sums per class.
     std::vector<int> lateral_layer_, axial_layer_;
+    std::vector<LocalIndex> face_bin_; // per face: its layer, layers + its pair, or 2 layers
+    std::vector<double> layer_sums_;
     std::vector<Real> lateral_geometry_, axial_geometry_; // Σ g_f per layer / pair (global)
     Real outlet_geometry_ = 0;
     // Thomas factors per (mode, layer), mode fastest: 1 / pivot and the eliminated upper entry.
     std::vector<Real> inverse_pivot_, upper_;
+    std::vector<Real> upper_previous_; // per mode, while the factors are built
     std::vector<Real> axial_coupling_; // per layer pair: the mean axial coefficient c g / area
     std::vector<int> counts_, displacements_; // of the gathered modal blocks, per rank
     mutable std::vector<Real> block_, modal_, gathered_, symmetric_;

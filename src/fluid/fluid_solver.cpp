@@ -105,6 +105,22 @@ FluidSolver::FluidSolver(const fields::LocalMesh& mesh, const FluidSettings& set
     diag_mean_.assign(n_owned_, 0.0);
     off_.assign(mesh.column.size(), 0.0);
     source_.assign(n_owned_, Vec3::Zero());
+    forward_latest_.assign(n_owned_, 0);
+    backward_latest_.assign(n_owned_, 0);
+    for (std::size_t r = 0; r < n_owned_; ++r) {
+        const std::int32_t end = mesh.row_start[r + 1];
+        std::int32_t below = end, above = end;
+        for (auto k = mesh.row_start[r]; k < end; ++k) {
+            const auto column = idx(mesh.column[idx(k)]);
+            if (column < r && (below == end || column > idx(mesh.column[idx(below)])))
+                below = k;
+            if (column > r && column < n_owned_ &&
+                (above == end || column < idx(mesh.column[idx(above)])))
+                above = k;
+        }
+        forward_latest_[r] = below;
+        backward_latest_[r] = above;
+    }
 
     // Pressure pattern: each owned row's CSR columns with the diagonal merged in, by global row.
     pattern_start_.assign(n_owned_ + 1, 0);
@@ -438,39 +454,35 @@ StepReport FluidSolver::step() {
 void FluidSolver::computeHbyA() {
     // HbyA = (b − Σ_N a_N u_N + (ā − a_c) u_c) / ā, ā the mean of the component diagonals.
     for (std::size_t c = 0; c < n_owned_; ++c) {
-        Vec3 h = source_[c];
-        for (auto k = mesh_.row_start[c]; k < mesh_.row_start[c + 1]; ++k)
-            h -= off_[idx(k)] * u_[idx(mesh_.column[idx(k)])];
+        // Scalar sums (registers) rather than an Eigen vector, which GCC keeps on the stack.
+        Real h0 = source_[c][0], h1 = source_[c][1], h2 = source_[c][2];
+        for (auto k = mesh_.row_start[c]; k < mesh_.row_start[c + 1]; ++k) {
+            const Real a = off_[idx(k)];
+            const Vec3& v = u_[idx(mesh_.column[idx(k)])];
+            h0 -= a * v[0];
+            h1 -= a * v[1];
+            h2 -= a * v[2];
+        }
         const Real a = diag_mean_[c];
-        for (int i = 0; i < 3; ++i)
-            h[i] += (a - diag_[idx(i)][c]) * u_[c][i];
-        hbya_[c] = h * (1 / a);
+        const Real inverse = 1 / a;
+        hbya_[c] = Vec3((h0 + (a - diag_[0][c]) * u_[c][0]) * inverse,
+                        (h1 + (a - diag_[1][c]) * u_[c][1]) * inverse,
+                        (h2 + (a - diag_[2][c]) * u_[c][2]) * inverse);
     }
     fields::exchange(mesh_, hbya_);
 }
 
-void FluidSolver::assemblePressureMatrix() {
+void FluidSolver::beginPressureMatrix() {
     for (std::size_t c = 0; c < n_owned_; ++c)
         rD_[c] = eps_[c] * mesh_.volume[c] / diag_mean_[c];
     fields::exchange(mesh_, rD_);
-    // Every off-diagonal slot belongs to one face, which writes it; the diagonals accumulate.
+    // Every off-diagonal slot belongs to one face, which writes it (in the first corrector's
+    // face loop); the diagonals accumulate.
     for (std::size_t r = 0; r < n_owned_; ++r)
         matrix_values_[idx(diag_value_[r])] = 0.0;
-    for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
-        const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
-        const Real w = mesh_.face_weight[f];
-        const Real coefficient =
-            (w * eps_[o] * rD_[o] + (1 - w) * eps_[n] * rD_[n]) * mesh_.face_delta[f];
-        pressure_coefficient_[f] = coefficient;
-        if (o < n_owned_) {
-            matrix_values_[idx(diag_value_[o])] += coefficient;
-            matrix_values_[idx(slot_value_[idx(mesh_.owner_slot[f])])] = -coefficient;
-        }
-        if (n < n_owned_) {
-            matrix_values_[idx(diag_value_[n])] += coefficient;
-            matrix_values_[idx(slot_value_[idx(mesh_.neighbour_slot[f])])] = -coefficient;
-        }
-    }
+}
+
+void FluidSolver::finishPressureMatrix() {
     const fields::BoundaryFaces& out = mesh_.patch[outlet];
     for (std::size_t i = 0; i < out.size(); ++i) {
         const auto o = idx(out.owner[i]);
@@ -483,10 +495,111 @@ void FluidSolver::assemblePressureMatrix() {
         extruded_->update(pressure_coefficient_, outlet_coefficient_);
 }
 
+template <bool new_flux_star, bool assemble>
+void FluidSolver::pressureSourceFaces() {
+    // Explicit parts of the face gradient, from the latest pressure: the non-orthogonal
+    // remainder, and the difference between the (εD)-weighted mean of the cell gradients, which
+    // HbyA carries to the face, and (εD)_f times their plain mean. Where εD jumps (a porous
+    // plug) the latter makes the face gradients average the cell gradients as the momentum
+    // balance does; where εD is smooth it vanishes. The right-hand side gathers
+    // −Σ_f (F* − explicit) per owned cell. The first pass also interpolates F* = (ε HbyA)_f·S,
+    // and the first of all writes the matrix's face coefficients, in the same loop.
+    // The faces come sorted by owner: its sums stay in registers while the owner repeats.
+    std::size_t current = n_owned_;
+    Real owner_rhs = 0, owner_diagonal = 0;
+    const auto flush = [&] {
+        if (current >= n_owned_)
+            return;
+        rhs_[current] += owner_rhs;
+        if constexpr (assemble)
+            matrix_values_[idx(diag_value_[current])] += owner_diagonal;
+    };
+    for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
+        const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
+        if (o != current) {
+            flush();
+            current = o;
+            owner_rhs = owner_diagonal = 0;
+        }
+        const Real w = mesh_.face_weight[f];
+        const Real owner_part = w * eps_[o] * rD_[o];
+        const Real neighbour_part = (1 - w) * eps_[n] * rD_[n];
+        const Real coefficient = owner_part + neighbour_part;
+        const Vec3 gradient = w * grad_p_[o] + (1 - w) * grad_p_[n];
+        const Vec3 weighted = owner_part * grad_p_[o] + neighbour_part * grad_p_[n];
+        const Real explicit_part = coefficient * mesh_.face_correction[f].dot(gradient) +
+                                   (weighted - coefficient * gradient).dot(mesh_.face_area[f]);
+        nonorth_flux_[f] = explicit_part;
+        if constexpr (new_flux_star)
+            flux_star_[f] =
+                (w * eps_[o] * hbya_[o] + (1 - w) * eps_[n] * hbya_[n]).dot(mesh_.face_area[f]);
+        const Real explicit_flux = flux_star_[f] - explicit_part;
+        if constexpr (assemble) {
+            const Real matrix_coefficient = coefficient * mesh_.face_delta[f];
+            pressure_coefficient_[f] = matrix_coefficient;
+            owner_diagonal += matrix_coefficient;
+            if (o < n_owned_)
+                matrix_values_[idx(slot_value_[idx(mesh_.owner_slot[f])])] = -matrix_coefficient;
+            if (n < n_owned_) {
+                matrix_values_[idx(diag_value_[n])] += matrix_coefficient;
+                matrix_values_[idx(slot_value_[idx(mesh_.neighbour_slot[f])])] =
+                    -matrix_coefficient;
+            }
+        }
+        owner_rhs -= explicit_flux;
+        if (n < n_owned_)
+            rhs_[n] += explicit_flux;
+    }
+    flush();
+}
+
+template <bool last>
+void FluidSolver::correctFluxFaces() {
+    // Conservative fluxes from the pressure just solved and, in the same face loop, the Gauss
+    // gradient of that pressure; the last corrector also sums each cell's mass balance and
+    // Σ|φ|/ε_f for the step's diagnostics.
+    // The faces come sorted by owner: its sums stay in registers while the owner repeats.
+    std::size_t current = n_owned_;
+    Real g0 = 0, g1 = 0, g2 = 0;
+    for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
+        const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
+        const Real flux =
+            flux_star_[f] - pressure_coefficient_[f] * (p_[n] - p_[o]) - nonorth_flux_[f];
+        flux_[f] = flux;
+        const Real w = mesh_.face_weight[f];
+        const Real p_f = w * p_[o] + (1 - w) * p_[n];
+        const Vec3& area = mesh_.face_area[f];
+        if (o != current) {
+            if (current < n_owned_)
+                grad_p_[current] += Vec3(g0, g1, g2);
+            current = o;
+            g0 = g1 = g2 = 0;
+        }
+        g0 += p_f * area[0];
+        g1 += p_f * area[1];
+        g2 += p_f * area[2];
+        if (n < n_owned_)
+            grad_p_[n] -= p_f * area;
+        if constexpr (last) {
+            const Real volume_flux = std::abs(flux) / (w * eps_[o] + (1 - w) * eps_[n]);
+            if (o < n_owned_) {
+                cell_imbalance_[o] += flux;
+                cell_outflow_[o] += volume_flux;
+            }
+            if (n < n_owned_) {
+                cell_imbalance_[n] -= flux;
+                cell_outflow_[n] += volume_flux;
+            }
+        }
+    }
+    if (current < n_owned_)
+        grad_p_[current] += Vec3(g0, g1, g2);
+}
+
 void FluidSolver::pressureCorrectors(StepReport& report) {
     pressure_gradient_current_ = false;
     double t0 = wallSeconds();
-    assemblePressureMatrix();
+    beginPressureMatrix();
     report.seconds_pressure_assembly += wallSeconds() - t0;
     const Real inv_dt = 1.0 / settings_.dt;
     const fields::BoundaryFaces& out = mesh_.patch[outlet];
@@ -500,36 +613,15 @@ void FluidSolver::pressureCorrectors(StepReport& report) {
         report.seconds_pressure_assembly += wallSeconds() - t0;
         for (int non_orth = 0; non_orth <= piso_.nonOrthCorrectors(); ++non_orth) {
             t0 = wallSeconds();
-            // Explicit parts of the face gradient, from the latest pressure: the
-            // non-orthogonal remainder, and the difference between the (εD)-weighted mean of
-            // the cell gradients, which HbyA carries to the face, and (εD)_f times their plain
-            // mean. Where εD jumps (a porous plug) the latter makes the face gradients average
-            // the cell gradients as the momentum balance does; where εD is smooth it vanishes.
-            // The right-hand side gathers −Σ_f (F* − explicit) − V ∂ε/∂t per owned cell. The
-            // first pass also interpolates F* = (ε HbyA)_f·S, in the same face loop.
-            const bool new_flux_star = non_orth == 0;
             for (std::size_t c = 0; c < n_owned_; ++c)
                 rhs_[c] = -mesh_.volume[c] * voidFractionRateOf(c, inv_dt);
-            for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
-                const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
-                const Real w = mesh_.face_weight[f];
-                const Real owner_part = w * eps_[o] * rD_[o];
-                const Real neighbour_part = (1 - w) * eps_[n] * rD_[n];
-                const Real coefficient = owner_part + neighbour_part;
-                const Vec3 gradient = w * grad_p_[o] + (1 - w) * grad_p_[n];
-                const Vec3 weighted = owner_part * grad_p_[o] + neighbour_part * grad_p_[n];
-                const Real explicit_part =
-                    coefficient * mesh_.face_correction[f].dot(gradient) +
-                    (weighted - coefficient * gradient).dot(mesh_.face_area[f]);
-                nonorth_flux_[f] = explicit_part;
-                if (new_flux_star)
-                    flux_star_[f] = (w * eps_[o] * hbya_[o] + (1 - w) * eps_[n] * hbya_[n])
-                                        .dot(mesh_.face_area[f]);
-                const Real explicit_flux = flux_star_[f] - explicit_part;
-                if (o < n_owned_)
-                    rhs_[o] -= explicit_flux;
-                if (n < n_owned_)
-                    rhs_[n] += explicit_flux;
+            if (non_orth > 0)
+                pressureSourceFaces<false, false>();
+            else if (corrector > 0)
+                pressureSourceFaces<true, false>();
+            else {
+                pressureSourceFaces<true, true>();
+                finishPressureMatrix();
             }
             const fields::BoundaryFaces& in = mesh_.patch[inlet];
             for (std::size_t i = 0; i < in.size(); ++i)
@@ -561,20 +653,15 @@ void FluidSolver::pressureCorrectors(StepReport& report) {
             report.seconds_correction += wallSeconds() - t0;
         }
         t0 = wallSeconds();
-        // Conservative fluxes from the pressure just solved and, in the same face loop, the
-        // Gauss gradient of that pressure; then the cell velocities.
         std::fill(grad_p_.begin(), grad_p_.begin() + static_cast<std::ptrdiff_t>(n_owned_),
                   Vec3::Zero());
-        for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
-            const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
-            flux_[f] =
-                flux_star_[f] - pressure_coefficient_[f] * (p_[n] - p_[o]) - nonorth_flux_[f];
-            const Real w = mesh_.face_weight[f];
-            const Vec3 contribution = (w * p_[o] + (1 - w) * p_[n]) * mesh_.face_area[f];
-            if (o < n_owned_)
-                grad_p_[o] += contribution;
-            if (n < n_owned_)
-                grad_p_[n] -= contribution;
+        if (corrector + 1 < piso_.correctors())
+            correctFluxFaces<false>();
+        else {
+            cell_outflow_.assign(n_owned_, 0.0);
+            for (std::size_t c = 0; c < n_owned_; ++c)
+                cell_imbalance_[c] = mesh_.volume[c] * voidFractionRateOf(c, inv_dt);
+            correctFluxFaces<true>();
         }
         for (std::size_t i = 0; i < out.size(); ++i) {
             const auto o = idx(out.owner[i]);
@@ -619,25 +706,9 @@ void FluidSolver::pressureFault(const linsolve::SolveReport& solve, int correcto
 }
 
 int FluidSolver::diagnostics(StepReport& report, int bad_here) {
-    const Real inv_dt = 1.0 / settings_.dt;
-    std::fill(cell_imbalance_.begin(), cell_imbalance_.end(), 0.0);
-    std::vector<Real>& outflow = scratch_; // Σ|φ| per cell for the Courant number
-    outflow.assign(n_owned_, 0.0);
-    for (std::size_t c = 0; c < n_owned_; ++c)
-        cell_imbalance_[c] = mesh_.volume[c] * voidFractionRateOf(c, inv_dt);
-    for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
-        const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
-        const Real w = mesh_.face_weight[f];
-        const Real volume_flux = std::abs(flux_[f]) / (w * eps_[o] + (1 - w) * eps_[n]);
-        if (o < n_owned_) {
-            cell_imbalance_[o] += flux_[f];
-            outflow[o] += volume_flux;
-        }
-        if (n < n_owned_) {
-            cell_imbalance_[n] -= flux_[f];
-            outflow[n] += volume_flux;
-        }
-    }
+    // The internal faces' part of each cell's balance and of Σ|φ|/ε (for the Courant number)
+    // was summed in the last corrector's face loop; the boundary faces' is added here.
+    std::vector<Real>& outflow = cell_outflow_;
     Real inflow = 0.0, inlet_pressure_area = 0.0;
     for (int p = 0; p < mesh::num_patches; ++p) {
         const fields::BoundaryFaces& faces = mesh_.patch[idx(p)];

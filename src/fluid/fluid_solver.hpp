@@ -157,7 +157,14 @@ private:
     void solveMomentumGaussSeidel(StepReport& report);
     void solveMomentumPetsc(StepReport& report);
     void computeHbyA();
-    void assemblePressureMatrix();
+    // The pressure matrix: rD and the cleared diagonals; the face coefficients are written in
+    // the first corrector's face loop; then the outlet's, PETSc's copy and the preconditioner.
+    void beginPressureMatrix();
+    void finishPressureMatrix();
+    template <bool new_flux_star, bool assemble>
+    void pressureSourceFaces();
+    template <bool last>
+    void correctFluxFaces();
     void pressureCorrectors(StepReport& report);
     // Fills the report's global figures; returns the number of ranks with a non-finite value.
     int diagnostics(StepReport& report, int bad_here);
@@ -185,9 +192,13 @@ private:
     std::vector<Real> grad_u_;                      // 9 per local cell, G[3i+j] = ∂_i u_j
     std::vector<Real> inverse_volume_;              // 1/V per owned cell: products, not divisions
     std::array<std::vector<Real>, 3> inverse_diag_; // 1/a_P per component, for the sweeps
-    fields::ScalarField rD_;                        // D = εV/a (local)
+    // Per owned row, the CSR slot of the cell a sweep relaxed just before it (the highest owned
+    // column below the row going forward, the lowest above it going back), or the row's end.
+    std::vector<std::int32_t> forward_latest_, backward_latest_;
+    fields::ScalarField rD_; // D = εV/a (local)
     fields::VectorField hbya_;
     std::vector<Real> cell_imbalance_;
+    std::vector<Real> cell_outflow_; // Σ|φ|/ε_f per owned cell, for the Courant number
 
     // face fields
     std::vector<Real> flux_;
@@ -205,7 +216,6 @@ private:
     std::vector<Real> off_;    // CSR slots of LocalMesh
     std::vector<Vec3> source_; // without the pressure gradient
     std::vector<Vec3> momentum_rhs_;
-    std::vector<Real> scratch_;
     std::vector<double> reduction_buffer_;
 
     // pressure system

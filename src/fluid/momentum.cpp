@@ -51,16 +51,31 @@ inline Real faceValue(Real phi_c, Real phi_d, Real phi_linear, Real lambda, cons
 
 template <ConvectionScheme scheme>
 void FluidSolver::assembleMomentumFaces() {
+    // The faces come sorted by owner: its sums stay in registers while the owner repeats.
+    std::size_t current = n_owned_;
+    Real owner_diagonal = 0, owner_source[3] = {0, 0, 0};
+    const auto flush = [&] {
+        if (current >= n_owned_)
+            return;
+        diag_[0][current] += owner_diagonal;
+        source_[current] += Vec3(owner_source[0], owner_source[1], owner_source[2]);
+    };
     for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
         const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
+        if (o != current) {
+            flush();
+            current = o;
+            owner_diagonal = owner_source[0] = owner_source[1] = owner_source[2] = 0;
+        }
         const Real w = mesh_.face_weight[f];
         const Real flux = flux_[f];
         const Real gamma = nu_ * (w * eps_[o] + (1 - w) * eps_[n]);
         const Real diffusion = gamma * mesh_.face_delta[f];
         const Real into_owner = std::max(-flux, 0.0), into_neighbour = std::max(flux, 0.0);
 
-        // Explicit face terms: higher-order convection, non-orthogonal and transpose diffusion.
-        Vec3 explicit_owner = Vec3::Zero(); // added to the owner's source, subtracted from N's
+        // Explicit face terms: higher-order convection, non-orthogonal and transpose diffusion,
+        // added to the owner's source and subtracted from the neighbour's.
+        Real explicit_owner[3];
         const Real* g_o = &grad_u_[9 * o];
         const Real* g_n = &grad_u_[9 * n];
         const Vec3& area = mesh_.face_area[f];
@@ -94,17 +109,19 @@ void FluidSolver::assembleMomentumFaces() {
         }
         if (o < n_owned_) {
             const Real diagonal = diffusion + into_owner;
-            diag_[0][o] += diagonal;
+            owner_diagonal += diagonal;
             off_[idx(mesh_.owner_slot[f])] = -diagonal;
-            source_[o] += explicit_owner;
+            for (int j = 0; j < 3; ++j)
+                owner_source[j] += explicit_owner[j];
         }
         if (n < n_owned_) {
             const Real diagonal = diffusion + into_neighbour;
             diag_[0][n] += diagonal;
             off_[idx(mesh_.neighbour_slot[f])] = -diagonal;
-            source_[n] -= explicit_owner;
+            source_[n] -= Vec3(explicit_owner[0], explicit_owner[1], explicit_owner[2]);
         }
     }
+    flush();
 }
 
 void FluidSolver::assembleMomentum() {
@@ -280,18 +297,37 @@ void FluidSolver::solveMomentumGaussSeidel(StepReport& report) {
                 inverse_diag_[idx(j)][c] = 1 / diag_[idx(j)][c];
         }
     while (!(done[0] && done[1] && done[2]) && sweeps < settings_.momentum_max_iterations) {
-        const auto relax = [&](std::size_t c) {
-            Vec3 sum = rhs[c];
-            for (auto k = mesh_.row_start[c]; k < mesh_.row_start[c + 1]; ++k)
-                sum -= off_[idx(k)] * u_[idx(mesh_.column[idx(k)])];
-            for (int j = 0; j < 3; ++j)
-                if (!done[idx(j)])
-                    u_[c][j] = sum[j] * inverse_diag_[idx(j)][c];
+        // The cell relaxed just before this one is summed last: its value was stored a moment
+        // ago, and every term summed after it would wait for that store. The sums are plain
+        // scalars, which stay in registers.
+        const auto relax = [&](std::size_t c, std::int32_t latest) {
+            Real s0 = rhs[c][0], s1 = rhs[c][1], s2 = rhs[c][2];
+            const auto term = [&](std::int32_t k) {
+                const Real a = off_[idx(k)];
+                const Vec3& v = u_[idx(mesh_.column[idx(k)])];
+                s0 -= a * v[0];
+                s1 -= a * v[1];
+                s2 -= a * v[2];
+            };
+            const std::int32_t end = mesh_.row_start[c + 1];
+            for (auto k = mesh_.row_start[c]; k < latest; ++k)
+                term(k);
+            for (auto k = latest + 1; k < end; ++k)
+                term(k);
+            if (latest < end)
+                term(latest);
+            Vec3& value = u_[c];
+            if (!done[0])
+                value[0] = s0 * inverse_diag_[0][c];
+            if (!done[1])
+                value[1] = s1 * inverse_diag_[1][c];
+            if (!done[2])
+                value[2] = s2 * inverse_diag_[2][c];
         };
         for (std::size_t c = 0; c < n_owned_; ++c)
-            relax(c);
+            relax(c, forward_latest_[c]);
         for (std::size_t c = n_owned_; c-- > 0;)
-            relax(c);
+            relax(c, backward_latest_[c]);
         fields::exchange(mesh_, u_);
         ++sweeps;
         for (int j = 0; j < 3; ++j)
