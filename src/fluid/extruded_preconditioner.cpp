@@ -98,6 +98,9 @@ ExtrudedPreconditioner::ExtrudedPreconditioner(const fields::LocalMesh& mesh, bo
         const std::size_t q = sectionOf(static_cast<LocalIndex>(l));
         position_[l] = q + cpl_ * (layer - static_cast<std::size_t>(first_layer_));
     }
+    layer_ordered_ = true;
+    for (std::size_t l = 0; l < owned; ++l)
+        layer_ordered_ = layer_ordered_ && position_[l] == l;
     // The cross-section from the replicated mesh's first layer, the same on every rank to the
     // bit: the modes of a symmetric cross-section come in degenerate pairs, whose basis would
     // otherwise differ between ranks with the round-off.
@@ -284,14 +287,25 @@ void ExtrudedPreconditioner::update(std::span<const Real> face_coefficient,
     TUBEBED_ASSERT(available_ && face_coefficient.size() == lateral_layer_.size());
     const auto L = static_cast<std::size_t>(layers_);
     // Per face its bin (no branch): a layer's lateral sum, a pair's axial one, or a last bin
-    // for the faces counted on the other rank, dropped before the reduction.
-    std::vector<double>& sums = layer_sums_;
-    sums.assign(2 * L + 1, 0.0);
-    for (std::size_t f = 0; f < face_coefficient.size(); ++f)
-        sums[idx(face_bin_[f])] += face_coefficient[f];
+    // for the faces counted on the other rank, dropped before the reduction. Four partial sums
+    // per bin, taken by turns: consecutive faces share bins, and one sum would chain every
+    // addition to the store before it.
+    constexpr std::size_t ways = 4;
+    const std::size_t bins = 2 * L + 1;
+    std::vector<double>& partial = layer_sums_;
+    partial.assign(ways * bins, 0.0);
+    const std::size_t faces = face_coefficient.size();
+    std::size_t f = 0;
+    for (; f + ways <= faces; f += ways)
+        for (std::size_t w = 0; w < ways; ++w)
+            partial[w * bins + idx(face_bin_[f + w])] += face_coefficient[f + w];
+    for (; f < faces; ++f)
+        partial[idx(face_bin_[f])] += face_coefficient[f];
+    std::vector<double> sums(2 * L, 0.0);
+    for (std::size_t b = 0; b < 2 * L; ++b)
+        sums[b] = (partial[b] + partial[bins + b]) + (partial[2 * bins + b] + partial[3 * bins + b]);
     for (const Real c : outlet_coefficient)
         sums[2 * L - 1] += c;
-    sums.pop_back();
     mesh_->comm().sumInPlace(sums);
     // Per layer k: the lateral mean c_k h_k (times A_xy per unit height); per pair: the axial
     // mean c times g / area; the outlet's the same on the top layer.
@@ -333,16 +347,21 @@ void ExtrudedPreconditioner::apply(std::span<const double> r, std::span<double> 
     TUBEBED_ASSERT(available_ && r.size() == position_.size() && z.size() == position_.size());
     const auto n = static_cast<int>(cpl_);
     const int columns = my_layers_;
-    for (std::size_t l = 0; l < r.size(); ++l)
-        block_[position_[l]] = r[l];
+    // Cells in layer order: where the local order is that already (slabs numbered so), no copy.
+    const double* cells = r.data();
+    if (!layer_ordered_) {
+        for (std::size_t l = 0; l < r.size(); ++l)
+            block_[position_[l]] = r[l];
+        cells = block_.data();
+    }
     // Into the modes: Vᵀ R, one column per layer of this rank.
     const bool alone = counts_.size() == 1;
     double* modal = alone ? gathered_.data() : modal_.data();
     if (!turn_) {
         cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, n, columns, n, 1.0, modes_.data(), n,
-                    block_.data(), n, 0.0, modal, n);
+                    cells, n, 0.0, modal, n);
     } else {
-        turn_->toSymmetry(block_.data(), symmetric_.data(), columns, inverse_root_.data());
+        turn_->toSymmetry(cells, symmetric_.data(), columns, inverse_root_.data());
         for (std::size_t k = 0; k < block_modes_.size(); ++k) {
             const mesh::QuarterTurn::Block& b = turn_->blocks()[k];
             cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, b.size, columns, b.size, 1.0,
@@ -374,9 +393,10 @@ void ExtrudedPreconditioner::apply(std::span<const double> r, std::span<double> 
     }
     // Back to the cells of this rank's layers: V Ẑ.
     const double* mine = g + cpl_ * static_cast<std::size_t>(first_layer_);
+    double* out = layer_ordered_ ? z.data() : block_.data();
     if (!turn_) {
         cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, n, columns, n, 1.0, modes_.data(), n,
-                    mine, n, 0.0, block_.data(), n);
+                    mine, n, 0.0, out, n);
     } else {
         for (std::size_t k = 0; k < block_modes_.size(); ++k) {
             const mesh::QuarterTurn::Block& b = turn_->blocks()[k];
@@ -384,10 +404,11 @@ void ExtrudedPreconditioner::apply(std::span<const double> r, std::span<double> 
                         block_modes_[k].data(), b.size, mine + b.offset, n, 0.0,
                         symmetric_.data() + b.offset, n);
         }
-        turn_->fromSymmetry(symmetric_.data(), block_.data(), columns, inverse_root_.data());
+        turn_->fromSymmetry(symmetric_.data(), out, columns, inverse_root_.data());
     }
-    for (std::size_t l = 0; l < z.size(); ++l)
-        z[l] = block_[position_[l]];
+    if (!layer_ordered_)
+        for (std::size_t l = 0; l < z.size(); ++l)
+            z[l] = block_[position_[l]];
 }
 
 } // namespace tubebed::fluid

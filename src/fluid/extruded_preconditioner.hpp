@@ -74,6 +74,7 @@ private:
     std::size_t cpl_ = 0;
     int layers_ = 0, first_layer_ = 0, my_layers_ = 0;
     std::vector<std::size_t> position_; // per owned cell: in-layer index + cpl · (layer − first)
+    bool layer_ordered_ = false;        // position_ is the identity
     std::vector<Real> height_;          // per layer
     std::vector<Real> axial_factor_;    // per layer pair (k, k+1): g_f / area
     Real outlet_factor_ = 0;            // outlet g_f / area
