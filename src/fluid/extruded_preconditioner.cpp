@@ -29,8 +29,9 @@ void ExtrudedPreconditioner::fail(const std::string& why) {
         reason_ = why;
 }
 
-ExtrudedPreconditioner::ExtrudedPreconditioner(const fields::LocalMesh& mesh, bool use_symmetry)
-    : mesh_(&mesh) {
+ExtrudedPreconditioner::ExtrudedPreconditioner(const fields::LocalMesh& mesh, bool use_symmetry,
+                                               bool single_precision)
+    : mesh_(&mesh), single_precision_(single_precision) {
     const mesh::Mesh& global = mesh.mesh();
     const parallel::Communicator& comm = mesh.comm();
     cpl_ = static_cast<std::size_t>(global.cellsPerLayer());
@@ -237,6 +238,20 @@ ExtrudedPreconditioner::ExtrudedPreconditioner(const fields::LocalMesh& mesh, bo
     gathered_.assign(cpl_ * L, 0.0);
     if (turn_)
         symmetric_.assign(block_.size(), 0.0);
+    // The dense products in single precision, half the time of double's. The operator is an
+    // approximation of A⁻¹ (the layer means) by far more than float's 6e-8; CG's residual and
+    // its test stay A's own, in double, so a solve's accuracy does not depend on it (the
+    // solver's tests converge to 1e-12 with it).
+    if (single_precision_) {
+        if (turn_)
+            for (std::size_t b = 0; b < block_modes_.size(); ++b)
+                single_modes_[b].assign(block_modes_[b].data(),
+                                        block_modes_[b].data() + block_modes_[b].size());
+        else
+            single_modes_[0].assign(modes_.data(), modes_.data() + modes_.size());
+        single_in_.assign(block_.size(), 0.0f);
+        single_out_.assign(block_.size(), 0.0f);
+    }
     available_ = true;
 }
 
@@ -303,7 +318,8 @@ void ExtrudedPreconditioner::update(std::span<const Real> face_coefficient,
         partial[idx(face_bin_[f])] += face_coefficient[f];
     std::vector<double> sums(2 * L, 0.0);
     for (std::size_t b = 0; b < 2 * L; ++b)
-        sums[b] = (partial[b] + partial[bins + b]) + (partial[2 * bins + b] + partial[3 * bins + b]);
+        sums[b] =
+            (partial[b] + partial[bins + b]) + (partial[2 * bins + b] + partial[3 * bins + b]);
     for (const Real c : outlet_coefficient)
         sums[2 * L - 1] += c;
     mesh_->comm().sumInPlace(sums);
@@ -343,9 +359,39 @@ void ExtrudedPreconditioner::update(std::span<const Real> face_coefficient,
     axial_coupling_ = std::move(axial);
 }
 
+void ExtrudedPreconditioner::blockProducts(bool into_modes, const double* in, double* out,
+                                           int columns) const {
+    // Per block (one when dense): out = Wᵀ in into the modes, W in back; n × columns, by column.
+    const auto n = static_cast<int>(cpl_);
+    const std::size_t values = cpl_ * static_cast<std::size_t>(columns);
+    const CBLAS_TRANSPOSE order = into_modes ? CblasTrans : CblasNoTrans;
+    const std::size_t blocks = turn_ ? block_modes_.size() : 1;
+    const auto block = [&](std::size_t k) {
+        return turn_ ? std::pair{turn_->blocks()[k].size, turn_->blocks()[k].offset}
+                     : std::pair{n, 0};
+    };
+    if (single_precision_) {
+        std::copy(in, in + values, single_in_.begin());
+        for (std::size_t k = 0; k < blocks; ++k) {
+            const auto [size, offset] = block(k);
+            cblas_sgemm(CblasColMajor, order, CblasNoTrans, size, columns, size, 1.0f,
+                        single_modes_[k].data(), size, single_in_.data() + offset, n, 0.0f,
+                        single_out_.data() + offset, n);
+        }
+        std::copy(single_out_.begin(), single_out_.begin() + static_cast<std::ptrdiff_t>(values),
+                  out);
+        return;
+    }
+    for (std::size_t k = 0; k < blocks; ++k) {
+        const auto [size, offset] = block(k);
+        const double* modes = turn_ ? block_modes_[k].data() : modes_.data();
+        cblas_dgemm(CblasColMajor, order, CblasNoTrans, size, columns, size, 1.0, modes, size,
+                    in + offset, n, 0.0, out + offset, n);
+    }
+}
+
 void ExtrudedPreconditioner::apply(std::span<const double> r, std::span<double> z) const {
     TUBEBED_ASSERT(available_ && r.size() == position_.size() && z.size() == position_.size());
-    const auto n = static_cast<int>(cpl_);
     const int columns = my_layers_;
     // Cells in layer order: where the local order is that already (slabs numbered so), no copy.
     const double* cells = r.data();
@@ -357,17 +403,11 @@ void ExtrudedPreconditioner::apply(std::span<const double> r, std::span<double> 
     // Into the modes: Vᵀ R, one column per layer of this rank.
     const bool alone = counts_.size() == 1;
     double* modal = alone ? gathered_.data() : modal_.data();
-    if (!turn_) {
-        cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, n, columns, n, 1.0, modes_.data(), n,
-                    cells, n, 0.0, modal, n);
-    } else {
+    if (turn_) {
         turn_->toSymmetry(cells, symmetric_.data(), columns, inverse_root_.data());
-        for (std::size_t k = 0; k < block_modes_.size(); ++k) {
-            const mesh::QuarterTurn::Block& b = turn_->blocks()[k];
-            cblas_dgemm(CblasColMajor, CblasTrans, CblasNoTrans, b.size, columns, b.size, 1.0,
-                        block_modes_[k].data(), b.size, symmetric_.data() + b.offset, n, 0.0,
-                        modal + b.offset, n);
-        }
+        blockProducts(true, symmetric_.data(), modal, columns);
+    } else {
+        blockProducts(true, cells, modal, columns);
     }
     if (!alone)
         mesh_->comm().allgatherv(modal_, gathered_, counts_, displacements_);
@@ -394,17 +434,11 @@ void ExtrudedPreconditioner::apply(std::span<const double> r, std::span<double> 
     // Back to the cells of this rank's layers: V Ẑ.
     const double* mine = g + cpl_ * static_cast<std::size_t>(first_layer_);
     double* out = layer_ordered_ ? z.data() : block_.data();
-    if (!turn_) {
-        cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, n, columns, n, 1.0, modes_.data(), n,
-                    mine, n, 0.0, out, n);
-    } else {
-        for (std::size_t k = 0; k < block_modes_.size(); ++k) {
-            const mesh::QuarterTurn::Block& b = turn_->blocks()[k];
-            cblas_dgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, b.size, columns, b.size, 1.0,
-                        block_modes_[k].data(), b.size, mine + b.offset, n, 0.0,
-                        symmetric_.data() + b.offset, n);
-        }
+    if (turn_) {
+        blockProducts(false, mine, symmetric_.data(), columns);
         turn_->fromSymmetry(symmetric_.data(), out, columns, inverse_root_.data());
+    } else {
+        blockProducts(false, mine, out, columns);
     }
     if (!layer_ordered_)
         for (std::size_t l = 0; l < z.size(); ++l)

@@ -41,8 +41,11 @@ namespace tubebed::fluid {
 class ExtrudedPreconditioner {
 public:
     // Collective: every rank learns whether all can use it. use_symmetry = false keeps the
-    // dense cross-section products even where the quarter-turn symmetry would split them.
-    explicit ExtrudedPreconditioner(const fields::LocalMesh& mesh, bool use_symmetry = true);
+    // dense cross-section products even where the quarter-turn symmetry would split them;
+    // single_precision = false runs those products in double (the exact inverse to round-off,
+    // for tests), instead of float (half the time; see the constructor).
+    explicit ExtrudedPreconditioner(const fields::LocalMesh& mesh, bool use_symmetry = true,
+                                    bool single_precision = true);
 
     bool available() const { return available_; }
     // Why not, when not available.
@@ -64,6 +67,7 @@ public:
 
 private:
     void fail(const std::string& why);
+    void blockProducts(bool into_modes, const double* in, double* out, int columns) const;
     // The quarter-turn blocks of S = M^{-1/2} A_xy M^{-1/2}, or false (then the dense modes).
     bool splitBySymmetry(const mesh::Mesh& global, const Eigen::VectorXd& inverse_root,
                          const Eigen::MatrixXd& s);
@@ -98,6 +102,9 @@ private:
     std::vector<Real> axial_coupling_; // per layer pair: the mean axial coefficient c g / area
     std::vector<int> counts_, displacements_; // of the gathered modal blocks, per rank
     mutable std::vector<Real> block_, modal_, gathered_, symmetric_;
+    bool single_precision_ = true;
+    std::array<std::vector<float>, 3> single_modes_; // the modes (per block) in single precision
+    mutable std::vector<float> single_in_, single_out_;
 };
 
 } // namespace tubebed::fluid

@@ -146,6 +146,16 @@ FluidSolver::FluidSolver(const fields::LocalMesh& mesh, const FluidSettings& set
         pattern_start_[r + 1] = static_cast<std::int32_t>(pattern_columns_.size());
     }
     matrix_values_.assign(pattern_columns_.size(), 0.0);
+    face_values_.resize(mesh.numFaces());
+    for (std::size_t f = 0; f < mesh.numFaces(); ++f) {
+        FaceValues& at = face_values_[f];
+        if (idx(mesh.face_owner[f]) < n_owned_)
+            at.owner_off = slot_value_[idx(mesh.owner_slot[f])];
+        if (idx(mesh.face_neighbour[f]) < n_owned_) {
+            at.neighbour_off = slot_value_[idx(mesh.neighbour_slot[f])];
+            at.neighbour_diagonal = diag_value_[idx(mesh.face_neighbour[f])];
+        }
+    }
     rhs_.assign(n_owned_, 0.0);
     solution_.assign(n_owned_, 0.0);
     if (settings_.pressure_preconditioner != PressurePreconditioner::petsc) {
@@ -383,15 +393,26 @@ void FluidSolver::velocityGradient() {
         for (std::size_t k = 0; k < 9; ++k)
             g[k] -= product[k];
     };
+    // The faces come sorted by owner: its sums stay in registers while the owner repeats.
+    std::size_t current = n_owned_;
+    std::array<Real, 9> owner_sum{};
     for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
         const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
+        if (o != current) {
+            if (current < n_owned_)
+                add(current, owner_sum);
+            current = o;
+            owner_sum.fill(0.0);
+        }
         const Real w = mesh_.face_weight[f];
         const std::array<Real, 9> product = outer(mesh_.face_area[f], w * u_[o] + (1 - w) * u_[n]);
-        if (o < n_owned_)
-            add(o, product);
+        for (std::size_t k = 0; k < 9; ++k)
+            owner_sum[k] += product[k];
         if (n < n_owned_)
             subtract(n, product);
     }
+    if (current < n_owned_)
+        add(current, owner_sum);
     for (int p = 0; p < mesh::num_patches; ++p) {
         const fields::BoundaryFaces& faces = mesh_.patch[idx(p)];
         for (std::size_t i = 0; i < faces.size(); ++i) {
@@ -538,12 +559,12 @@ void FluidSolver::pressureSourceFaces() {
             const Real matrix_coefficient = coefficient * mesh_.face_delta[f];
             pressure_coefficient_[f] = matrix_coefficient;
             owner_diagonal += matrix_coefficient;
+            const FaceValues& at = face_values_[f];
             if (o < n_owned_)
-                matrix_values_[idx(slot_value_[idx(mesh_.owner_slot[f])])] = -matrix_coefficient;
+                matrix_values_[idx(at.owner_off)] = -matrix_coefficient;
             if (n < n_owned_) {
-                matrix_values_[idx(diag_value_[n])] += matrix_coefficient;
-                matrix_values_[idx(slot_value_[idx(mesh_.neighbour_slot[f])])] =
-                    -matrix_coefficient;
+                matrix_values_[idx(at.neighbour_diagonal)] += matrix_coefficient;
+                matrix_values_[idx(at.neighbour_off)] = -matrix_coefficient;
             }
         }
         owner_rhs -= explicit_flux;
@@ -557,7 +578,7 @@ template <bool last>
 void FluidSolver::correctFluxFaces() {
     // Conservative fluxes from the pressure just solved and, in the same face loop, the Gauss
     // gradient of that pressure; the last corrector also sums each cell's mass balance and
-    // Σ|φ|/ε_f for the step's diagnostics.
+    // Σ|φ| for the step's diagnostics.
     // The faces come sorted by owner: its sums stay in registers while the owner repeats.
     std::size_t current = n_owned_;
     Real g0 = 0, g1 = 0, g2 = 0;
@@ -581,14 +602,14 @@ void FluidSolver::correctFluxFaces() {
         if (n < n_owned_)
             grad_p_[n] -= p_f * area;
         if constexpr (last) {
-            const Real volume_flux = std::abs(flux) / (w * eps_[o] + (1 - w) * eps_[n]);
+            const Real magnitude = std::abs(flux);
             if (o < n_owned_) {
                 cell_imbalance_[o] += flux;
-                cell_outflow_[o] += volume_flux;
+                cell_outflow_[o] += magnitude;
             }
             if (n < n_owned_) {
                 cell_imbalance_[n] -= flux;
-                cell_outflow_[n] += volume_flux;
+                cell_outflow_[n] += magnitude;
             }
         }
     }
@@ -706,8 +727,9 @@ void FluidSolver::pressureFault(const linsolve::SolveReport& solve, int correcto
 }
 
 int FluidSolver::diagnostics(StepReport& report, int bad_here) {
-    // The internal faces' part of each cell's balance and of Σ|φ|/ε (for the Courant number)
-    // was summed in the last corrector's face loop; the boundary faces' is added here.
+    // The internal faces' part of each cell's balance and of Σ|φ| (for the Courant number,
+    // 0.5 Δt Σ|φ| / (ε V) with the cell's ε) was summed in the last corrector's face loop; the
+    // boundary faces' is added here.
     std::vector<Real>& outflow = cell_outflow_;
     Real inflow = 0.0, inlet_pressure_area = 0.0;
     for (int p = 0; p < mesh::num_patches; ++p) {
@@ -716,7 +738,7 @@ int FluidSolver::diagnostics(StepReport& report, int bad_here) {
             const auto o = idx(faces.owner[i]);
             const Real flux = boundary_flux_[idx(p)][i];
             cell_imbalance_[o] += flux;
-            outflow[o] += std::abs(flux) / eps_[o];
+            outflow[o] += std::abs(flux);
             if (p == inlet) {
                 inflow -= flux;
                 inlet_pressure_area += settings_.density * p_[o] * faces.area[i].norm();
@@ -727,7 +749,7 @@ int FluidSolver::diagnostics(StepReport& report, int bad_here) {
     for (std::size_t c = 0; c < n_owned_; ++c) {
         local_sum += cell_imbalance_[c];
         local_max = std::max(local_max, std::abs(cell_imbalance_[c]));
-        courant = std::max(courant, 0.5 * outflow[c] * settings_.dt / mesh_.volume[c]);
+        courant = std::max(courant, 0.5 * outflow[c] * settings_.dt / (eps_[c] * mesh_.volume[c]));
     }
     // One reduction for everything: three sums, the bad-rank count, and each rank's two
     // maxima in its own slots (a max through a sum; the rank counts here are small).

@@ -198,7 +198,7 @@ private:
     fields::ScalarField rD_; // D = εV/a (local)
     fields::VectorField hbya_;
     std::vector<Real> cell_imbalance_;
-    std::vector<Real> cell_outflow_; // Σ|φ|/ε_f per owned cell, for the Courant number
+    std::vector<Real> cell_outflow_; // Σ|φ| per owned cell, for the Courant number
 
     // face fields
     std::vector<Real> flux_;
@@ -224,6 +224,11 @@ private:
     std::vector<std::int32_t> slot_value_; // CSR slot → value index
     std::vector<std::int32_t> diag_value_; // owned row → value index of its diagonal
     std::vector<double> matrix_values_;
+    // Per face, the value indices its coefficient goes to (−1 where that side is not owned).
+    struct FaceValues {
+        std::int32_t owner_off = -1, neighbour_off = -1, neighbour_diagonal = -1;
+    };
+    std::vector<FaceValues> face_values_;
     std::vector<double> rhs_, solution_;
     std::unique_ptr<linsolve::SparseSolver> pressure_solver_;
     // The extruded preconditioner when the pressure solve uses it (null otherwise).

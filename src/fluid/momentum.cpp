@@ -290,12 +290,17 @@ void FluidSolver::solveMomentumGaussSeidel(StepReport& report) {
     for (int j = 0; j < 3; ++j)
         done[idx(j)] = converged(j);
     int sweeps = 0;
+    // 1/a_P per component; without the slip wall the three diagonals are one.
+    const int distinct_diagonals = settings_.slip_wall ? 3 : 1;
     if (!(done[0] && done[1] && done[2]))
-        for (int j = 0; j < 3; ++j) {
+        for (int j = 0; j < distinct_diagonals; ++j) {
             inverse_diag_[idx(j)].resize(n_owned_);
             for (std::size_t c = 0; c < n_owned_; ++c)
                 inverse_diag_[idx(j)][c] = 1 / diag_[idx(j)][c];
         }
+    const Real* inverse[3] = {inverse_diag_[0].data(),
+                              inverse_diag_[distinct_diagonals > 1 ? 1 : 0].data(),
+                              inverse_diag_[distinct_diagonals > 1 ? 2 : 0].data()};
     while (!(done[0] && done[1] && done[2]) && sweeps < settings_.momentum_max_iterations) {
         // The cell relaxed just before this one is summed last: its value was stored a moment
         // ago, and every term summed after it would wait for that store. The sums are plain
@@ -318,11 +323,11 @@ void FluidSolver::solveMomentumGaussSeidel(StepReport& report) {
                 term(latest);
             Vec3& value = u_[c];
             if (!done[0])
-                value[0] = s0 * inverse_diag_[0][c];
+                value[0] = s0 * inverse[0][c];
             if (!done[1])
-                value[1] = s1 * inverse_diag_[1][c];
+                value[1] = s1 * inverse[1][c];
             if (!done[2])
-                value[2] = s2 * inverse_diag_[2][c];
+                value[2] = s2 * inverse[2][c];
         };
         for (std::size_t c = 0; c < n_owned_; ++c)
             relax(c, forward_latest_[c]);

@@ -66,9 +66,10 @@ void coefficients(const fluidcase::FluidCase& c, bool within_layer, std::vector<
 
 // max |apply(A x) − x| / max |x| over the ranks, x random (the same global field on any
 // partition).
-Real inverseError(const fluidcase::FluidCase& c, bool within_layer, bool use_symmetry = true) {
+Real inverseError(const fluidcase::FluidCase& c, bool within_layer, bool use_symmetry = true,
+                  bool single_precision = false) {
     const fields::LocalMesh& local = *c.local;
-    fluid::ExtrudedPreconditioner preconditioner(local, use_symmetry);
+    fluid::ExtrudedPreconditioner preconditioner(local, use_symmetry, single_precision);
     EXPECT_TRUE(preconditioner.available()) << preconditioner.reason();
     if (!preconditioner.available())
         return 1.0;
@@ -107,6 +108,26 @@ TEST(ExtrudedPreconditioner, InvertsTheLayerAveragedLaplacianOnSlabs) {
     EXPECT_LT(inverseError(c, false, false), 1e-9);
 }
 
+// The solver's products in single precision: each is float's unit round-off (6e-8) times the
+// terms of a product and the modes' scalings, measured at 3e-6 (split) and 1.4e-6 (dense) here.
+// 1e-4 leaves 30 times that and is still 10 times below the 1e-3 that coefficients varying
+// within a layer are asserted to give above, which no rounding can. The solves' accuracy is
+// CG's residual test, in double: GivesGamgsSolutionInFewerIterations converges to 1e-12 on it.
+TEST(ExtrudedPreconditioner, InvertsToSinglePrecisionInTheSolver) {
+    const parallel::Communicator comm;
+    fluid::FluidSettings settings;
+    settings.pressure_preconditioner = fluid::PressurePreconditioner::petsc;
+    const fluidcase::FluidCase c(smallTube(), settings, comm, fluidcase::Partitioner::slabs);
+    for (const bool use_symmetry : {true, false}) {
+        const Real error = inverseError(c, false, use_symmetry, true);
+        EXPECT_LT(error, 1e-4) << (use_symmetry ? "split" : "dense");
+        EXPECT_GT(error, 1e-9) << "single precision was not used";
+        if (comm.rank() == 0)
+            std::printf("single-precision inverse error (%s): %.2e\n",
+                        use_symmetry ? "split" : "dense", error);
+    }
+}
+
 // The O-grid's quarter-turn symmetry splits the cross-section into blocks of n/4, n/4 and n/2
 // (its 16 core cells and 3 × 16 ring cells form 16 orbits of four); the split operator is the
 // dense one in other coordinates, so both give the same z to round-off (1e-12 of max |z|, the
@@ -117,7 +138,7 @@ TEST(ExtrudedPreconditioner, SplitsTheOGridByItsQuarterTurn) {
     settings.pressure_preconditioner = fluid::PressurePreconditioner::petsc;
     const fluidcase::FluidCase c(smallTube(), settings, comm, fluidcase::Partitioner::slabs);
     const fields::LocalMesh& local = *c.local;
-    fluid::ExtrudedPreconditioner split(local), dense(local, false);
+    fluid::ExtrudedPreconditioner split(local, true, false), dense(local, false, false);
     ASSERT_TRUE(split.available()) << split.reason();
     const int n = split.cellsPerLayer();
     EXPECT_EQ(split.blockSizes(), (std::vector<int>{n / 4, n / 4, n / 2}));
