@@ -74,7 +74,9 @@ FluidSolver::FluidSolver(const fields::LocalMesh& mesh, const FluidSettings& set
     for (std::size_t c = 0; c < n_owned_; ++c)
         inverse_volume_[c] = 1 / mesh.volume[c];
     rD_.assign(n_local_, 0.0);
+    eps_rD_.assign(n_local_, 0.0);
     hbya_.assign(n_local_, Vec3::Zero());
+    eps_hbya_.assign(n_local_, Vec3::Zero());
     cell_imbalance_.assign(n_owned_, 0.0);
 
     const std::size_t faces = mesh.numFaces();
@@ -157,7 +159,6 @@ FluidSolver::FluidSolver(const fields::LocalMesh& mesh, const FluidSettings& set
         }
     }
     rhs_.assign(n_owned_, 0.0);
-    solution_.assign(n_owned_, 0.0);
     if (settings_.pressure_preconditioner != PressurePreconditioner::petsc) {
         extruded_ = std::make_unique<ExtrudedPreconditioner>(mesh);
         if (!extruded_->available()) {
@@ -473,6 +474,7 @@ StepReport FluidSolver::step() {
 }
 
 void FluidSolver::computeHbyA() {
+    const Real *d0 = diagonal(0), *d1 = diagonal(1), *d2 = diagonal(2);
     // HbyA = (b − Σ_N a_N u_N + (ā − a_c) u_c) / ā, ā the mean of the component diagonals.
     for (std::size_t c = 0; c < n_owned_; ++c) {
         // Scalar sums (registers) rather than an Eigen vector, which GCC keeps on the stack.
@@ -486,17 +488,22 @@ void FluidSolver::computeHbyA() {
         }
         const Real a = diag_mean_[c];
         const Real inverse = 1 / a;
-        hbya_[c] = Vec3((h0 + (a - diag_[0][c]) * u_[c][0]) * inverse,
-                        (h1 + (a - diag_[1][c]) * u_[c][1]) * inverse,
-                        (h2 + (a - diag_[2][c]) * u_[c][2]) * inverse);
+        hbya_[c] =
+            Vec3((h0 + (a - d0[c]) * u_[c][0]) * inverse, (h1 + (a - d1[c]) * u_[c][1]) * inverse,
+                 (h2 + (a - d2[c]) * u_[c][2]) * inverse);
+        eps_hbya_[c] = eps_[c] * hbya_[c];
     }
     fields::exchange(mesh_, hbya_);
+    for (std::size_t c = n_owned_; c < n_local_; ++c)
+        eps_hbya_[c] = eps_[c] * hbya_[c];
 }
 
 void FluidSolver::beginPressureMatrix() {
     for (std::size_t c = 0; c < n_owned_; ++c)
         rD_[c] = eps_[c] * mesh_.volume[c] / diag_mean_[c];
     fields::exchange(mesh_, rD_);
+    for (std::size_t c = 0; c < n_local_; ++c)
+        eps_rD_[c] = eps_[c] * rD_[c];
     // Every off-diagonal slot belongs to one face, which writes it (in the first corrector's
     // face loop); the diagonals accumulate.
     for (std::size_t r = 0; r < n_owned_; ++r)
@@ -507,7 +514,7 @@ void FluidSolver::finishPressureMatrix() {
     const fields::BoundaryFaces& out = mesh_.patch[outlet];
     for (std::size_t i = 0; i < out.size(); ++i) {
         const auto o = idx(out.owner[i]);
-        const Real coefficient = eps_[o] * rD_[o] * out.delta[i];
+        const Real coefficient = eps_rD_[o] * out.delta[i];
         outlet_coefficient_[i] = coefficient;
         matrix_values_[idx(diag_value_[o])] += coefficient;
     }
@@ -543,17 +550,21 @@ void FluidSolver::pressureSourceFaces() {
             owner_rhs = owner_diagonal = 0;
         }
         const Real w = mesh_.face_weight[f];
-        const Real owner_part = w * eps_[o] * rD_[o];
-        const Real neighbour_part = (1 - w) * eps_[n] * rD_[n];
+        const Real owner_part = w * eps_rD_[o];
+        const Real neighbour_part = (1 - w) * eps_rD_[n];
         const Real coefficient = owner_part + neighbour_part;
-        const Vec3 gradient = w * grad_p_[o] + (1 - w) * grad_p_[n];
-        const Vec3 weighted = owner_part * grad_p_[o] + neighbour_part * grad_p_[n];
-        const Real explicit_part = coefficient * mesh_.face_correction[f].dot(gradient) +
-                                   (weighted - coefficient * gradient).dot(mesh_.face_area[f]);
+        const Vec3& g_o = grad_p_[o];
+        const Vec3& g_n = grad_p_[n];
+        const Vec3 gradient = w * g_o + (1 - w) * g_n;
+        // (a g_O + b g_N) − (a + b)(w g_O + (1 − w) g_N) = (a (1 − w) − b w)(g_O − g_N), with a
+        // and b the owner's and neighbour's parts.
+        const Real jump = owner_part * (1 - w) - neighbour_part * w;
+        const Vec3& area = mesh_.face_area[f];
+        const Real explicit_part =
+            coefficient * mesh_.face_correction[f].dot(gradient) + jump * (g_o - g_n).dot(area);
         nonorth_flux_[f] = explicit_part;
         if constexpr (new_flux_star)
-            flux_star_[f] =
-                (w * eps_[o] * hbya_[o] + (1 - w) * eps_[n] * hbya_[n]).dot(mesh_.face_area[f]);
+            flux_star_[f] = (w * eps_hbya_[o] + (1 - w) * eps_hbya_[n]).dot(area);
         const Real explicit_flux = flux_star_[f] - explicit_part;
         if constexpr (assemble) {
             const Real matrix_coefficient = coefficient * mesh_.face_delta[f];
@@ -629,7 +640,7 @@ void FluidSolver::pressureCorrectors(StepReport& report) {
         computeHbyA();
         for (std::size_t i = 0; i < out.size(); ++i) {
             const auto o = idx(out.owner[i]);
-            outlet_flux_star_[i] = eps_[o] * hbya_[o].dot(out.area[i]);
+            outlet_flux_star_[i] = eps_hbya_[o].dot(out.area[i]);
         }
         report.seconds_pressure_assembly += wallSeconds() - t0;
         for (int non_orth = 0; non_orth <= piso_.nonOrthCorrectors(); ++non_orth) {
@@ -649,8 +660,6 @@ void FluidSolver::pressureCorrectors(StepReport& report) {
                 rhs_[idx(in.owner[i])] -= boundary_flux_[inlet][i];
             for (std::size_t i = 0; i < out.size(); ++i)
                 rhs_[idx(out.owner[i])] -= outlet_flux_star_[i];
-            std::copy(p_.begin(), p_.begin() + static_cast<std::ptrdiff_t>(n_owned_),
-                      solution_.begin());
             report.seconds_pressure_assembly += wallSeconds() - t0;
 
             t0 = wallSeconds();
@@ -661,13 +670,12 @@ void FluidSolver::pressureCorrectors(StepReport& report) {
                                       : settings_.pressure_relative_tolerance;
             tolerances.max_iterations = settings_.pressure_max_iterations;
             const linsolve::SolveReport solve =
-                pressure_solver_->solve(rhs_, solution_, tolerances);
+                pressure_solver_->solve(rhs_, std::span<double>(p_.data(), n_owned_), tolerances);
             report.pressure.push_back(solve);
             report.seconds_pressure_solve += wallSeconds() - t0;
             if (!solve.converged)
                 pressureFault(solve, corrector, non_orth);
             t0 = wallSeconds();
-            std::copy(solution_.begin(), solution_.end(), p_.begin());
             fields::exchange(mesh_, p_);
             if (!piso_.finalNonOrth(non_orth))
                 scalarGradient(p_, grad_p_, true);

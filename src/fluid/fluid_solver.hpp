@@ -195,8 +195,10 @@ private:
     // Per owned row, the CSR slot of the cell a sweep relaxed just before it (the highest owned
     // column below the row going forward, the lowest above it going back), or the row's end.
     std::vector<std::int32_t> forward_latest_, backward_latest_;
-    fields::ScalarField rD_; // D = εV/a (local)
+    fields::ScalarField rD_;     // D = εV/a (local)
+    fields::ScalarField eps_rD_; // ε D, the pressure equation's cell coefficient (local)
     fields::VectorField hbya_;
+    fields::VectorField eps_hbya_; // ε HbyA, interpolated to the faces' F* (local)
     std::vector<Real> cell_imbalance_;
     std::vector<Real> cell_outflow_; // Σ|φ| per owned cell, for the Courant number
 
@@ -211,7 +213,11 @@ private:
     bool fluxes_initialised_ = false;
 
     // momentum matrix (owned rows): per-component diagonal, shared off-diagonals, sources
-    std::array<std::vector<Real>, 3> diag_;
+    std::array<std::vector<Real>, 3> diag_; // [1] and [2] filled only with the slip wall
+    // A component's momentum diagonal: without the slip wall the three are one.
+    const Real* diagonal(int component) const {
+        return diag_[settings_.slip_wall ? static_cast<std::size_t>(component) : 0].data();
+    }
     std::vector<Real> diag_mean_;
     std::vector<Real> off_;    // CSR slots of LocalMesh
     std::vector<Vec3> source_; // without the pressure gradient
@@ -229,7 +235,7 @@ private:
         std::int32_t owner_off = -1, neighbour_off = -1, neighbour_diagonal = -1;
     };
     std::vector<FaceValues> face_values_;
-    std::vector<double> rhs_, solution_;
+    std::vector<double> rhs_;
     std::unique_ptr<linsolve::SparseSolver> pressure_solver_;
     // The extruded preconditioner when the pressure solve uses it (null otherwise).
     std::unique_ptr<ExtrudedPreconditioner> extruded_;

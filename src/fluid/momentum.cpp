@@ -131,7 +131,7 @@ void FluidSolver::assembleMomentum() {
         const Real volume = mesh_.volume[c];
         const Real time = eps_old_[c] * volume * inv_dt;
         const Real drag = drag_[c] * volume * inv_rho;
-        diag_[0][c] = time + drag; // the other components get copies below
+        diag_[0][c] = time + drag; // the other components share it but for the slip wall
         source_[c] = time * u_old_[c] + drag * particle_velocity_[c] +
                      (volume * inv_rho) * explicit_force_[c];
     }
@@ -173,9 +173,9 @@ void FluidSolver::assembleMomentum() {
         }
     }
     // Up to here every component has the same diagonal; only the slip wall tells them apart.
-    diag_[1] = diag_[0];
-    diag_[2] = diag_[0];
     if (settings_.slip_wall) {
+        diag_[1] = diag_[0];
+        diag_[2] = diag_[0];
         const fields::BoundaryFaces& faces = mesh_.patch[wall];
         for (std::size_t i = 0; i < faces.size(); ++i) {
             const auto o = idx(faces.owner[i]);
@@ -190,8 +190,9 @@ void FluidSolver::assembleMomentum() {
             }
         }
     }
+    const Real *d0 = diagonal(0), *d1 = diagonal(1), *d2 = diagonal(2);
     for (std::size_t c = 0; c < n_owned_; ++c)
-        diag_mean_[c] = (diag_[0][c] + diag_[1][c] + diag_[2][c]) / 3.0;
+        diag_mean_[c] = (d0[c] + d1[c] + d2[c]) / 3.0;
 }
 
 void FluidSolver::momentumFault(int component) const {
@@ -240,6 +241,7 @@ void FluidSolver::solveMomentumGaussSeidel(StepReport& report) {
 
     // OpenFOAM's normalised residual per component, in its norm (sums of magnitudes):
     // |b − Ax|₁ / (|Ax − A x̄|₁ + |b − A x̄|₁ + 1e-20).
+    const Real *d0 = diagonal(0), *d1 = diagonal(1), *d2 = diagonal(2);
     const auto residuals = [&](std::array<Real, 3>& normalised, std::array<Real, 3>& raw,
                                std::array<Real, 3>& factor, bool compute_factor) {
         std::array<double, 9> sums{};
@@ -254,8 +256,8 @@ void FluidSolver::solveMomentumGaussSeidel(StepReport& report) {
                 mean[idx(j)] = total[idx(j)] / std::max(total[3], 1.0);
         }
         for (std::size_t c = 0; c < n_owned_; ++c) {
-            Vec3 product(diag_[0][c] * u_[c][0], diag_[1][c] * u_[c][1], diag_[2][c] * u_[c][2]);
-            Vec3 row_sum(diag_[0][c], diag_[1][c], diag_[2][c]);
+            Vec3 product(d0[c] * u_[c][0], d1[c] * u_[c][1], d2[c] * u_[c][2]);
+            Vec3 row_sum(d0[c], d1[c], d2[c]);
             for (auto k = mesh_.row_start[c]; k < mesh_.row_start[c + 1]; ++k) {
                 product += off_[idx(k)] * u_[idx(mesh_.column[idx(k)])];
                 row_sum += Vec3::Constant(off_[idx(k)]);
@@ -296,7 +298,7 @@ void FluidSolver::solveMomentumGaussSeidel(StepReport& report) {
         for (int j = 0; j < distinct_diagonals; ++j) {
             inverse_diag_[idx(j)].resize(n_owned_);
             for (std::size_t c = 0; c < n_owned_; ++c)
-                inverse_diag_[idx(j)][c] = 1 / diag_[idx(j)][c];
+                inverse_diag_[idx(j)][c] = 1 / diagonal(j)[c];
         }
     const Real* inverse[3] = {inverse_diag_[0].data(),
                               inverse_diag_[distinct_diagonals > 1 ? 1 : 0].data(),
@@ -355,7 +357,7 @@ void FluidSolver::solveMomentumPetsc(StepReport& report) {
         if (j == 0 || settings_.slip_wall) {
             std::fill(values.begin(), values.end(), 0.0);
             for (std::size_t c = 0; c < n_owned_; ++c) {
-                values[idx(diag_value_[c])] = diag_[idx(j)][c];
+                values[idx(diag_value_[c])] = diagonal(j)[c];
                 for (auto k = mesh_.row_start[c]; k < mesh_.row_start[c + 1]; ++k)
                     values[idx(slot_value_[idx(k)])] = off_[idx(k)];
             }

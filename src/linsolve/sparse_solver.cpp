@@ -113,6 +113,7 @@ struct SparseSolver::Impl {
     // value array (target ≥ 0) or −1 − target[k] of the off-diagonal block's. Empty when the
     // stored structure could not be matched (then MatSetValues is used).
     std::vector<std::int64_t> target;
+    bool identity_target = false; // target[k] = k and no off-diagonal block
     Mat diagonal_block = nullptr, off_block = nullptr;
 
     ~Impl() {
@@ -254,8 +255,12 @@ void SparseSolver::buildDirectFill(std::int64_t first_row) {
     if (impl.off_block)
         check(MatRestoreRowIJ(impl.off_block, 0, PETSC_FALSE, PETSC_FALSE, &on, &oia, &oja, &done),
               "MatRestoreRowIJ");
-    if (ok)
+    if (ok) {
+        impl.identity_target = !impl.off_block;
+        for (std::size_t k = 0; impl.identity_target && k < target.size(); ++k)
+            impl.identity_target = target[k] == static_cast<std::int64_t>(k);
         impl.target = std::move(target);
+    }
 }
 
 void SparseSolver::setValues(std::span<const double> values) {
@@ -268,7 +273,16 @@ void SparseSolver::setValues(std::span<const double> values) {
         if (impl.off_block)
             check(MatSeqAIJGetArray(impl.off_block, &off), "MatSeqAIJGetArray");
         row_sum_.assign(numRows(), 0.0);
-        for (std::size_t r = 0; r < numRows(); ++r) {
+        if (impl.identity_target) { // one rank: PETSc stores the values in the pattern's order
+            std::copy(values.begin(), values.end(), diagonal);
+            for (std::size_t r = 0; r < numRows(); ++r) {
+                double sum = 0.0;
+                for (auto k = row_start_[r]; k < row_start_[r + 1]; ++k)
+                    sum += values[static_cast<std::size_t>(k)];
+                row_sum_[r] = sum;
+            }
+        }
+        for (std::size_t r = 0; !impl.identity_target && r < numRows(); ++r) {
             double sum = 0.0;
             for (auto k = row_start_[r]; k < row_start_[r + 1]; ++k) {
                 const auto i = static_cast<std::size_t>(k);
