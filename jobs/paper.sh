@@ -22,8 +22,11 @@
 # Resumable: a run whose folder holds DONE is skipped; an unfinished one continues from its
 # checkpoint.h5 (written every output.checkpoint_interval), or starts again if it has none.
 # A bed settles once: a run at 0.164 m/s (I-0.164-novm too) starts --from the settled bed of its
-# 0.137 m/s sibling when that one has settled (settling does not see the inflow, so the beds are
-# the same).
+# 0.137 m/s sibling (settling does not see the inflow, so the beds are the same), waiting for it
+# to settle when the sibling runs in the same call. Order: the 0.137 m/s runs first, largest bed
+# first (IV, III, II, I), then the 0.164 m/s ones the same way, I-0.164-novm last; with -j N the
+# last run to start takes the cores of all N slots (N × RANKS ranks), so that the campaign does
+# not end on one run alone on one slot.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
 cd "$root"
@@ -43,7 +46,7 @@ while [[ $# -gt 0 ]]; do
     --results) results_only=1; shift ;;
     --out) out=$2; shift 2 ;;
     --set) overrides+=(--set "$2"); shift 2 ;;
-    -h | --help) sed -n '2,26p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,29p' "$0"; exit 0 ;;
     *) echo "paper.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -80,10 +83,17 @@ case_of() {
   echo "$out/cases/$1.yaml"
 }
 
-runs=()
+# Settling producers first and the largest beds first (the longest runs), then the runs that
+# start from a settled bed; any other case file in cases/paper/ after those, in name order.
+order=(IV-0.137 III-0.137 II-0.137 I-0.137 IV-0.164 III-0.164 II-0.164 I-0.164 I-0.164-novm)
+names=("${order[@]}")
 for case_file in cases/paper/*.yaml; do
   name=$(basename "$case_file" .yaml)
-  [[ "$name" == base ]] && continue
+  [[ "$name" == base || " ${order[*]} " == *" $name "* ]] || names+=("$name")
+done
+runs=()
+for name in "${names[@]}"; do
+  [[ -f "cases/paper/$name.yaml" ]] || continue
   # shellcheck disable=SC2053 # PAT is a pattern on purpose
   [[ "$name" == $only ]] || continue
   "$tubebed" check --no-cost "$(case_of "$name")" "${overrides[@]}" >/dev/null
@@ -91,14 +101,23 @@ for case_file in cases/paper/*.yaml; do
 done
 echo "paper.sh: ${#runs[@]} runs, $ranks ranks each, $jobs at a time"
 
-run_one() {
-  local name=$1 dir="$out/$1"
+in_campaign() { [[ " ${runs[*]} " == *" $1 "* ]]; }
+
+run_one() { # name ranks
+  local name=$1 run_ranks=$2 dir="$out/$1"
   if [[ -f "$dir/DONE" ]]; then
     echo "paper.sh: $name already finished, skipped"
     return 0
   fi
   mkdir -p "$dir"
+  rm -f "$dir/FAILED"
   local start=$SECONDS where=(-o "$dir") sibling="$out/${1%%-0.164*}-0.137"
+  if [[ "$name" == *-0.164* && ! -f "$dir/checkpoint.h5" ]] && in_campaign "$(basename "$sibling")"; then
+    # Its sibling runs in this call (started before it): wait for the settled bed.
+    while [[ ! -f "$sibling/settled.h5" && ! -f "$sibling/DONE" && ! -f "$sibling/FAILED" ]]; do
+      sleep 5
+    done
+  fi
   if [[ -f "$dir/checkpoint.h5" ]]; then
     echo "paper.sh: $name continues from its checkpoint"
     where=(--restart "$dir")
@@ -110,7 +129,7 @@ run_one() {
   fi
   local status=0
   # --bind-to none: runs side by side (-j) would otherwise all bind their first rank to core 0.
-  mpirun --bind-to none -n "$ranks" "$tubebed" run "$(case_of "$name")" "${where[@]}" \
+  mpirun --bind-to none -n "$run_ranks" "$tubebed" run "$(case_of "$name")" "${where[@]}" \
     "${overrides[@]}" >>"$dir/stdout.txt" 2>&1 || status=$?
   if [[ $status -eq 0 ]]; then
     echo "$((SECONDS - start))" >"$dir/DONE"
@@ -120,6 +139,7 @@ run_one() {
     echo "paper.sh: $name stopped after $((SECONDS - start)) s; run paper.sh again to continue"
     return 1
   else
+    touch "$dir/FAILED"
     echo "paper.sh: $name FAILED after $((SECONDS - start)) s (see $dir/log.txt)" >&2
     return 1
   fi
@@ -137,12 +157,26 @@ fi
 
 failed=0
 pids=()
-[[ $results_only -eq 1 ]] && runs_to_start=() || runs_to_start=("${runs[@]}")
-for name in "${runs_to_start[@]}"; do
+runs_to_start=()
+if [[ $results_only -eq 0 ]]; then
+  for name in "${runs[@]}"; do
+    [[ -f "$out/$name/DONE" ]] && echo "paper.sh: $name already finished, skipped" ||
+      runs_to_start+=("$name")
+  done
+fi
+for i in "${!runs_to_start[@]}"; do
+  name=${runs_to_start[$i]}
   while [[ $(jobs -rp | wc -l) -ge $jobs ]]; do
     wait -n || failed=1
   done
-  run_one "$name" &
+  run_ranks=$ranks
+  if [[ $jobs -gt 1 && $((i + 1)) -eq ${#runs_to_start[@]} ]]; then
+    # No run starts after this one: the slots that free up are its (the ranks share the
+    # cores with the runs still going until those end).
+    run_ranks=$((jobs * ranks))
+    echo "paper.sh: $name is the last to start: $run_ranks ranks, the cores of all $jobs slots"
+  fi
+  run_one "$name" "$run_ranks" &
   pids+=($!)
 done
 for pid in "${pids[@]}"; do
