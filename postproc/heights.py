@@ -57,6 +57,15 @@ def analyse(ctx, after=None):
         v = values[window & np.isfinite(values)]
         return (float(v.mean()), float(v.std())) if v.size else (math.nan, math.nan)
 
+    # Beads touching the tube's top (their top within 1 % of a radius of it): a bed lifted
+    # against the outlet and held there, whose z_top is the tube's and not the bed's own.
+    particles = ctx.particles()
+    length = ctx.run.tube_length()
+    at_top = np.zeros(times.shape)
+    if math.isfinite(length):
+        tops = particles.position[:, :, 2] + particles.radius[np.newaxis, :]
+        at_top = np.sum(tops >= length - 0.01 * particles.radius[np.newaxis, :], axis=1)
+    held = at_top[window]
     top_mean, top_std = stats(top)
     int_mean, int_std = stats(interface)
     summary = {
@@ -66,6 +75,10 @@ def analyse(ctx, after=None):
         "rest_time": rest["time"], "window_start": ctx.flow_start + after,
         "t_inv": after if source == "t_inv" else math.nan,
         "window_source": source, "window_samples": int(window.sum()),
+        "beads_at_top": float(held.mean()) if held.size else math.nan,
+        # z_top within a bead diameter of the tube's top: the plug against it sets it.
+        "top_is_tube": bool(math.isfinite(length) and top_mean >= length
+                            - 2 * float(np.max(particles.radius))),
     }
     return {"times": times, "z_top": top, "z_int": interface, "summary": summary}
 

@@ -204,6 +204,16 @@ class Run:
             return 2.0 * float(np.hypot(points[:, 0], points[:, 1]).max())
         return DEFAULT_DIAMETER
 
+    def tube_length(self):
+        """The tube's length, m (its top is the top wall of the DEM), or NaN when unknown."""
+        spec = (self.case.get("mesh") or {}).get("spec")
+        if isinstance(spec, dict) and "length" in spec:
+            return float(spec["length"])
+        if os.path.exists(self.path("fields.h5")):
+            with h5py.File(self.path("fields.h5"), "r") as handle:
+                return float(handle["mesh/points"][:, 2].max())
+        return math.nan
+
     def tube_area(self):
         return math.pi * self.tube_diameter() ** 2 / 4.0
 

@@ -31,9 +31,14 @@ def row_of(run_dir, flow_start=None):
                                             flow_start=flow_start, hmf=None))
     row = {"run": os.path.basename(os.path.normpath(run_dir))}
     inv = inversion.analyse(ctx)
-    row.update({k: v for k, v in heights.analyse(ctx, inv["t_inv"])["summary"].items()
-                if k in dict(COLUMNS)})
+    summary = heights.analyse(ctx, inv["t_inv"])["summary"]
+    row.update({k: v for k, v in summary.items() if k in dict(COLUMNS)})
     row["t_inv"], row["A"], row["status"] = inv["t_inv"], inv["A"], inv["status"]
+    held = summary["beads_at_top"]
+    if math.isfinite(held) and held >= 1:
+        row["status"] += (f"; {held:.0f} beads against the tube's top in the averaging window"
+                          + (": the bed reached the outlet, z_top is the tube's"
+                             if summary["top_is_tube"] else ""))
     travelled = distances.analyse(ctx)
     for kind in (1, 2):
         stats = travelled["per_species"].get(kind)

@@ -104,10 +104,12 @@ def contact_list(ids, radius, position, reach=0.0005, diameter=D):
 
 
 def inversion_run(run_dir, ramp=10.0, end=20.0, dt=0.05, rest=0.5, sway=0.002, seed=1,
-                  counts=(150, 150), velocity=0.137, contacts_every=0, case_text=None):
+                  counts=(150, 150), velocity=0.137, contacts_every=0, case_text=None,
+                  pinned=0):
     """Case I-like bed: species 2 deposited below species 1; from t = 0 to `ramp` every
     particle moves on a straight line to its place in the inverted, expanded bed (species 1
-    below); after that the whole bed sways up and down by `sway` (m) with a 2 s period.
+    below); after that the whole bed sways up and down by `sway` (m) with a 2 s period, but for
+    `pinned` species-2 particles, which sit against the tube's top (0.45 m) from t = 0.
     case_text replaces the case_yaml() written. Returns what the answers are computed from."""
     rng = np.random.default_rng(seed)
     n1, n2 = counts
@@ -124,6 +126,10 @@ def inversion_run(run_dir, ramp=10.0, end=20.0, dt=0.05, rest=0.5, sway=0.002, s
     positions = start[None] + frac * (final - start)[None]
     shift = np.where(times > ramp, sway * np.sin(2 * math.pi * (times - ramp) / 2.0), 0.0)
     positions[:, :, 2] += shift[:, None]
+    for k, i in enumerate(np.flatnonzero(species == 2)[:pinned]):
+        angle = 2 * math.pi * k / max(pinned, 1)
+        at = times >= 0
+        positions[at, i, :] = (0.006 * math.cos(angle), 0.006 * math.sin(angle), 0.45 - radius[i])
     ids = np.arange(len(species), dtype=np.int64) * 3 + 5  # ids need not be 0..N-1
     os.makedirs(run_dir, exist_ok=True)
     text = case_text or case_yaml(counts=counts, velocity=velocity)

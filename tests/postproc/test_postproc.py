@@ -678,3 +678,17 @@ def test_table_gathers_each_runs_figures(tmp_path):
     out = run_cli("table", run_dir, "--out", str(tmp_path))
     assert "table" in out and "| " + os.path.basename(run_dir) + " |" in \
         (tmp_path / "table.md").read_text()
+    assert "tube's top" not in row["status"]
+
+
+def test_table_flags_a_bed_held_against_the_tube_top(tmp_path):
+    """Eight beads of 300 pinned against the top (0.45 m) after the inversion: more than the
+    three strays z_top allows, so z_top is the tube's; the row says so and counts them."""
+    from postproc import table
+    run_dir = str(tmp_path / "run")
+    synthetic.inversion_run(run_dir, pinned=8)
+    synthetic.monitor_csv(run_dir, np.arange(0.0, 20.01, 0.5), np.full(41, 1000.0))
+    row = table.row_of(run_dir)
+    assert row["z_top"] == pytest.approx(0.45 / synthetic.D, rel=1e-9)
+    assert "8 beads against the tube's top" in row["status"]
+    assert "z_top is the tube's" in row["status"]
