@@ -351,15 +351,29 @@ void FluidSolver::scalarGradient(const fields::ScalarField& phi, std::vector<Vec
                                  bool outlet_zero) {
     std::fill(gradient.begin(), gradient.begin() + static_cast<std::ptrdiff_t>(n_owned_),
               Vec3::Zero());
+    // The same sums in the same order as the last corrector's (correctFluxFaces), so that a
+    // gradient computed here after a restart is that corrector's to the bit.
+    std::size_t current = n_owned_;
+    Real g0 = 0, g1 = 0, g2 = 0;
     for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
         const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
         const Real w = mesh_.face_weight[f];
-        const Vec3 contribution = (w * phi[o] + (1 - w) * phi[n]) * mesh_.face_area[f];
-        if (o < n_owned_)
-            gradient[o] += contribution;
+        const Real phi_f = w * phi[o] + (1 - w) * phi[n];
+        const Vec3& area = mesh_.face_area[f];
+        if (o != current) {
+            if (current < n_owned_)
+                gradient[current] += Vec3(g0, g1, g2);
+            current = o;
+            g0 = g1 = g2 = 0;
+        }
+        g0 += phi_f * area[0];
+        g1 += phi_f * area[1];
+        g2 += phi_f * area[2];
         if (n < n_owned_)
-            gradient[n] -= contribution;
+            gradient[n] -= phi_f * area;
     }
+    if (current < n_owned_)
+        gradient[current] += Vec3(g0, g1, g2);
     for (int p = 0; p < mesh::num_patches; ++p) {
         const fields::BoundaryFaces& faces = mesh_.patch[idx(p)];
         const bool zero = outlet_zero && p == outlet;

@@ -17,9 +17,11 @@
 //    voidage (n from Re_t, Munroe's wall factor), which is lower than the reference here (the
 //    uncorrected value lower still, so the two do not bracket it as expected): the bed's
 //    voidage is reported against both.
-// 3. The same voidage against the code's own Gidaspow law in a homogeneous bed (the balance
-//    postproc/equilibrium.py solves): the coupled loop must reproduce what its drag law
-//    predicts, within 10 % (measured −0.7 to +7.1 %).
+// 3. The same voidage against Gidaspow's law in a homogeneous bed (the balance
+//    postproc/equilibrium.py solves), in closed form per branch from docs/models.md 2.2 (the
+//    code's law must balance there too): the coupled loop must reproduce what its drag law
+//    predicts, within 10 % (measured −0.5 to −4.9 %; the aluminum bed at 0.164 m/s sits at the
+//    law's switch, ε = 0.8, where its jump straddles the weight).
 // Moduli are softened 1000× so that a 12.5 µs DEM step resolves the contacts (the step check
 // confirms it) and the test stays short; neither balance depends on the contact stiffness.
 
@@ -139,32 +141,53 @@ TEST_P(CouplingFluidized, PressureDropAndExpansion) {
                 (eps - eps_ga) * (eps - eps_rz) <= 0 ? "lies" : "does not lie", eps_rz);
     // The drag law's own homogeneous 1-D balance (postproc/equilibrium.py): at rest in a uniform
     // bed the dynamic pressure gradient carries the beads' drag, so each feels β U/ε² (U/ε the
-    // interstitial speed) and ε is where that equals its buoyant weight; bisection on the
-    // code's Gidaspow, whose force falls with ε on each branch.
-    const coupling::DragLaw law = coupling::GidaspowDrag{};
-    const auto excess = [&](Real e) {
+    // interstitial speed) and ε is where that equals its buoyant weight. Gidaspow as
+    // docs/models.md 2.2 writes it gives each branch in closed form, a reference independent of
+    // the code's law:
+    //  - dense, β/V_p = 150 (1 − ε) μ/(ε d²) + 1.75 ρ_f (U/ε)/d: the cubic
+    //    Δρ g ε³ + a ε − (a + b) = 0, a = 150 μ U/d², b = 1.75 ρ_f U²/d, one real root (Cardano);
+    //  - dilute, C_d (U/ε) = 24 ν/(d ε) (1 + 0.15 Re^0.687) with Re = d U/ν (ε cancels):
+    //    ε^4.65 = (3/4) ρ_f c U/(d Δρ g), c = 24 ν (1 + 0.15 Re^0.687)/d.
+    // A dense root above the switch (0.8) with a dilute one below it leaves no balance: the law's
+    // jump straddles the weight and the bed sits at the switch.
+    const Real mu = 1e-3, rho_f = 1000, nu = mu / rho_f, buoyant = (bed.density - rho_f) * 9.81;
+    const Real a = 150 * mu * bed.velocity / (bed.diameter * bed.diameter);
+    const Real b = 1.75 * rho_f * bed.velocity * bed.velocity / bed.diameter;
+    const Real p = a / buoyant, q = -(a + b) / buoyant; // ε³ + p ε + q = 0
+    const Real root = std::sqrt(q * q / 4 + p * p * p / 27);
+    const Real eps_dense = std::cbrt(-q / 2 + root) + std::cbrt(-q / 2 - root);
+    const Real re = bed.diameter * bed.velocity / nu;
+    const Real cd_factor = 24 * nu * (1 + 0.15 * std::pow(re, 0.687)) / bed.diameter;
+    const Real eps_dilute =
+        std::pow(0.75 * rho_f * cd_factor * bed.velocity / (bed.diameter * buoyant), 1 / 4.65);
+    const Real eps_equilibrium =
+        eps_dense <= 0.8 ? eps_dense : (eps_dilute > 0.8 ? eps_dilute : 0.8);
+    const auto force = [&](Real e) { // the code's law, on the bead at ε
         coupling::DragInput in;
         in.eps = e;
         in.slip = Vec3(0, 0, bed.velocity / e);
         in.diameter = bed.diameter;
-        in.fluid_density = 1000;
-        in.fluid_viscosity = 1e-3;
-        return coupling::dragCoefficient(law, in) * bed.velocity / (e * e) -
-               (bed.density - 1000) * 9.81 * volume;
+        in.fluid_density = rho_f;
+        in.fluid_viscosity = mu;
+        return coupling::dragCoefficient(coupling::GidaspowDrag{}, in) * bed.velocity / (e * e);
     };
-    Real lo = 0.3, hi = 1.0;
-    for (int k = 0; k < 80; ++k)
-        (excess(0.5 * (lo + hi)) > 0 ? lo : hi) = 0.5 * (lo + hi);
-    const Real eps_equilibrium = 0.5 * (lo + hi);
-    std::printf("  Gidaspow's own homogeneous equilibrium: %.4f; the bed %+.1f %% (bandwidth %g "
-                "d)\n",
-                eps_equilibrium, 100 * (eps / eps_equilibrium - 1), c.coupling.bandwidth);
+    const Real weight_of_one = buoyant * volume;
+    if (eps_equilibrium != 0.8) {
+        EXPECT_NEAR(force(eps_equilibrium), weight_of_one, 1e-9 * weight_of_one);
+    } else { // the dense branch still lifts the bead at the switch, the dilute one no longer
+        EXPECT_GT(force(0.8), weight_of_one);
+        EXPECT_LT(force(0.8 + 1e-9), weight_of_one);
+    }
+    std::printf("  Gidaspow's own homogeneous equilibrium: %.4f (dense root %.4f, dilute %.4f); "
+                "the bed %+.1f %% (bandwidth %g d)\n",
+                eps_equilibrium, eps_dense, eps_dilute, 100 * (eps / eps_equilibrium - 1),
+                c.coupling.bandwidth);
     EXPECT_NEAR(drop, weight, 0.02 * weight);
     EXPECT_NEAR(eps, eps_rz, 0.10 * eps_rz);
     // Against the law's own balance the only model error left is the bed's: ε from h = twice
     // the mean bead height assumes a uniform bed, while its top is smeared over about one
     // bandwidth (σ ≈ 1.4 d ≈ 8 mm of a 0.11–0.21 m bed) and the beads on the distributor are
-    // packed; measured −0.7 to +7.1 %. 10 %, the bound for the reference above.
+    // packed; measured −0.5 to −4.9 %. 10 %, the bound for the reference above.
     EXPECT_NEAR(eps, eps_equilibrium, 0.10 * eps_equilibrium);
     // Deposit and sample are transposes: the exchange balances to round-off.
     EXPECT_LT(max_imbalance, 1e-10);
