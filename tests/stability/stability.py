@@ -158,8 +158,11 @@ CHANNEL = {"end": 1.37, "dz": 0.15 / 40, "u": 0.137}
 
 
 def fluid_points():
-    ci = {("limited_linear", 0.05): ("stable", 0.0),
-          ("limited_linear", 5): ("stable", 0.1)}   # 4.4 % measured; 10 % leaves room
+    # Co = 0.05 is the series' reference (its error is 0 by definition, so only its outcome is
+    # checked; the solver's accuracy on this flow is test_fluid_entrance's, within 0.3 % of
+    # pisoFoam). Co = 5 against it: 4.4 % and 5.0 % measured on two builds; 10 % leaves room.
+    ci = {("limited_linear", 0.05): ("stable", None),
+          ("limited_linear", 5): ("stable", 0.1)}
     for scheme in SCHEMES:
         for courant in COURANT:
             dt = steps_to(CHANNEL["end"], courant * CHANNEL["dz"] / CHANNEL["u"])
@@ -191,9 +194,11 @@ def bed_mesh(ratio):
 
 
 def void_points():
+    # The bed is short and unsteady: its error moves with any round-off (diffusion 6 % and
+    # 1.9 %, big_particle 4 % and 9.4 % measured on two builds), so 20 % and not less.
     ci = {("centroid", 0.5): ("detected", None),
-          ("diffusion", 1.0): ("stable", 0.2),        # 6 % measured; a short unsteady bed
-          ("big_particle", 0.7): ("stable", 0.2),     # 4 % measured, with clipping
+          ("diffusion", 1.0): ("stable", 0.2),
+          ("big_particle", 0.7): ("stable", 0.2),     # with clipping
           ("big_particle", 2.0): ("detected", None)}  # the start-up mesh check
     for model in VOID_MODELS:
         for ratio in CELL_RATIOS:
