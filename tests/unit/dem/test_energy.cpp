@@ -4,7 +4,9 @@
 //  - a frictionless elastic gas of 100 beads of both species in a closed stretch of tube,
 //    run for 10^4 collisions (particle–particle and particle–wall): the total energy (kinetic
 //    plus the normal springs) drifts by no more than the sum of the per-collision errors,
-//    each bounded by the worst relative error of a single collision at the same step.
+//    each bounded by the worst relative error of a single collision at the same step;
+//  - the same gas at Δt and Δt/2 over six seeds: the drift shrinks as second order does, so it
+//    is the integrator's and not a bias of how contacts start or end.
 
 #include "collision.hpp"
 #include "dem/dem_system.hpp"
@@ -14,6 +16,7 @@
 #include <cmath>
 #include <cstdio>
 #include <gtest/gtest.h>
+#include <limits>
 
 namespace tubebed {
 namespace {
@@ -108,6 +111,56 @@ TEST(DemEnergy, AnElasticGasShowsNoSecularDrift) {
                 worst_excursion, bound, worst_relative, dem.statistics().impact_energy);
     EXPECT_LE(std::abs(drift), bound);
     EXPECT_LE(worst_excursion, bound);
+}
+
+// The gas of AnElasticGasShowsNoSecularDrift (insertion seed `seed`, velocities from seed + 4)
+// run to `collisions` collisions at step dt: the energy drift relative to the impact energy.
+Real gasRelativeDrift(dem::DemSettings s, std::uint64_t seed, Real dt, int collisions) {
+    s.time_step = dt;
+    const dem::TubeWalls walls{0.0127, 0.0, 0.08};
+    particles::ParticleStore store;
+    std::vector<particles::InsertionBatch> batches = {{1, 50, s.species[0].radius(), 0.0, 0.08},
+                                                      {2, 50, s.species[1].radius(), 0.0, 0.08}};
+    dem::DemSystem::addParticles(store, s, particles::insertRandom(batches, walls.radius, seed), 0);
+    particles::Xoshiro256 rng(seed + 4);
+    for (std::size_t i = 0; i < store.numOwned(); ++i)
+        store.velocity[i] = Vec3(rng.uniform() - 0.5, rng.uniform() - 0.5, rng.uniform() - 0.5);
+    dem::DemSystem dem(s, walls, store);
+    dem.initialize();
+    const Real energy0 = dem.kineticEnergy() + dem.contactEnergy();
+    long steps = 0;
+    while (dem.statistics().contacts_started + dem.statistics().wall_contacts_started <
+           collisions) {
+        dem.step();
+        if (++steps > 10000000)
+            return std::numeric_limits<Real>::quiet_NaN();
+    }
+    return (dem.kineticEnergy() + dem.contactEnergy() - energy0) / dem.statistics().impact_energy;
+}
+
+TEST(DemEnergy, AnElasticGasDriftsAQuarterAsMuchAtHalfTheStep) {
+    // What drift the gas has is the integrator's: halving the step must shrink it as the single
+    // collision's error shrinks, by 4 (second order), where a drift that does not come from the
+    // step (a bias in how contacts start or end) would stay. Each seed's drift is a sum of
+    // errors of both signs, so one seed's ratio scatters; the root mean square over six seeds
+    // at Δt and at Δt/2 is compared. Bound 0.5: twice the second-order prediction, and below
+    // what a first-order or a step-independent drift gives (0.5 and 1). Six sets of six seeds
+    // gave 0.09–0.29 (this set: 0.25).
+    const auto s = elasticSettings(1.0 / 300);
+    const int collisions = 4000;
+    Real sum_full = 0, sum_half = 0;
+    for (std::uint64_t seed = 21; seed < 27; ++seed) {
+        const Real full = gasRelativeDrift(s, seed, s.time_step, collisions);
+        const Real half = gasRelativeDrift(s, seed, 0.5 * s.time_step, collisions);
+        ASSERT_TRUE(std::isfinite(full) && std::isfinite(half)) << "too few collisions";
+        std::printf("seed %llu: drift / impact energy %+.3e at dt, %+.3e at dt/2\n",
+                    static_cast<unsigned long long>(seed), full, half);
+        sum_full += full * full;
+        sum_half += half * half;
+    }
+    const Real ratio = std::sqrt(sum_half / sum_full);
+    std::printf("rms drift at dt/2 over rms drift at dt: %.3f (second order: 0.25)\n", ratio);
+    EXPECT_LT(ratio, 0.5);
 }
 
 } // namespace
