@@ -194,25 +194,25 @@ class Run:
         return read_monitor(self.path("monitor.csv"))
 
     # ---- scene parameters, from the case where it has them
-    def tube_diameter(self):
+    def _mesh_size(self, key, from_points):
+        """The mesh spec's `key` (m), else from_points(the points of fields.h5), else None."""
         spec = (self.case.get("mesh") or {}).get("spec")
-        if isinstance(spec, dict) and "diameter" in spec:
-            return float(spec["diameter"])
+        if isinstance(spec, dict) and key in spec:
+            return float(spec[key])
         if os.path.exists(self.path("fields.h5")):
             with h5py.File(self.path("fields.h5"), "r") as handle:
-                points = handle["mesh/points"][()]
-            return 2.0 * float(np.hypot(points[:, 0], points[:, 1]).max())
-        return DEFAULT_DIAMETER
+                return float(from_points(handle["mesh/points"][()]))
+        return None
+
+    def tube_diameter(self):
+        diameter = self._mesh_size("diameter",
+                                   lambda points: 2.0 * np.hypot(points[:, 0], points[:, 1]).max())
+        return DEFAULT_DIAMETER if diameter is None else diameter
 
     def tube_length(self):
         """The tube's length, m (its top is the top wall of the DEM), or NaN when unknown."""
-        spec = (self.case.get("mesh") or {}).get("spec")
-        if isinstance(spec, dict) and "length" in spec:
-            return float(spec["length"])
-        if os.path.exists(self.path("fields.h5")):
-            with h5py.File(self.path("fields.h5"), "r") as handle:
-                return float(handle["mesh/points"][:, 2].max())
-        return math.nan
+        length = self._mesh_size("length", lambda points: points[:, 2].max())
+        return math.nan if length is None else length
 
     def tube_area(self):
         return math.pi * self.tube_diameter() ** 2 / 4.0

@@ -22,6 +22,48 @@ inline std::size_t idx(std::int64_t i) {
 constexpr int wall = static_cast<int>(mesh::Patch::wall);
 constexpr int inlet = static_cast<int>(mesh::Patch::inlet);
 constexpr int outlet = static_cast<int>(mesh::Patch::outlet);
+
+// Adds faces' vectors to their owner cells, summing in registers while the owner repeats (the
+// faces come sorted by owner) so that consecutive faces do not chain through one cell's store;
+// finish() adds the last owner's sum.
+class OwnerSums {
+public:
+    OwnerSums(std::vector<Vec3>& field, std::size_t owned)
+        : field_(field), owned_(owned), current_(owned) {}
+    void add(std::size_t owner, Real scale, const Vec3& v) {
+        if (owner != current_) {
+            finish();
+            current_ = owner;
+            s0_ = s1_ = s2_ = 0;
+        }
+        s0_ += scale * v[0];
+        s1_ += scale * v[1];
+        s2_ += scale * v[2];
+    }
+    void finish() {
+        if (current_ < owned_)
+            field_[current_] += Vec3(s0_, s1_, s2_);
+        current_ = owned_;
+    }
+
+private:
+    std::vector<Vec3>& field_;
+    std::size_t owned_, current_;
+    Real s0_ = 0, s1_ = 0, s2_ = 0;
+};
+
+// Internal face f's share of the Gauss gradient of φ: φ_f S_f to its owner, −φ_f S_f to an owned
+// neighbour. One function for every such gradient, so that all sum alike to the bit.
+inline void addGaussFace(const fields::LocalMesh& mesh, std::size_t f, std::size_t o, std::size_t n,
+                         const std::vector<Real>& phi, OwnerSums& owner_sums,
+                         std::vector<Vec3>& gradient, std::size_t owned) {
+    const Real w = mesh.face_weight[f];
+    const Real phi_f = w * phi[o] + (1 - w) * phi[n];
+    const Vec3& area = mesh.face_area[f];
+    owner_sums.add(o, phi_f, area);
+    if (n < owned)
+        gradient[n] -= phi_f * area;
+}
 } // namespace
 
 int StepReport::pressureIterations() const {
@@ -351,29 +393,13 @@ void FluidSolver::scalarGradient(const fields::ScalarField& phi, std::vector<Vec
                                  bool outlet_zero) {
     std::fill(gradient.begin(), gradient.begin() + static_cast<std::ptrdiff_t>(n_owned_),
               Vec3::Zero());
-    // The same sums in the same order as the last corrector's (correctFluxFaces), so that a
-    // gradient computed here after a restart is that corrector's to the bit.
-    std::size_t current = n_owned_;
-    Real g0 = 0, g1 = 0, g2 = 0;
-    for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
-        const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
-        const Real w = mesh_.face_weight[f];
-        const Real phi_f = w * phi[o] + (1 - w) * phi[n];
-        const Vec3& area = mesh_.face_area[f];
-        if (o != current) {
-            if (current < n_owned_)
-                gradient[current] += Vec3(g0, g1, g2);
-            current = o;
-            g0 = g1 = g2 = 0;
-        }
-        g0 += phi_f * area[0];
-        g1 += phi_f * area[1];
-        g2 += phi_f * area[2];
-        if (n < n_owned_)
-            gradient[n] -= phi_f * area;
-    }
-    if (current < n_owned_)
-        gradient[current] += Vec3(g0, g1, g2);
+    // The same sums in the same order as the last corrector's (correctFluxFaces, through
+    // addGaussFace), so that a gradient computed here after a restart is that corrector's.
+    OwnerSums owner_sums(gradient, n_owned_);
+    for (std::size_t f = 0; f < mesh_.numFaces(); ++f)
+        addGaussFace(mesh_, f, idx(mesh_.face_owner[f]), idx(mesh_.face_neighbour[f]), phi,
+                     owner_sums, gradient, n_owned_);
+    owner_sums.finish();
     for (int p = 0; p < mesh::num_patches; ++p) {
         const fields::BoundaryFaces& faces = mesh_.patch[idx(p)];
         const bool zero = outlet_zero && p == outlet;
@@ -604,28 +630,13 @@ void FluidSolver::correctFluxFaces() {
     // Conservative fluxes from the pressure just solved and, in the same face loop, the Gauss
     // gradient of that pressure; the last corrector also sums each cell's mass balance and
     // Σ|φ| for the step's diagnostics.
-    // The faces come sorted by owner: its sums stay in registers while the owner repeats.
-    std::size_t current = n_owned_;
-    Real g0 = 0, g1 = 0, g2 = 0;
+    OwnerSums owner_sums(grad_p_, n_owned_);
     for (std::size_t f = 0; f < mesh_.numFaces(); ++f) {
         const auto o = idx(mesh_.face_owner[f]), n = idx(mesh_.face_neighbour[f]);
         const Real flux =
             flux_star_[f] - pressure_coefficient_[f] * (p_[n] - p_[o]) - nonorth_flux_[f];
         flux_[f] = flux;
-        const Real w = mesh_.face_weight[f];
-        const Real p_f = w * p_[o] + (1 - w) * p_[n];
-        const Vec3& area = mesh_.face_area[f];
-        if (o != current) {
-            if (current < n_owned_)
-                grad_p_[current] += Vec3(g0, g1, g2);
-            current = o;
-            g0 = g1 = g2 = 0;
-        }
-        g0 += p_f * area[0];
-        g1 += p_f * area[1];
-        g2 += p_f * area[2];
-        if (n < n_owned_)
-            grad_p_[n] -= p_f * area;
+        addGaussFace(mesh_, f, o, n, p_, owner_sums, grad_p_, n_owned_);
         if constexpr (last) {
             const Real magnitude = std::abs(flux);
             if (o < n_owned_) {
@@ -638,8 +649,7 @@ void FluidSolver::correctFluxFaces() {
             }
         }
     }
-    if (current < n_owned_)
-        grad_p_[current] += Vec3(g0, g1, g2);
+    owner_sums.finish();
 }
 
 void FluidSolver::pressureCorrectors(StepReport& report) {
