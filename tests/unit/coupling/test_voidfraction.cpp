@@ -11,10 +11,12 @@
 #include "parallel/halo.hpp"
 #include "parallel/partition.hpp"
 
+#include <Eigen/Dense>
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <functional>
 #include <gtest/gtest.h>
 #include <map>
 #include <memory>
@@ -318,6 +320,59 @@ TEST(VoidFraction, ParticleBeyondTheHaloIsAFaultOnEveryRank) {
     EXPECT_THROW(run(setup, VoidFractionModelKind::big_particle, {bead}, settings), Fault);
 }
 
+// The diffusion filter on an n×n×m box of cubes of edge h with zero-flux walls, worked out
+// independently of the smoother: the field expanded in the box's cosine modes (orthonormal
+// cos(πk(i + ½)/N) per axis, eigenvalues λ_k = (4/h²) sin²(πk/2N) of the 7-point Laplacian),
+// each mode scaled by gain(λ_x + λ_y + λ_z), and summed back. Cells in the box's order (x fastest).
+std::vector<Real> filterOnBox(const std::vector<Real>& field, int n, int m, Real h,
+                              const std::function<Real(Real)>& gain) {
+    const auto basis = [h](int size) {
+        Eigen::MatrixXd phi(size, size);
+        Eigen::VectorXd lambda(size);
+        for (int k = 0; k < size; ++k) {
+            const Real scale = std::sqrt((k == 0 ? 1.0 : 2.0) / size);
+            for (int i = 0; i < size; ++i)
+                phi(i, k) = scale * std::cos(constants::pi * k * (i + 0.5) / size);
+            const Real s = std::sin(constants::pi * k / (2.0 * size));
+            lambda[k] = 4 * s * s / (h * h);
+        }
+        return std::pair{phi, lambda};
+    };
+    const auto [phi_xy, lambda_xy] = basis(n);
+    const auto [phi_z, lambda_z] = basis(m);
+    const auto at = [n](int i, int j, int k) {
+        return static_cast<std::size_t>((k * n + j) * n + i);
+    };
+    // One axis at a time: out(.., a, ..) = Σ_b matrix(b, a) in(.., b, ..) (forward: Φᵀ).
+    const auto transform = [&](const std::vector<Real>& in, int axis, const Eigen::MatrixXd& phi,
+                               bool forward) {
+        std::vector<Real> out(in.size(), 0.0);
+        for (int k = 0; k < m; ++k)
+            for (int j = 0; j < n; ++j)
+                for (int i = 0; i < n; ++i) {
+                    const int index[3] = {i, j, k};
+                    const int size = axis == 2 ? m : n;
+                    Real sum = 0;
+                    for (int b = 0; b < size; ++b) {
+                        int source[3] = {i, j, k};
+                        source[axis] = b;
+                        const Real entry = forward ? phi(b, index[axis]) : phi(index[axis], b);
+                        sum += entry * in[at(source[0], source[1], source[2])];
+                    }
+                    out[at(i, j, k)] = sum;
+                }
+        return out;
+    };
+    std::vector<Real> modes =
+        transform(transform(transform(field, 0, phi_xy, true), 1, phi_xy, true), 2, phi_z, true);
+    for (int k = 0; k < m; ++k)
+        for (int j = 0; j < n; ++j)
+            for (int i = 0; i < n; ++i)
+                modes[at(i, j, k)] *= gain(lambda_xy[i] + lambda_xy[j] + lambda_z[k]);
+    return transform(transform(transform(modes, 2, phi_z, false), 1, phi_xy, false), 0, phi_xy,
+                     false);
+}
+
 TEST(VoidFraction, LatticeGivesTheAnalyticVoidFraction) {
     // Simple cubic lattice, spacing a, spheres of d = 0.75 a: ε = 1 − (π/6)(d/a)³ = 0.7791.
     const Communicator world;
@@ -345,37 +400,75 @@ TEST(VoidFraction, LatticeGivesTheAnalyticVoidFraction) {
         EXPECT_LT(world.max(worst), 1e-15); // one division per cell
     }
     // Diffusion on 7 cells per 4 sites (never aligned with the lattice): the beat between the
-    // two has the wavelength of the box, the hardest long wave for a filter of b = 2–3 d.
-    const mesh::Mesh m = box(7, 14, sites * a / 7);
+    // two has the wavelength of the box, the hardest long wave for a filter of b = 2–3 d. What
+    // the filter leaves of the lattice is worked out here, not measured: the code's own
+    // quadrature deposit (its weights, checked above and in ConservesVolumeOnEveryPartition)
+    // through the box's exact filter (filterOnBox): the heat kernel's gain e^{−τλ}, implicit
+    // Euler's (1 + λτ/s)^{−s}, τ = b²/4. The code's ε must be that to the smoother's tolerance
+    // (1e-6 of the field's peak, DiffusionSmoothingSettings), and its error against the
+    // analytic ε is then the filter's, whatever it is.
+    const int n = 7, m = 14;
+    const Real h = sites * a / n;
+    const mesh::Mesh box_mesh = box(n, m, h);
     settings.model = VoidFractionModelKind::diffusion;
     struct Variant {
         DiffusionScheme scheme;
         int steps;
         Real bandwidth;
-        Real tolerance; // the measured error with some margin (the report lists the values)
     };
-    const Variant variants[] = {{DiffusionScheme::heat_kernel, 1, 2.0, 0.012},
-                                {DiffusionScheme::heat_kernel, 1, 3.0, 0.0025},
-                                {DiffusionScheme::implicit_euler, 1, 2.0, 0.08},
-                                {DiffusionScheme::implicit_euler, 3, 3.0, 0.006}};
+    const Variant variants[] = {{DiffusionScheme::heat_kernel, 1, 2.0},
+                                {DiffusionScheme::heat_kernel, 1, 3.0},
+                                {DiffusionScheme::implicit_euler, 1, 2.0},
+                                {DiffusionScheme::implicit_euler, 3, 3.0}};
     for (const Variant& v : variants) {
         settings.diffusion.scheme = v.scheme;
         settings.diffusion.steps = v.steps;
         settings.diffusion.bandwidth_diameters = v.bandwidth;
-        const RankSetup setup(m, world, Cut::slab, requiredHaloDepth(m, settings));
-        const Result r = run(setup, VoidFractionModelKind::diffusion, lattice, settings);
-        Real worst = 0;
-        for (LocalIndex c = 0; c < setup.cells->numOwned(); ++c)
-            worst = std::max(worst, std::abs(r.eps[static_cast<std::size_t>(c)] - analytic));
-        worst = world.max(worst);
+        const RankSetup setup(box_mesh, world, Cut::slab, requiredHaloDepth(box_mesh, settings));
+        VoidFraction vf(*setup.cells, setup.comm, settings);
+        const particles::ParticleStore store = storeFor(setup, lattice);
+        std::vector<Real> eps(static_cast<std::size_t>(setup.cells->numLocal()), 0.0);
+        const VoidFractionReport report = vf.compute(store, eps);
+        EXPECT_NEAR(report.relativeDefect(), 0.0, 1e-12); // as everywhere
+        // The raw deposit, solid volume per cell of the box, summed over the ranks.
+        std::vector<Real> raw(static_cast<std::size_t>(box_mesh.numCells()), 0.0);
+        for (std::size_t i = 0; i < vf.weights().numParticles(); ++i) {
+            const auto cells = vf.weights().cellsOf(i);
+            const auto weights = vf.weights().weightsOf(i);
+            for (std::size_t k = 0; k < cells.size(); ++k)
+                raw[static_cast<std::size_t>(setup.cells->globalOf(cells[k]))] +=
+                    weights[k] * (4.0 / 3.0 * constants::pi * store.radius[i] * store.radius[i] *
+                                  store.radius[i]);
+        }
+        world.sumInPlace(raw);
+        const Real tau = 0.25 * std::pow(v.bandwidth * d, 2);
+        const std::vector<Real> filtered = filterOnBox(raw, n, m, h, [&](Real lambda) {
+            return v.scheme == DiffusionScheme::heat_kernel
+                       ? std::exp(-tau * lambda)
+                       : std::pow(1 + lambda * tau / v.steps, -v.steps);
+        });
+        Real against_filter = 0, code_error = 0, filter_error = 0, peak = 0;
+        for (const Real solid : raw)
+            peak = std::max(peak, solid / (h * h * h));
+        for (LocalIndex c = 0; c < setup.cells->numOwned(); ++c) {
+            const auto g = static_cast<std::size_t>(setup.cells->globalOf(c));
+            const Real expected = 1 - filtered[g] / (h * h * h);
+            against_filter =
+                std::max(against_filter, std::abs(eps[static_cast<std::size_t>(c)] - expected));
+            code_error =
+                std::max(code_error, std::abs(eps[static_cast<std::size_t>(c)] - analytic));
+            filter_error = std::max(filter_error, std::abs(expected - analytic));
+        }
+        against_filter = world.max(against_filter);
+        code_error = world.max(code_error);
+        filter_error = world.max(filter_error);
         if (world.isRoot())
             std::printf("lattice eps %.4f, diffusion %s, b = %.0f d, %d step(s): max |error| "
-                        "%.2e\n",
+                        "%.3e, the exact filter's %.3e; code against the filter %.2e\n",
                         analytic,
                         v.scheme == DiffusionScheme::heat_kernel ? "heat_kernel" : "implicit_euler",
-                        v.bandwidth, v.steps, worst);
-        EXPECT_LT(worst, v.tolerance);
-        EXPECT_NEAR(r.report.relativeDefect(), 0.0, 1e-12); // as everywhere
+                        v.bandwidth, v.steps, code_error, filter_error, against_filter);
+        EXPECT_LT(against_filter, settings.diffusion.tolerance * peak);
     }
 }
 
