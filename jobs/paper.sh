@@ -4,13 +4,14 @@
 # experiment (python3 -m postproc compare) into runs/paper/post/ and runs/paper/RESULTS.md
 # (copied to cases/paper/RESULTS.md; the preview's to cases/preview/RESULTS.md).
 #
-# Usage: jobs/paper.sh [-j N] [-n RANKS] [--slurm | --results] [--only PATTERN]
+# Usage: jobs/paper.sh [-j N] [-n RANKS] [--slurm | --results | --no-results] [--only PATTERN]
 #                      [--preview | --preset NAME] [--out DIR] [--set KEY=VALUE]...
 #   -j N          runs side by side (local; default 1)
 #   -n RANKS      MPI ranks per run (default 2)
 #   --slurm       submit each run with jobs/slurm/run-case.sbatch instead of running it here
 #                 (then run this script with --results once they finished, to compare)
 #   --results     run nothing: write RESULTS.md from the runs finished so far
+#   --no-results  run the campaign and stop there (write RESULTS.md later with --results)
 #   --only PAT    only the runs whose name matches the shell pattern PAT (e.g. 'I-*')
 #   --preview     the quick preview instead (cases/preview/quick.yaml over each run's file:
 #                 softened moduli, 8 000 cells; about 20 minutes a run) into runs/paper-preview/
@@ -33,7 +34,7 @@ cd "$root"
 # shellcheck source=jobs/env.sh
 source jobs/env.sh
 
-jobs=1 ranks=2 slurm=0 only='*' preview=0 preset='' results_only=0 out=''
+jobs=1 ranks=2 slurm=0 only='*' preview=0 preset='' results_only=0 no_results=0 out=''
 overrides=()
 while [[ $# -gt 0 ]]; do
   case "$1" in
@@ -44,9 +45,10 @@ while [[ $# -gt 0 ]]; do
     --preview) preview=1; shift ;;
     --preset) preset=$2; shift 2 ;;
     --results) results_only=1; shift ;;
+    --no-results) no_results=1; shift ;;
     --out) out=$2; shift 2 ;;
     --set) overrides+=(--set "$2"); shift 2 ;;
-    -h | --help) sed -n '2,29p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,30p' "$0"; exit 0 ;;
     *) echo "paper.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -176,12 +178,14 @@ for i in "${!runs_to_start[@]}"; do
     run_ranks=$((jobs * ranks))
     echo "paper.sh: $name is the last to start: $run_ranks ranks, the cores of all $jobs slots"
   fi
+  echo "paper.sh: starting $name on $run_ranks rank(s)"
   run_one "$name" "$run_ranks" &
   pids+=($!)
 done
 for pid in "${pids[@]}"; do
   wait "$pid" || failed=1
 done
+[[ $no_results -eq 1 ]] && exit $failed
 
 # The committed copies follow the runs: cases/paper/RESULTS.md for the paper's own settings,
 # cases/preview/RESULTS.md for the preview, cases/presets/results-NAME/RESULTS.md for a preset
