@@ -21,7 +21,8 @@
 #   --out DIR     the campaign's folder (default runs/paper, or runs/paper-preview), e.g. for a
 #                 variant: --set coupling.drag=di_felice --out runs/paper-di-felice
 # Resumable: a run whose folder holds DONE is skipped; an unfinished one continues from its
-# checkpoint.h5 (written every output.checkpoint_interval), or starts again if it has none.
+# checkpoint.h5 (written every output.checkpoint_interval), or starts again if it has none (a
+# failed run leaves FAILED, one stopped on request STOPPED; the next call clears both).
 # A bed settles once: a run at 0.164 m/s (I-0.164-novm too) starts --from the settled bed of its
 # 0.137 m/s sibling (settling does not see the inflow, so the beds are the same), waiting for it
 # to settle when the sibling runs in the same call. Order: the 0.137 m/s runs first, largest bed
@@ -48,7 +49,7 @@ while [[ $# -gt 0 ]]; do
     --no-results) no_results=1; shift ;;
     --out) out=$2; shift 2 ;;
     --set) overrides+=(--set "$2"); shift 2 ;;
-    -h | --help) sed -n '2,30p' "$0"; exit 0 ;;
+    -h | --help) sed -n '2,31p' "$0"; exit 0 ;;
     *) echo "paper.sh: unknown option '$1' (see --help)" >&2; exit 2 ;;
   esac
 done
@@ -112,13 +113,19 @@ run_one() { # name ranks
     return 0
   fi
   mkdir -p "$dir"
-  rm -f "$dir/FAILED"
   local start=$SECONDS where=(-o "$dir") sibling="$out/${1%%-0.164*}-0.137"
   if [[ "$name" == *-0.164* && ! -f "$dir/checkpoint.h5" ]] && in_campaign "$(basename "$sibling")"; then
-    # Its sibling runs in this call (started before it): wait for the settled bed.
-    while [[ ! -f "$sibling/settled.h5" && ! -f "$sibling/DONE" && ! -f "$sibling/FAILED" ]]; do
+    # Its sibling runs in this call (started before it): wait for the settled bed, or for the
+    # sibling's end (every end of a run leaves DONE, FAILED or STOPPED).
+    while [[ ! -f "$sibling/settled.h5" && ! -f "$sibling/DONE" && ! -f "$sibling/FAILED" &&
+      ! -f "$sibling/STOPPED" ]]; do
       sleep 5
     done
+    if [[ ! -f "$sibling/settled.h5" ]]; then
+      echo "paper.sh: $name not started: $(basename "$sibling") ended before its bed settled;" \
+        "run paper.sh again" >&2
+      return 1
+    fi
   fi
   if [[ -f "$dir/checkpoint.h5" ]]; then
     echo "paper.sh: $name continues from its checkpoint"
@@ -138,6 +145,7 @@ run_one() { # name ranks
     echo "paper.sh: $name finished in $((SECONDS - start)) s"
   elif [[ $status -eq 4 ]]; then
     # Stopped on request (SIGTERM/SIGUSR1) after a checkpoint: the next call continues it.
+    touch "$dir/STOPPED"
     echo "paper.sh: $name stopped after $((SECONDS - start)) s; run paper.sh again to continue"
     return 1
   else
@@ -162,8 +170,16 @@ pids=()
 runs_to_start=()
 if [[ $results_only -eq 0 ]]; then
   for name in "${runs[@]}"; do
-    [[ -f "$out/$name/DONE" ]] && echo "paper.sh: $name already finished, skipped" ||
-      runs_to_start+=("$name")
+    if [[ -f "$out/$name/DONE" ]]; then
+      echo "paper.sh: $name already finished, skipped"
+      continue
+    fi
+    runs_to_start+=("$name")
+    # Before any run starts, so that a run waiting for a sibling's bed sees this call's: the
+    # end markers of an earlier call, and the bed of a run that will start afresh (its run
+    # would remove it, but maybe only after a sibling took it up).
+    rm -f "$out/$name/FAILED" "$out/$name/STOPPED"
+    [[ -f "$out/$name/checkpoint.h5" ]] || rm -f "$out/$name/settled.h5"
   done
 fi
 for i in "${!runs_to_start[@]}"; do

@@ -26,25 +26,28 @@ STUB = textwrap.dedent("""\
     log() { echo "$(date +%s.%N) $1 $(basename "$dir") $2" >>"$STUB_LOG"; }
     log start "from=$(basename "${from:-none}") ranks=${OMPI_COMM_WORLD_SIZE:-1}"
     sleep 0.2
+    [[ $(basename "$dir") != "${STUB_FAIL:-}" ]] || exit 3
     [[ -n $from ]] || { touch "$dir/settled.h5"; log settled; }
     sleep 0.2
     log end
     """)
 
 
-def campaign(tmp_path, jobs):
+def campaign(tmp_path, jobs, fail="", status=0):
+    """paper.sh -j JOBS -n 1 --no-results with the stand-in (the run named `fail` stops with
+    status 3 before it settles); its exit status must be `status`."""
     stub = tmp_path / "tubebed"
     stub.write_text(STUB)
     stub.chmod(0o755)
     log = tmp_path / "stub.log"
-    env = dict(os.environ, TUBEBED_BIN=str(stub), STUB_LOG=str(log))
+    env = dict(os.environ, TUBEBED_BIN=str(stub), STUB_LOG=str(log), STUB_FAIL=fail)
     out = tmp_path / "campaign"
     result = subprocess.run(["bash", "jobs/paper.sh", "-j", str(jobs), "-n", "1", "--out",
                              str(out), "--no-results"], cwd=ROOT, env=env, capture_output=True,
                             text=True, timeout=300)
-    assert result.returncode == 0, result.stdout + result.stderr
+    assert result.returncode == status, result.stdout + result.stderr
     events = [line.split() for line in log.read_text().splitlines()]
-    return out, events, result.stdout
+    return out, events, result.stdout + result.stderr
 
 
 def starts(events):
@@ -76,3 +79,17 @@ def test_a_run_from_a_sibling_waits_for_its_bed(tmp_path):
     for name in ORDER[4:]:
         sibling = name.split("-0.164")[0] + "-0.137"
         assert time[("start", name)] >= time[("settled", sibling)], name
+
+
+def test_runs_from_a_failed_sibling_do_not_start(tmp_path):
+    # I-0.137 fails before its bed settles: the two runs that would start from that bed say so
+    # and do not run (no bed of their own: the campaign compares them on one bed); the others
+    # finish, and the call's exit status says that something failed.
+    out, events, output = campaign(tmp_path, 2, fail="I-0.137", status=1)
+    started = {name for name, _ in starts(events)}
+    assert started == set(ORDER) - {"I-0.164", "I-0.164-novm"}
+    for name in ("I-0.164", "I-0.164-novm"):
+        assert f"{name} not started: I-0.137 ended before its bed settled" in output
+    assert (out / "I-0.137" / "FAILED").exists()
+    case_one = {"I-0.137", "I-0.164", "I-0.164-novm"}
+    assert all((out / name / "DONE").exists() == (name not in case_one) for name in ORDER)

@@ -143,9 +143,9 @@ TEST(DemEnergy, AnElasticGasDriftsAQuarterAsMuchAtHalfTheStep) {
     // collision's error shrinks, by 4 (second order), where a drift that does not come from the
     // step (a bias in how contacts start or end) would stay. Each seed's drift is a sum of
     // errors of both signs, so one seed's ratio scatters; the root mean square over six seeds
-    // at Δt and at Δt/2 is compared. Bound 0.5: twice the second-order prediction, and below
-    // what a first-order or a step-independent drift gives (0.5 and 1). Six sets of six seeds
-    // gave 0.09–0.29 (this set: 0.25).
+    // at Δt and at Δt/2 is compared. Bound 0.4: below what a first-order or a step-independent
+    // drift gives (0.5 and 1, around which six seeds scatter), above the 0.09–0.29 that six
+    // sets of six seeds gave (this set: 0.25, the second-order 0.25).
     const auto s = elasticSettings(1.0 / 300);
     const int collisions = 4000;
     Real sum_full = 0, sum_half = 0;
@@ -160,7 +160,7 @@ TEST(DemEnergy, AnElasticGasDriftsAQuarterAsMuchAtHalfTheStep) {
     }
     const Real ratio = std::sqrt(sum_half / sum_full);
     std::printf("rms drift at dt/2 over rms drift at dt: %.3f (second order: 0.25)\n", ratio);
-    EXPECT_LT(ratio, 0.5);
+    EXPECT_LT(ratio, 0.4);
 }
 
 } // namespace
