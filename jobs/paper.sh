@@ -108,10 +108,6 @@ in_campaign() { [[ " ${runs[*]} " == *" $1 "* ]]; }
 
 run_one() { # name ranks
   local name=$1 run_ranks=$2 dir="$out/$1"
-  if [[ -f "$dir/DONE" ]]; then
-    echo "paper.sh: $name already finished, skipped"
-    return 0
-  fi
   mkdir -p "$dir"
   local start=$SECONDS where=(-o "$dir") sibling="$out/${1%%-0.164*}-0.137"
   if [[ "$name" == *-0.164* && ! -f "$dir/checkpoint.h5" ]] && in_campaign "$(basename "$sibling")"; then
