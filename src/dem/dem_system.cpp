@@ -450,14 +450,9 @@ void DemSystem::computeForces() {
 }
 
 template <typename Contact, typename Rolling>
-void DemSystem::computeForcesWith() {
+void DemSystem::pairsOneByOne(Real& largest_ratio) {
     auto& s = store_;
     const Real dt = settings_.time_step;
-    const Real skin = settings_.skin;
-    const std::size_t num_owned = s.numOwned();
-    Real largest_ratio = 0;
-
-    // Pairs, each once, in the orientation of the lower id.
     for (std::size_t p = 0; p < pairs_.size(); ++p) {
         Pair& pair = pairs_[p];
         const auto a = static_cast<std::size_t>(pair.i);
@@ -466,62 +461,154 @@ void DemSystem::computeForcesWith() {
         const Real touch = s.radius[a] + s.radius[b];
         const Real distance_squared = d.squaredNorm();
         if (distance_squared >= touch * touch) {
-            if (pair.slot_i >= 0 || pair.slot_j >= 0) {
-                if (a < num_owned && pair.slot_i >= 0)
-                    s.eraseHistory(a, s.id[b]);
-                if (b < num_owned && pair.slot_j >= 0)
-                    s.eraseHistory(b, s.id[a]);
-                pair.slot_i = pair.slot_j = -1;
-                pair.shear = Vec3::Zero();
-            }
+            endPairContact(pair, a, b);
             active_[p] = 0;
             continue;
         }
-        const Real distance = std::sqrt(distance_squared);
-        const Vec3 normal = d * (1 / distance);
-        const Real overlap = touch - distance;
-        const Real arm_a = s.radius[a] - 0.5 * overlap;
-        const Real arm_b = s.radius[b] - 0.5 * overlap;
-        PairKinematics k;
-        k.overlap = overlap;
-        k.normal = normal;
-        k.relative_velocity =
-            s.velocity[a] - s.velocity[b] - (arm_a * s.omega[a] + arm_b * s.omega[b]).cross(normal);
+        PairKinematics k = pairKinematics(a, b, d, distance_squared, touch);
         if constexpr (!std::is_same_v<Rolling, NoRolling>) {
             k.effective_radius = s.radius[a] * s.radius[b] / touch;
             k.relative_spin = s.omega[a] - s.omega[b];
         }
-        const bool owned_a = a < num_owned;
-        const bool owned_b = b < num_owned;
-        if (pair.slot_i < 0 && pair.slot_j < 0) {
-            if (owned_a)
-                pair.slot_i = static_cast<std::int8_t>(s.insertHistory(a, s.id[b]));
-            if (owned_b)
-                pair.slot_j = static_cast<std::int8_t>(s.insertHistory(b, s.id[a]));
-            pair.shear = Vec3::Zero();
-            if (owned_a) {
-                const Real v_n = k.relative_velocity.dot(normal);
-                const Real m_eff = s.mass[a] * s.mass[b] / (s.mass[a] + s.mass[b]);
-                ++statistics_.contacts_started;
-                statistics_.impact_energy += 0.5 * m_eff * v_n * v_n;
-                checkImpact(m_eff, s.radius[a] * s.radius[b] / touch,
-                            pairMaterial(s.species[a], s.species[b]).effective_youngs, v_n, a,
-                            static_cast<std::ptrdiff_t>(b));
-            }
-        }
+        if (pair.slot_i < 0 && pair.slot_j < 0)
+            startPairContact(pair, a, b, k, touch);
         const PairConstants& constants = pair_constants_[pair.constants];
         const ContactForce f = Contact::force(k, constants, dt, pair.shear);
-        const Vec3 lever = normal.cross(f.tangential);
-        const Vec3 rolling = Rolling::torque(k, constants, f.normal.dot(normal));
+        const Vec3 lever = k.normal.cross(f.tangential);
+        const Vec3 rolling = Rolling::torque(k, constants, f.normal.dot(k.normal));
         PairResult& out = results_[p];
         out.force = f.normal + f.tangential;
         out.lever = lever;
-        out.overlap = overlap;
+        out.overlap = k.overlap;
         if constexpr (!std::is_same_v<Rolling, NoRolling>)
             rolling_torque_[p] = rolling;
         active_[p] = 1;
-        largest_ratio = std::max(largest_ratio, overlap / std::min(s.radius[a], s.radius[b]));
+        largest_ratio = std::max(largest_ratio, k.overlap / std::min(s.radius[a], s.radius[b]));
     }
+}
+
+void DemSystem::hertzMindlinPairsInBlocks(Real& largest_ratio) {
+    auto& s = store_;
+    ContactBlock& block = *contact_block_;
+    std::array<std::size_t, ContactBlock::capacity> pair_of;
+    std::size_t n = 0;
+    const auto flush = [&] {
+        hertzMindlinBlock(block, n, settings_.time_step);
+        for (std::size_t q = 0; q < n; ++q) {
+            const std::size_t p = pair_of[q];
+            PairResult& out = results_[p];
+            out.force = Vec3(block.force[0][q], block.force[1][q], block.force[2][q]);
+            out.lever = Vec3(block.lever[0][q], block.lever[1][q], block.lever[2][q]);
+            out.overlap = block.overlap[q];
+            pairs_[p].shear = Vec3(block.shear[0][q], block.shear[1][q], block.shear[2][q]);
+            largest_ratio = std::max(largest_ratio, block.overlap_ratio[q]);
+        }
+        n = 0;
+    };
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+        Pair& pair = pairs_[p];
+        const auto a = static_cast<std::size_t>(pair.i);
+        const auto b = static_cast<std::size_t>(pair.j);
+        const Vec3 d = s.position[a] - s.position[b];
+        const Real touch = s.radius[a] + s.radius[b];
+        const Real distance_squared = d.squaredNorm();
+        if (distance_squared >= touch * touch) {
+            endPairContact(pair, a, b);
+            active_[p] = 0;
+            continue;
+        }
+        if (pair.slot_i < 0 && pair.slot_j < 0)
+            startPairContact(pair, a, b, pairKinematics(a, b, d, distance_squared, touch), touch);
+        const PairConstants& c = pair_constants_[pair.constants];
+        for (int k = 0; k < 3; ++k) {
+            block.separation[k][n] = d[k];
+            block.velocity_a[k][n] = s.velocity[a][k];
+            block.velocity_b[k][n] = s.velocity[b][k];
+            block.omega_a[k][n] = s.omega[a][k];
+            block.omega_b[k][n] = s.omega[b][k];
+            block.shear[k][n] = pair.shear[k];
+        }
+        block.distance_squared[n] = distance_squared;
+        block.radius_a[n] = s.radius[a];
+        block.radius_b[n] = s.radius[b];
+        block.stiffness_n[n] = c.stiffness_n;
+        block.stiffness_t[n] = c.stiffness_t;
+        block.damping_n[n] = c.damping_n;
+        block.damping_t[n] = c.damping_t;
+        block.friction[n] = c.friction;
+        pair_of[n] = p;
+        active_[p] = 1;
+        if (++n == ContactBlock::capacity)
+            flush();
+    }
+    if (n > 0)
+        flush();
+}
+
+PairKinematics DemSystem::pairKinematics(std::size_t a, std::size_t b, const Vec3& d,
+                                         Real distance_squared, Real touch) const {
+    const auto& s = store_;
+    const Real distance = std::sqrt(distance_squared);
+    const Vec3 normal = d * (1 / distance);
+    const Real overlap = touch - distance;
+    const Real arm_a = s.radius[a] - 0.5 * overlap;
+    const Real arm_b = s.radius[b] - 0.5 * overlap;
+    PairKinematics k;
+    k.overlap = overlap;
+    k.normal = normal;
+    k.relative_velocity =
+        s.velocity[a] - s.velocity[b] - (arm_a * s.omega[a] + arm_b * s.omega[b]).cross(normal);
+    return k;
+}
+
+void DemSystem::endPairContact(Pair& pair, std::size_t a, std::size_t b) {
+    if (pair.slot_i < 0 && pair.slot_j < 0)
+        return;
+    auto& s = store_;
+    const std::size_t num_owned = s.numOwned();
+    if (a < num_owned && pair.slot_i >= 0)
+        s.eraseHistory(a, s.id[b]);
+    if (b < num_owned && pair.slot_j >= 0)
+        s.eraseHistory(b, s.id[a]);
+    pair.slot_i = pair.slot_j = -1;
+    pair.shear = Vec3::Zero();
+}
+
+void DemSystem::startPairContact(Pair& pair, std::size_t a, std::size_t b, const PairKinematics& k,
+                                 Real touch) {
+    auto& s = store_;
+    const std::size_t num_owned = s.numOwned();
+    const bool owned_a = a < num_owned;
+    const bool owned_b = b < num_owned;
+    if (owned_a)
+        pair.slot_i = static_cast<std::int8_t>(s.insertHistory(a, s.id[b]));
+    if (owned_b)
+        pair.slot_j = static_cast<std::int8_t>(s.insertHistory(b, s.id[a]));
+    pair.shear = Vec3::Zero();
+    if (!owned_a)
+        return;
+    const Real v_n = k.relative_velocity.dot(k.normal);
+    const Real m_eff = s.mass[a] * s.mass[b] / (s.mass[a] + s.mass[b]);
+    ++statistics_.contacts_started;
+    statistics_.impact_energy += 0.5 * m_eff * v_n * v_n;
+    checkImpact(m_eff, s.radius[a] * s.radius[b] / touch,
+                pairMaterial(s.species[a], s.species[b]).effective_youngs, v_n, a,
+                static_cast<std::ptrdiff_t>(b));
+}
+
+template <typename Contact, typename Rolling>
+void DemSystem::computeForcesWith() {
+    auto& s = store_;
+    const Real dt = settings_.time_step;
+    const Real skin = settings_.skin;
+    const std::size_t num_owned = s.numOwned();
+    Real largest_ratio = 0;
+
+    // Pairs, each once, in the orientation of the lower id.
+    if constexpr (std::is_same_v<Contact, HertzMindlin> && std::is_same_v<Rolling, NoRolling>)
+        hertzMindlinPairsInBlocks(largest_ratio);
+    else
+        pairsOneByOne<Contact, Rolling>(largest_ratio);
 
     // Per owned particle, in one pass: body forces, the three walls, then its pairs in
     // ascending partner id (the partition-free order), and the sums written once.

@@ -33,6 +33,7 @@
 // Between beginStep() and finishStep() store.velocity is the mid-step velocity (what the
 // ghosts carry); after finishStep() positions and velocities belong to the same instant.
 
+#include "dem/contact/hertz_mindlin_block.hpp"
 #include "dem/contact_registry.hpp"
 #include "dem/settings.hpp"
 #include "dem/timestep.hpp"
@@ -42,6 +43,7 @@
 
 #include <array>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -165,6 +167,19 @@ private:
 
     template <typename Contact, typename Rolling>
     void computeForcesWith();
+    // The pair half of computeForcesWith, which writes results_, active_ and the pairs' shear:
+    // any law, one pair at a time, or Hertz–Mindlin without rolling resistance (the paper's
+    // contact) through the block kernel; the same numbers either way.
+    template <typename Contact, typename Rolling>
+    void pairsOneByOne(Real& largest_ratio);
+    void hertzMindlinPairsInBlocks(Real& largest_ratio);
+    PairKinematics pairKinematics(std::size_t a, std::size_t b, const Vec3& separation,
+                                  Real distance_squared, Real touch) const;
+    // A contact's end clears its history; its start opens one (in each owned partner), counts
+    // it and checks that the step resolves its impact.
+    void endPairContact(Pair& pair, std::size_t a, std::size_t b);
+    void startPairContact(Pair& pair, std::size_t a, std::size_t b, const PairKinematics& k,
+                          Real touch);
     void computeForces();
     template <bool with_checksum>
     Real kick(); // returns a checksum of the new velocities and spins (finite or not)
@@ -208,6 +223,7 @@ private:
     std::vector<PairResult> results_;
     std::vector<Vec3> rolling_torque_; // per pair, on i; filled only with a rolling law
     std::vector<std::uint8_t> active_;
+    std::unique_ptr<ContactBlock> contact_block_ = std::make_unique<ContactBlock>();
     std::vector<std::size_t> accumulation_start_; // per owned particle, CSR
     std::vector<Accumulation> accumulation_;
     std::vector<Real> inverse_mass_; // 1/(m + m_added) of the owned particles

@@ -4,15 +4,19 @@
 #include "collision.hpp"
 #include "core/error.hpp"
 #include "dem/contact/hertz_mindlin.hpp"
+#include "dem/contact/hertz_mindlin_block.hpp"
 #include "dem/contact_registry.hpp"
 #include "dem/dem_system.hpp"
 #include "dem/timestep.hpp"
 #include "dem_test_setup.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <gtest/gtest.h>
+#include <random>
 #include <string>
+#include <vector>
 
 namespace tubebed {
 namespace {
@@ -102,6 +106,119 @@ TEST(DemKernel, HistoryIsRotatedIntoTheTangentPlaneKeepingItsLength) {
     HertzMindlin::rotateIntoTangentPlane(shear, normal);
     EXPECT_NEAR(shear.dot(normal), 0, 1e-22);
     EXPECT_NEAR(shear.norm(), 1e-7, 1e-21);
+}
+
+// The pair loop runs the block kernel; it must give each pair exactly what the scalar kernel
+// gives it, so that the two stay one law (the walls and these tests use the scalar one) and a
+// pair computed on two ranks, in different places of their blocks, agrees to the bit. The pairs
+// cover new contacts (no history), sticking and sliding ones, histories turned by small and
+// large angles, and the two exact cases the scalar kernel leaves early: a history already in
+// the tangent plane and one along the normal. 200 pairs: three full blocks and a part one.
+TEST(DemKernel, BlockKernelGivesEachPairTheScalarKernelsResultBitForBit) {
+    const PairMaterial m = dem::combineMaterials(3e11, 0.21, 7.1e10, 0.34, 0.5, 0.5, 0);
+    std::mt19937_64 rng(12);
+    std::uniform_real_distribution<Real> unit(-1, 1);
+    const auto randomVec = [&](Real scale) {
+        return Vec3(scale * unit(rng), scale * unit(rng), scale * unit(rng));
+    };
+    const Real dt = 1e-6;
+    constexpr std::size_t count = 200;
+    struct Case {
+        Vec3 separation, velocity_a, velocity_b, omega_a, omega_b, shear;
+        Real radius_a, radius_b;
+        dem::PairConstants constants;
+    };
+    std::vector<Case> cases(count);
+    int sliding = 0, sticking = 0;
+    for (std::size_t p = 0; p < count; ++p) {
+        Case& c = cases[p];
+        c.radius_a = p % 2 ? 3e-3 : 2.4e-3;
+        c.radius_b = p % 3 ? 2.4e-3 : 3e-3;
+        const Real overlap = 1e-6 * (1 + 9 * (0.5 + 0.5 * unit(rng)));
+        const Vec3 normal =
+            p % 7 == 0 ? Vec3::UnitZ() : Vec3(unit(rng), unit(rng), unit(rng)).normalized();
+        c.separation = (c.radius_a + c.radius_b - overlap) * normal;
+        const Real tangential_speed = p % 3 == 0 ? 1.0 : 1e-4;
+        c.velocity_a = randomVec(tangential_speed);
+        c.velocity_b = randomVec(tangential_speed);
+        c.omega_a = randomVec(10);
+        c.omega_b = randomVec(10);
+        switch (p % 5) {
+        case 0:
+            c.shear = Vec3::Zero();
+            break;
+        case 1:
+            c.shear = randomVec(1e-7);
+            break; // far off the plane: the exact rescale
+        case 2: {  // nearly in it: the series
+            c.shear = randomVec(1e-7);
+            c.shear -= c.shear.dot(normal) * normal;
+            c.shear += 1e-12 * normal;
+            break;
+        }
+        case 3:
+            c.shear = p % 7 == 0 ? Vec3(1e-7, -2e-7, 0) : randomVec(1e-8);
+            break;
+        default:
+            c.shear = p % 7 == 0 ? Vec3(0, 0, 3e-8) : randomVec(1e-6);
+            break;
+        }
+        const Real reduced_radius = c.radius_a * c.radius_b / (c.radius_a + c.radius_b);
+        c.constants = HertzMindlin::constants(m, reduced_radius, 1e-4);
+    }
+    dem::ContactBlock block;
+    for (std::size_t first = 0; first < count; first += dem::ContactBlock::capacity) {
+        const std::size_t n = std::min(dem::ContactBlock::capacity, count - first);
+        for (std::size_t q = 0; q < n; ++q) {
+            const Case& c = cases[first + q];
+            for (int k = 0; k < 3; ++k) {
+                block.separation[k][q] = c.separation[k];
+                block.velocity_a[k][q] = c.velocity_a[k];
+                block.velocity_b[k][q] = c.velocity_b[k];
+                block.omega_a[k][q] = c.omega_a[k];
+                block.omega_b[k][q] = c.omega_b[k];
+                block.shear[k][q] = c.shear[k];
+            }
+            block.distance_squared[q] = c.separation.squaredNorm();
+            block.radius_a[q] = c.radius_a;
+            block.radius_b[q] = c.radius_b;
+            block.stiffness_n[q] = c.constants.stiffness_n;
+            block.stiffness_t[q] = c.constants.stiffness_t;
+            block.damping_n[q] = c.constants.damping_n;
+            block.damping_t[q] = c.constants.damping_t;
+            block.friction[q] = c.constants.friction;
+        }
+        dem::hertzMindlinBlock(block, n, dt);
+        for (std::size_t q = 0; q < n; ++q) {
+            const Case& c = cases[first + q];
+            // The pair loop's scalar path (DemSystem::computeForcesWith before the blocks).
+            const Real distance = std::sqrt(c.separation.squaredNorm());
+            const Vec3 normal = c.separation * (1 / distance);
+            const Real overlap = c.radius_a + c.radius_b - distance;
+            const Real arm_a = c.radius_a - 0.5 * overlap;
+            const Real arm_b = c.radius_b - 0.5 * overlap;
+            PairKinematics k;
+            k.overlap = overlap;
+            k.normal = normal;
+            k.relative_velocity =
+                c.velocity_a - c.velocity_b - (arm_a * c.omega_a + arm_b * c.omega_b).cross(normal);
+            Vec3 shear = c.shear;
+            const dem::ContactForce f = HertzMindlin::force(k, c.constants, dt, shear);
+            const Vec3 force = f.normal + f.tangential;
+            const Vec3 lever = normal.cross(f.tangential);
+            (f.sliding ? sliding : sticking) += 1;
+            for (int d = 0; d < 3; ++d) {
+                EXPECT_EQ(block.force[d][q], force[d]) << "pair " << first + q << ", axis " << d;
+                EXPECT_EQ(block.lever[d][q], lever[d]) << "pair " << first + q << ", axis " << d;
+                EXPECT_EQ(block.shear[d][q], shear[d]) << "pair " << first + q << ", axis " << d;
+            }
+            EXPECT_EQ(block.overlap[q], overlap);
+            EXPECT_EQ(block.overlap_ratio[q], overlap / std::min(c.radius_a, c.radius_b));
+        }
+    }
+    // Both branches of the Coulomb limit were taken.
+    EXPECT_GT(sliding, 10);
+    EXPECT_GT(sticking, 20);
 }
 
 TEST(DemRegistry, KnowsItsLawsAndListsThemForUnknownNames) {

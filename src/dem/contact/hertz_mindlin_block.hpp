@@ -1,0 +1,44 @@
+#pragma once
+// HertzMindlin::force for a block of particle pairs at once, as columns. The pair loop spends
+// its time in the kernel's chain of square roots and divisions; taken one pair at a time
+// they wait on each other, and a block lets the CPU's vector units take several pairs a
+// step. The operations are the scalar kernel's, in its order and without contraction into
+// fused multiply-adds, so each pair gets bit for bit what HertzMindlin::force gives it
+// (test_dem_kernels checks that over sticking, sliding and turning contacts): the branches
+// become selects. The pair's kinematics (normal, overlap, relative velocity) are formed here
+// too, from the two particles' states, exactly as the pair loop forms them.
+
+#include "core/types.hpp"
+
+#include <cstddef>
+
+namespace tubebed::dem {
+
+struct ContactBlock {
+    static constexpr std::size_t capacity = 64;
+    // Inputs, per pair (a: the lower id, b: its partner).
+    Real separation[3][capacity]; // x_a − x_b, m
+    Real distance_squared[capacity];
+    Real radius_a[capacity];
+    Real radius_b[capacity];
+    Real velocity_a[3][capacity];
+    Real velocity_b[3][capacity];
+    Real omega_a[3][capacity];
+    Real omega_b[3][capacity];
+    Real stiffness_n[capacity]; // the pair's PairConstants
+    Real stiffness_t[capacity];
+    Real damping_n[capacity];
+    Real damping_t[capacity];
+    Real friction[capacity];
+    Real shear[3][capacity]; // δ_t, updated in place
+    // Outputs.
+    Real force[3][capacity]; // on a, normal + tangential
+    Real lever[3][capacity]; // n × F_t
+    Real overlap[capacity];
+    Real overlap_ratio[capacity]; // δ / min(r_a, r_b)
+};
+
+// The first `count` pairs of the block (count ≤ capacity); dt: the DEM step (s).
+void hertzMindlinBlock(ContactBlock& block, std::size_t count, Real dt);
+
+} // namespace tubebed::dem
