@@ -522,8 +522,7 @@ void DemSystem::hertzMindlinPairsInBlocks(Real& largest_ratio) {
         const PairConstants& c = pair_constants_[pair.constants];
         for (int k = 0; k < 3; ++k) {
             block.separation[k][n] = d[k];
-            block.velocity_a[k][n] = s.velocity[a][k];
-            block.velocity_b[k][n] = s.velocity[b][k];
+            block.velocity_difference[k][n] = s.velocity[a][k] - s.velocity[b][k];
             block.omega_a[k][n] = s.omega[a][k];
             block.omega_b[k][n] = s.omega[b][k];
             block.shear[k][n] = pair.shear[k];
@@ -540,6 +539,93 @@ void DemSystem::hertzMindlinPairsInBlocks(Real& largest_ratio) {
         active_[p] = 1;
         if (++n == ContactBlock::capacity)
             flush();
+    }
+    if (n > 0)
+        flush();
+}
+
+void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
+    auto& s = store_;
+    const Real skin = settings_.skin;
+    const std::size_t num_owned = s.numOwned();
+    WallContactBlock& block = *wall_block_;
+    std::array<std::size_t, WallContactBlock::capacity> contact_of; // 3 × particle + wall
+    std::size_t n = 0;
+    wall_touching_.assign(3 * num_owned, 0);
+    wall_contact_force_.resize(3 * num_owned);
+    wall_contact_torque_.resize(3 * num_owned);
+    const auto flush = [&] {
+        hertzMindlinWallBlock(block, n, settings_.time_step);
+        for (std::size_t q = 0; q < n; ++q) {
+            const std::size_t k = contact_of[q];
+            wall_shear_[k] = Vec3(block.shear[0][q], block.shear[1][q], block.shear[2][q]);
+            wall_contact_force_[k] = Vec3(block.force[0][q], block.force[1][q], block.force[2][q]);
+            wall_contact_torque_[k] =
+                Vec3(block.torque[0][q], block.torque[1][q], block.torque[2][q]);
+            wall_force_[k] = block.force_magnitude[q];
+        }
+        n = 0;
+    };
+    for (std::size_t i = 0; i < num_owned; ++i) {
+        const Vec3& x = s.position[i];
+        const Real r = s.radius[i];
+        const Real rho = std::sqrt(x.x() * x.x() + x.y() * x.y());
+        const Real wall_overlaps[3] = {r - (walls_.radius - rho), r - (x.z() - walls_.bottom),
+                                       r - (walls_.top - x.z())};
+        for (int w = 0; w < 3; ++w) {
+            const Real overlap = wall_overlaps[w];
+            if (overlap <= -skin)
+                continue; // too far to have touched last step: no history or force to clear
+            const std::size_t k = 3 * i + static_cast<std::size_t>(w);
+            std::int8_t& slot = wall_slot_[k];
+            if (overlap <= 0) {
+                wall_force_[k] = 0;
+                if (slot >= 0) {
+                    s.eraseHistory(i, -1 - w);
+                    slot = -1;
+                    wall_shear_[k] = Vec3::Zero();
+                }
+                continue;
+            }
+            Vec3 normal;
+            if (w == 0)
+                normal = rho > 0 ? Vec3(-x.x() / rho, -x.y() / rho, 0) : Vec3(1, 0, 0);
+            else
+                normal = w == 1 ? Vec3(0, 0, 1) : Vec3(0, 0, -1);
+            if (slot < 0) {
+                slot = static_cast<std::int8_t>(s.insertHistory(i, -1 - w));
+                wall_shear_[k] = Vec3::Zero();
+                ++statistics_.wall_contacts_started;
+                const Real arm = r - 0.5 * overlap;
+                const Vec3 relative_velocity = s.velocity[i] - arm * s.omega[i].cross(normal);
+                const Real v_n = relative_velocity.dot(normal);
+                statistics_.impact_energy += 0.5 * s.mass[i] * v_n * v_n;
+                const auto sp = static_cast<std::size_t>(s.species[i] - 1);
+                checkImpact(
+                    s.mass[i], r,
+                    wall_table_[static_cast<std::size_t>(w) * num_species_ + sp].effective_youngs,
+                    v_n, i, -1 - w);
+            }
+            const PairConstants& c = wallConstants(i, static_cast<std::size_t>(w));
+            for (int d = 0; d < 3; ++d) {
+                block.normal[d][n] = normal[d];
+                block.velocity[d][n] = s.velocity[i][d];
+                block.omega[d][n] = s.omega[i][d];
+                block.shear[d][n] = wall_shear_[k][d];
+            }
+            block.overlap[n] = overlap;
+            block.radius[n] = r;
+            block.stiffness_n[n] = c.stiffness_n;
+            block.stiffness_t[n] = c.stiffness_t;
+            block.damping_n[n] = c.damping_n;
+            block.damping_t[n] = c.damping_t;
+            block.friction[n] = c.friction;
+            contact_of[n] = k;
+            wall_touching_[k] = 1;
+            largest_ratio = std::max(largest_ratio, overlap / r);
+            if (++n == WallContactBlock::capacity)
+                flush();
+        }
     }
     if (n > 0)
         flush();
@@ -605,10 +691,14 @@ void DemSystem::computeForcesWith() {
     Real largest_ratio = 0;
 
     // Pairs, each once, in the orientation of the lower id.
-    if constexpr (std::is_same_v<Contact, HertzMindlin> && std::is_same_v<Rolling, NoRolling>)
+    constexpr bool in_blocks =
+        std::is_same_v<Contact, HertzMindlin> && std::is_same_v<Rolling, NoRolling>;
+    if constexpr (in_blocks) {
         hertzMindlinPairsInBlocks(largest_ratio);
-    else
+        hertzMindlinWallsInBlocks(largest_ratio);
+    } else {
         pairsOneByOne<Contact, Rolling>(largest_ratio);
+    }
 
     // Per owned particle, in one pass: body forces, the three walls, then its pairs in
     // ascending partner id (the partition-free order), and the sums written once.
@@ -618,56 +708,64 @@ void DemSystem::computeForcesWith() {
         const Real r = s.radius[i];
         Vec3 force = s.mass[i] * species_gravity_[sp] - species_drag_[sp] * s.velocity[i];
         Vec3 torque = Vec3::Zero();
-        const Real rho = std::sqrt(x.x() * x.x() + x.y() * x.y());
-        const Real wall_overlaps[3] = {r - (walls_.radius - rho), r - (x.z() - walls_.bottom),
-                                       r - (walls_.top - x.z())};
-        for (int w = 0; w < 3; ++w) {
-            const Real overlap = wall_overlaps[w];
-            if (overlap <= -skin)
-                continue; // too far to have touched last step: no history or force to clear
-            const GlobalId wall_id = -1 - w;
-            std::int8_t& slot = wall_slot_[3 * i + static_cast<std::size_t>(w)];
-            Vec3& shear = wall_shear_[3 * i + static_cast<std::size_t>(w)];
-            if (overlap <= 0) {
-                wall_force_[3 * i + static_cast<std::size_t>(w)] = 0;
-                if (slot >= 0) {
-                    s.eraseHistory(i, wall_id);
-                    slot = -1;
-                    shear = Vec3::Zero();
+        if constexpr (in_blocks) {
+            for (std::size_t k = 3 * i; k < 3 * i + 3; ++k)
+                if (wall_touching_[k]) {
+                    force += wall_contact_force_[k];
+                    torque += wall_contact_torque_[k];
                 }
-                continue;
+        } else {
+            const Real rho = std::sqrt(x.x() * x.x() + x.y() * x.y());
+            const Real wall_overlaps[3] = {r - (walls_.radius - rho), r - (x.z() - walls_.bottom),
+                                           r - (walls_.top - x.z())};
+            for (int w = 0; w < 3; ++w) {
+                const Real overlap = wall_overlaps[w];
+                if (overlap <= -skin)
+                    continue; // too far to have touched last step: no history or force to clear
+                const GlobalId wall_id = -1 - w;
+                std::int8_t& slot = wall_slot_[3 * i + static_cast<std::size_t>(w)];
+                Vec3& shear = wall_shear_[3 * i + static_cast<std::size_t>(w)];
+                if (overlap <= 0) {
+                    wall_force_[3 * i + static_cast<std::size_t>(w)] = 0;
+                    if (slot >= 0) {
+                        s.eraseHistory(i, wall_id);
+                        slot = -1;
+                        shear = Vec3::Zero();
+                    }
+                    continue;
+                }
+                Vec3 normal;
+                if (w == 0)
+                    normal = rho > 0 ? Vec3(-x.x() / rho, -x.y() / rho, 0) : Vec3(1, 0, 0);
+                else
+                    normal = w == 1 ? Vec3(0, 0, 1) : Vec3(0, 0, -1);
+                const Real arm = r - 0.5 * overlap;
+                PairKinematics k;
+                k.overlap = overlap;
+                k.normal = normal;
+                k.relative_velocity = s.velocity[i] - arm * s.omega[i].cross(normal);
+                k.effective_radius = r;
+                k.effective_mass = s.mass[i];
+                k.relative_spin = s.omega[i];
+                if (slot < 0) {
+                    slot = static_cast<std::int8_t>(s.insertHistory(i, wall_id));
+                    shear = Vec3::Zero();
+                    ++statistics_.wall_contacts_started;
+                    const Real v_n = k.relative_velocity.dot(normal);
+                    statistics_.impact_energy += 0.5 * k.effective_mass * v_n * v_n;
+                    checkImpact(k.effective_mass, r,
+                                wall_table_[static_cast<std::size_t>(w) * num_species_ + sp]
+                                    .effective_youngs,
+                                v_n, i, -1 - w);
+                }
+                const PairConstants& c = wallConstants(i, static_cast<std::size_t>(w));
+                const ContactForce f = Contact::force(k, c, dt, shear);
+                force += f.normal + f.tangential;
+                wall_force_[3 * i + static_cast<std::size_t>(w)] = (f.normal + f.tangential).norm();
+                torque +=
+                    -arm * normal.cross(f.tangential) + Rolling::torque(k, c, f.normal.dot(normal));
+                largest_ratio = std::max(largest_ratio, overlap / r);
             }
-            Vec3 normal;
-            if (w == 0)
-                normal = rho > 0 ? Vec3(-x.x() / rho, -x.y() / rho, 0) : Vec3(1, 0, 0);
-            else
-                normal = w == 1 ? Vec3(0, 0, 1) : Vec3(0, 0, -1);
-            const Real arm = r - 0.5 * overlap;
-            PairKinematics k;
-            k.overlap = overlap;
-            k.normal = normal;
-            k.relative_velocity = s.velocity[i] - arm * s.omega[i].cross(normal);
-            k.effective_radius = r;
-            k.effective_mass = s.mass[i];
-            k.relative_spin = s.omega[i];
-            if (slot < 0) {
-                slot = static_cast<std::int8_t>(s.insertHistory(i, wall_id));
-                shear = Vec3::Zero();
-                ++statistics_.wall_contacts_started;
-                const Real v_n = k.relative_velocity.dot(normal);
-                statistics_.impact_energy += 0.5 * k.effective_mass * v_n * v_n;
-                checkImpact(
-                    k.effective_mass, r,
-                    wall_table_[static_cast<std::size_t>(w) * num_species_ + sp].effective_youngs,
-                    v_n, i, -1 - w);
-            }
-            const PairConstants& c = wallConstants(i, static_cast<std::size_t>(w));
-            const ContactForce f = Contact::force(k, c, dt, shear);
-            force += f.normal + f.tangential;
-            wall_force_[3 * i + static_cast<std::size_t>(w)] = (f.normal + f.tangential).norm();
-            torque +=
-                -arm * normal.cross(f.tangential) + Rolling::torque(k, c, f.normal.dot(normal));
-            largest_ratio = std::max(largest_ratio, overlap / r);
         }
         for (std::size_t e = accumulation_start_[i]; e < accumulation_start_[i + 1]; ++e) {
             const auto p = static_cast<std::size_t>(accumulation_[e].pair);

@@ -16,79 +16,113 @@ namespace tubebed::dem {
 #define TUBEBED_VECTOR_CLONES
 #endif
 
+namespace {
+
+// HertzMindlin::force on one column entry: the normal n, overlap δ and relative velocity u of
+// the contact, its constants, and its shear history s (updated); returns F and F_t.
+struct LawResult {
+    Real force[3];
+    Real tangential[3];
+};
+[[gnu::always_inline]] inline LawResult law(const Real n[3], Real overlap, const Real u[3],
+                                            Real stiffness_n_, Real stiffness_t_, Real damping_n,
+                                            Real damping_t, Real friction, Real s[3], Real dt) {
+    const Real root = std::sqrt(overlap);
+    const Real quarter = std::sqrt(root);
+    const Real stiffness_t = stiffness_t_ * root;
+    const Real v_n = (u[0] * n[0] + u[1] * n[1]) + u[2] * n[2];
+    const Real f_n = stiffness_n_ * root * overlap - damping_n * quarter * v_n;
+    const Real t[3] = {u[0] - v_n * n[0], u[1] - v_n * n[1], u[2] - v_n * n[2]};
+
+    // History rotated into the tangent plane (HertzMindlin::rotateIntoTangentPlane).
+    const Real along = (s[0] * n[0] + s[1] * n[1]) + s[2] * n[2];
+    const Real length_squared = (s[0] * s[0] + s[1] * s[1]) + s[2] * s[2];
+    const Real p[3] = {s[0] - along * n[0], s[1] - along * n[1], s[2] - along * n[2]};
+    const Real projected_squared = (p[0] * p[0] + p[1] * p[1]) + p[2] * p[2];
+    const Real ratio = along * along / projected_squared;
+    const Real rescale =
+        ratio < 1e-8 ? 1 + 0.5 * ratio : std::sqrt(length_squared / projected_squared);
+    const bool unturned = along == 0;
+    const bool rescaled = projected_squared > 0;
+    Real r[3];
+    for (int k = 0; k < 3; ++k)
+        r[k] = (unturned ? s[k] : (rescaled ? p[k] * rescale : p[k])) + t[k] * dt;
+
+    // Tangential force and the Coulomb limit.
+    const Real spring_squared =
+        stiffness_t * stiffness_t * ((r[0] * r[0] + r[1] * r[1]) + r[2] * r[2]);
+    const Real limit = friction * std::abs(f_n);
+    const bool sliding = spring_squared > limit * limit;
+    const Real slip = limit / std::sqrt(spring_squared);
+    const Real slip_stiffness = -(slip * stiffness_t);
+    const Real damping = damping_t * quarter;
+    LawResult out;
+    for (int k = 0; k < 3; ++k) {
+        out.tangential[k] = sliding ? slip_stiffness * r[k] : -stiffness_t * r[k] - damping * t[k];
+        s[k] = sliding ? r[k] * slip : r[k];
+        out.force[k] = f_n * n[k] + out.tangential[k];
+    }
+    return out;
+}
+
+} // namespace
+
 TUBEBED_VECTOR_CLONES
 void hertzMindlinBlock(ContactBlock& b, std::size_t count, Real dt) {
     for (std::size_t p = 0; p < count; ++p) {
         // Kinematics, as the pair loop forms them.
         const Real distance = std::sqrt(b.distance_squared[p]);
         const Real inverse = 1 / distance;
-        const Real n0 = b.separation[0][p] * inverse;
-        const Real n1 = b.separation[1][p] * inverse;
-        const Real n2 = b.separation[2][p] * inverse;
+        const Real n[3] = {b.separation[0][p] * inverse, b.separation[1][p] * inverse,
+                           b.separation[2][p] * inverse};
         const Real overlap = (b.radius_a[p] + b.radius_b[p]) - distance;
         const Real arm_a = b.radius_a[p] - 0.5 * overlap;
         const Real arm_b = b.radius_b[p] - 0.5 * overlap;
-        const Real w0 = arm_a * b.omega_a[0][p] + arm_b * b.omega_b[0][p];
-        const Real w1 = arm_a * b.omega_a[1][p] + arm_b * b.omega_b[1][p];
-        const Real w2 = arm_a * b.omega_a[2][p] + arm_b * b.omega_b[2][p];
-        const Real u0 = (b.velocity_a[0][p] - b.velocity_b[0][p]) - (w1 * n2 - w2 * n1);
-        const Real u1 = (b.velocity_a[1][p] - b.velocity_b[1][p]) - (w2 * n0 - w0 * n2);
-        const Real u2 = (b.velocity_a[2][p] - b.velocity_b[2][p]) - (w0 * n1 - w1 * n0);
-
-        // Normal force.
-        const Real root = std::sqrt(overlap);
-        const Real quarter = std::sqrt(root);
-        const Real stiffness_t = b.stiffness_t[p] * root;
-        const Real v_n = (u0 * n0 + u1 * n1) + u2 * n2;
-        const Real f_n = b.stiffness_n[p] * root * overlap - b.damping_n[p] * quarter * v_n;
-        const Real t0 = u0 - v_n * n0;
-        const Real t1 = u1 - v_n * n1;
-        const Real t2 = u2 - v_n * n2;
-
-        // History rotated into the tangent plane (HertzMindlin::rotateIntoTangentPlane).
-        const Real s0 = b.shear[0][p];
-        const Real s1 = b.shear[1][p];
-        const Real s2 = b.shear[2][p];
-        const Real along = (s0 * n0 + s1 * n1) + s2 * n2;
-        const Real length_squared = (s0 * s0 + s1 * s1) + s2 * s2;
-        const Real p0 = s0 - along * n0;
-        const Real p1 = s1 - along * n1;
-        const Real p2 = s2 - along * n2;
-        const Real projected_squared = (p0 * p0 + p1 * p1) + p2 * p2;
-        const Real ratio = along * along / projected_squared;
-        const Real rescale =
-            ratio < 1e-8 ? 1 + 0.5 * ratio : std::sqrt(length_squared / projected_squared);
-        const bool unturned = along == 0;
-        const bool rescaled = projected_squared > 0;
-        Real r0 = unturned ? s0 : (rescaled ? p0 * rescale : p0);
-        Real r1 = unturned ? s1 : (rescaled ? p1 * rescale : p1);
-        Real r2 = unturned ? s2 : (rescaled ? p2 * rescale : p2);
-        r0 = r0 + t0 * dt;
-        r1 = r1 + t1 * dt;
-        r2 = r2 + t2 * dt;
-
-        // Tangential force and the Coulomb limit.
-        const Real spring_squared = stiffness_t * stiffness_t * ((r0 * r0 + r1 * r1) + r2 * r2);
-        const Real limit = b.friction[p] * std::abs(f_n);
-        const bool sliding = spring_squared > limit * limit;
-        const Real slip = limit / std::sqrt(spring_squared);
-        const Real slip_stiffness = -(slip * stiffness_t);
-        const Real damping = b.damping_t[p] * quarter;
-        const Real f0 = sliding ? slip_stiffness * r0 : -stiffness_t * r0 - damping * t0;
-        const Real f1 = sliding ? slip_stiffness * r1 : -stiffness_t * r1 - damping * t1;
-        const Real f2 = sliding ? slip_stiffness * r2 : -stiffness_t * r2 - damping * t2;
-        b.shear[0][p] = sliding ? r0 * slip : r0;
-        b.shear[1][p] = sliding ? r1 * slip : r1;
-        b.shear[2][p] = sliding ? r2 * slip : r2;
-
-        b.force[0][p] = f_n * n0 + f0;
-        b.force[1][p] = f_n * n1 + f1;
-        b.force[2][p] = f_n * n2 + f2;
-        b.lever[0][p] = n1 * f2 - n2 * f1;
-        b.lever[1][p] = n2 * f0 - n0 * f2;
-        b.lever[2][p] = n0 * f1 - n1 * f0;
+        Real w[3];
+        for (int k = 0; k < 3; ++k)
+            w[k] = arm_a * b.omega_a[k][p] + arm_b * b.omega_b[k][p];
+        const Real u[3] = {b.velocity_difference[0][p] - (w[1] * n[2] - w[2] * n[1]),
+                           b.velocity_difference[1][p] - (w[2] * n[0] - w[0] * n[2]),
+                           b.velocity_difference[2][p] - (w[0] * n[1] - w[1] * n[0])};
+        Real s[3] = {b.shear[0][p], b.shear[1][p], b.shear[2][p]};
+        const LawResult f = law(n, overlap, u, b.stiffness_n[p], b.stiffness_t[p], b.damping_n[p],
+                                b.damping_t[p], b.friction[p], s, dt);
+        for (int k = 0; k < 3; ++k) {
+            b.shear[k][p] = s[k];
+            b.force[k][p] = f.force[k];
+        }
+        b.lever[0][p] = n[1] * f.tangential[2] - n[2] * f.tangential[1];
+        b.lever[1][p] = n[2] * f.tangential[0] - n[0] * f.tangential[2];
+        b.lever[2][p] = n[0] * f.tangential[1] - n[1] * f.tangential[0];
         b.overlap[p] = overlap;
         b.overlap_ratio[p] = overlap / std::min(b.radius_a[p], b.radius_b[p]);
+    }
+}
+
+TUBEBED_VECTOR_CLONES
+void hertzMindlinWallBlock(WallContactBlock& b, std::size_t count, Real dt) {
+    for (std::size_t p = 0; p < count; ++p) {
+        // Kinematics, as the wall loop forms them.
+        const Real n[3] = {b.normal[0][p], b.normal[1][p], b.normal[2][p]};
+        const Real overlap = b.overlap[p];
+        const Real arm = b.radius[p] - 0.5 * overlap;
+        const Real o[3] = {b.omega[0][p], b.omega[1][p], b.omega[2][p]};
+        const Real u[3] = {b.velocity[0][p] - arm * (o[1] * n[2] - o[2] * n[1]),
+                           b.velocity[1][p] - arm * (o[2] * n[0] - o[0] * n[2]),
+                           b.velocity[2][p] - arm * (o[0] * n[1] - o[1] * n[0])};
+        Real s[3] = {b.shear[0][p], b.shear[1][p], b.shear[2][p]};
+        const LawResult f = law(n, overlap, u, b.stiffness_n[p], b.stiffness_t[p], b.damping_n[p],
+                                b.damping_t[p], b.friction[p], s, dt);
+        for (int k = 0; k < 3; ++k) {
+            b.shear[k][p] = s[k];
+            b.force[k][p] = f.force[k];
+        }
+        // −arm n × F_t, and |F| = √(F·F) as Eigen's norm() takes it.
+        b.torque[0][p] = -arm * (n[1] * f.tangential[2] - n[2] * f.tangential[1]);
+        b.torque[1][p] = -arm * (n[2] * f.tangential[0] - n[0] * f.tangential[2]);
+        b.torque[2][p] = -arm * (n[0] * f.tangential[1] - n[1] * f.tangential[0]);
+        b.force_magnitude[p] = std::sqrt((f.force[0] * f.force[0] + f.force[1] * f.force[1]) +
+                                         f.force[2] * f.force[2]);
     }
 }
 

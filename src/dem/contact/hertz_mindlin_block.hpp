@@ -21,8 +21,7 @@ struct ContactBlock {
     Real distance_squared[capacity];
     Real radius_a[capacity];
     Real radius_b[capacity];
-    Real velocity_a[3][capacity];
-    Real velocity_b[3][capacity];
+    Real velocity_difference[3][capacity]; // v_a − v_b
     Real omega_a[3][capacity];
     Real omega_b[3][capacity];
     Real stiffness_n[capacity]; // the pair's PairConstants
@@ -38,7 +37,29 @@ struct ContactBlock {
     Real overlap_ratio[capacity]; // δ / min(r_a, r_b)
 };
 
-// The first `count` pairs of the block (count ≤ capacity); dt: the DEM step (s).
+// Contacts of particles with a wall: the same law, with the wall loop's kinematics.
+struct WallContactBlock {
+    static constexpr std::size_t capacity = 64;
+    // Inputs, per contact.
+    Real normal[3][capacity]; // unit, from the wall towards the particle
+    Real overlap[capacity];   // m
+    Real radius[capacity];
+    Real velocity[3][capacity];
+    Real omega[3][capacity];
+    Real stiffness_n[capacity]; // the contact's PairConstants
+    Real stiffness_t[capacity];
+    Real damping_n[capacity];
+    Real damping_t[capacity];
+    Real friction[capacity];
+    Real shear[3][capacity]; // δ_t, updated in place
+    // Outputs.
+    Real force[3][capacity];  // on the particle, normal + tangential
+    Real torque[3][capacity]; // −(r − δ/2) n × F_t
+    Real force_magnitude[capacity];
+};
+
+// The first `count` entries of the block (count ≤ capacity); dt: the DEM step (s).
 void hertzMindlinBlock(ContactBlock& block, std::size_t count, Real dt);
+void hertzMindlinWallBlock(WallContactBlock& block, std::size_t count, Real dt);
 
 } // namespace tubebed::dem

@@ -173,8 +173,7 @@ TEST(DemKernel, BlockKernelGivesEachPairTheScalarKernelsResultBitForBit) {
             const Case& c = cases[first + q];
             for (int k = 0; k < 3; ++k) {
                 block.separation[k][q] = c.separation[k];
-                block.velocity_a[k][q] = c.velocity_a[k];
-                block.velocity_b[k][q] = c.velocity_b[k];
+                block.velocity_difference[k][q] = c.velocity_a[k] - c.velocity_b[k];
                 block.omega_a[k][q] = c.omega_a[k];
                 block.omega_b[k][q] = c.omega_b[k];
                 block.shear[k][q] = c.shear[k];
@@ -219,6 +218,81 @@ TEST(DemKernel, BlockKernelGivesEachPairTheScalarKernelsResultBitForBit) {
     // Both branches of the Coulomb limit were taken.
     EXPECT_GT(sliding, 10);
     EXPECT_GT(sticking, 20);
+}
+
+// Likewise for contacts with the walls, with the wall loop's kinematics: the tube wall's
+// normal in any direction of the cross-section, and the bottom and top walls' along ±z.
+TEST(DemKernel, WallBlockKernelGivesEachContactTheScalarKernelsResultBitForBit) {
+    const PairMaterial m = dem::combineMaterials(3e11, 0.21, 3e11, 0.21, 0.5, 0.5, 0);
+    std::mt19937_64 rng(13);
+    std::uniform_real_distribution<Real> unit(-1, 1);
+    const auto randomVec = [&](Real scale) {
+        return Vec3(scale * unit(rng), scale * unit(rng), scale * unit(rng));
+    };
+    const Real dt = 1e-6;
+    constexpr std::size_t count = 150;
+    dem::WallContactBlock block;
+    int sliding = 0, sticking = 0;
+    for (std::size_t first = 0; first < count; first += dem::WallContactBlock::capacity) {
+        const std::size_t n = std::min(dem::WallContactBlock::capacity, count - first);
+        struct Contact {
+            Vec3 normal, velocity, omega, shear;
+            Real overlap, radius;
+            dem::PairConstants constants;
+        };
+        std::vector<Contact> contacts(n);
+        for (std::size_t q = 0; q < n; ++q) {
+            Contact& c = contacts[q];
+            const std::size_t p = first + q;
+            const Real angle = 3.14159 * unit(rng);
+            c.normal = p % 3 == 0   ? Vec3(-std::cos(angle), -std::sin(angle), 0)
+                       : p % 3 == 1 ? Vec3(0, 0, 1)
+                                    : Vec3(0, 0, -1);
+            c.radius = p % 2 ? 3e-3 : 2.4e-3;
+            c.overlap = 1e-6 * (1 + 9 * (0.5 + 0.5 * unit(rng)));
+            c.velocity = randomVec(p % 2 == 0 ? 1.0 : 1e-4);
+            c.omega = randomVec(10);
+            c.shear = p % 5 == 0 ? Vec3::Zero() : randomVec(p % 5 == 1 ? 1e-5 : 1e-8);
+            c.constants = HertzMindlin::constants(m, c.radius, 1e-4);
+            for (int k = 0; k < 3; ++k) {
+                block.normal[k][q] = c.normal[k];
+                block.velocity[k][q] = c.velocity[k];
+                block.omega[k][q] = c.omega[k];
+                block.shear[k][q] = c.shear[k];
+            }
+            block.overlap[q] = c.overlap;
+            block.radius[q] = c.radius;
+            block.stiffness_n[q] = c.constants.stiffness_n;
+            block.stiffness_t[q] = c.constants.stiffness_t;
+            block.damping_n[q] = c.constants.damping_n;
+            block.damping_t[q] = c.constants.damping_t;
+            block.friction[q] = c.constants.friction;
+        }
+        dem::hertzMindlinWallBlock(block, n, dt);
+        for (std::size_t q = 0; q < n; ++q) {
+            const Contact& c = contacts[q];
+            // The wall loop's scalar path (DemSystem::computeForcesWith with a rolling law).
+            const Real arm = c.radius - 0.5 * c.overlap;
+            PairKinematics k;
+            k.overlap = c.overlap;
+            k.normal = c.normal;
+            k.relative_velocity = c.velocity - arm * c.omega.cross(c.normal);
+            Vec3 shear = c.shear;
+            const dem::ContactForce f = HertzMindlin::force(k, c.constants, dt, shear);
+            const Vec3 force = f.normal + f.tangential;
+            const Vec3 torque = -arm * c.normal.cross(f.tangential);
+            (f.sliding ? sliding : sticking) += 1;
+            for (int d = 0; d < 3; ++d) {
+                EXPECT_EQ(block.force[d][q], force[d]) << "contact " << first + q << ", axis " << d;
+                EXPECT_EQ(block.torque[d][q], torque[d])
+                    << "contact " << first + q << ", axis " << d;
+                EXPECT_EQ(block.shear[d][q], shear[d]) << "contact " << first + q << ", axis " << d;
+            }
+            EXPECT_EQ(block.force_magnitude[q], force.norm());
+        }
+    }
+    EXPECT_GT(sliding, 10);
+    EXPECT_GT(sticking, 10);
 }
 
 TEST(DemRegistry, KnowsItsLawsAndListsThemForUnknownNames) {
