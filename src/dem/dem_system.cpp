@@ -551,17 +551,16 @@ void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
     WallContactBlock& block = *wall_block_;
     std::array<std::size_t, WallContactBlock::capacity> contact_of; // 3 × particle + wall
     std::size_t n = 0;
-    wall_touching_.assign(3 * num_owned, 0);
-    wall_contact_force_.resize(3 * num_owned);
-    wall_contact_torque_.resize(3 * num_owned);
+    // Each particle's force and torque start here, with the body forces, and take its wall
+    // contacts in the order tube, bottom, top (the contacts are flushed in that order).
     const auto flush = [&] {
         hertzMindlinWallBlock(block, n, settings_.time_step);
         for (std::size_t q = 0; q < n; ++q) {
             const std::size_t k = contact_of[q];
+            const std::size_t i = k / 3;
             wall_shear_[k] = Vec3(block.shear[0][q], block.shear[1][q], block.shear[2][q]);
-            wall_contact_force_[k] = Vec3(block.force[0][q], block.force[1][q], block.force[2][q]);
-            wall_contact_torque_[k] =
-                Vec3(block.torque[0][q], block.torque[1][q], block.torque[2][q]);
+            s.force[i] += Vec3(block.force[0][q], block.force[1][q], block.force[2][q]);
+            s.torque[i] += Vec3(block.torque[0][q], block.torque[1][q], block.torque[2][q]);
             wall_force_[k] = block.force_magnitude[q];
         }
         n = 0;
@@ -569,6 +568,9 @@ void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
     for (std::size_t i = 0; i < num_owned; ++i) {
         const Vec3& x = s.position[i];
         const Real r = s.radius[i];
+        const auto sp = static_cast<std::size_t>(s.species[i] - 1);
+        s.force[i] = s.mass[i] * species_gravity_[sp] - species_drag_[sp] * s.velocity[i];
+        s.torque[i] = Vec3::Zero();
         const Real rho = std::sqrt(x.x() * x.x() + x.y() * x.y());
         const Real wall_overlaps[3] = {r - (walls_.radius - rho), r - (x.z() - walls_.bottom),
                                        r - (walls_.top - x.z())};
@@ -600,7 +602,6 @@ void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
                 const Vec3 relative_velocity = s.velocity[i] - arm * s.omega[i].cross(normal);
                 const Real v_n = relative_velocity.dot(normal);
                 statistics_.impact_energy += 0.5 * s.mass[i] * v_n * v_n;
-                const auto sp = static_cast<std::size_t>(s.species[i] - 1);
                 checkImpact(
                     s.mass[i], r,
                     wall_table_[static_cast<std::size_t>(w) * num_species_ + sp].effective_youngs,
@@ -621,7 +622,6 @@ void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
             block.damping_t[n] = c.damping_t;
             block.friction[n] = c.friction;
             contact_of[n] = k;
-            wall_touching_[k] = 1;
             largest_ratio = std::max(largest_ratio, overlap / r);
             if (++n == WallContactBlock::capacity)
                 flush();
@@ -706,15 +706,13 @@ void DemSystem::computeForcesWith() {
         const auto sp = static_cast<std::size_t>(s.species[i] - 1);
         const Vec3& x = s.position[i];
         const Real r = s.radius[i];
-        Vec3 force = s.mass[i] * species_gravity_[sp] - species_drag_[sp] * s.velocity[i];
+        Vec3 force = Vec3::Zero();
         Vec3 torque = Vec3::Zero();
         if constexpr (in_blocks) {
-            for (std::size_t k = 3 * i; k < 3 * i + 3; ++k)
-                if (wall_touching_[k]) {
-                    force += wall_contact_force_[k];
-                    torque += wall_contact_torque_[k];
-                }
+            force = s.force[i]; // the body forces and walls (hertzMindlinWallsInBlocks)
+            torque = s.torque[i];
         } else {
+            force = s.mass[i] * species_gravity_[sp] - species_drag_[sp] * s.velocity[i];
             const Real rho = std::sqrt(x.x() * x.x() + x.y() * x.y());
             const Real wall_overlaps[3] = {r - (walls_.radius - rho), r - (x.z() - walls_.bottom),
                                            r - (walls_.top - x.z())};

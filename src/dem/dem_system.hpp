@@ -173,7 +173,8 @@ private:
     template <typename Contact, typename Rolling>
     void pairsOneByOne(Real& largest_ratio);
     void hertzMindlinPairsInBlocks(Real& largest_ratio);
-    // The walls' part of it, before the per-particle sums: wall_touching_ and the results.
+    // The walls' part of it, before the per-particle sums: each owned particle's force and
+    // torque from its body forces and wall contacts, for the sums to add the pairs to.
     void hertzMindlinWallsInBlocks(Real& largest_ratio);
     PairKinematics pairKinematics(std::size_t a, std::size_t b, const Vec3& separation,
                                   Real distance_squared, Real touch) const;
@@ -245,11 +246,7 @@ private:
     std::vector<std::int8_t> wall_slot_; // history slots of the 3 wall contacts, −1 none
     std::vector<Vec3> wall_shear_;       // their δ_t (the store's copy: storeHistory)
     std::vector<Real> wall_force_;       // |F| of the 3 wall contacts per owned particle
-    // The block path's wall contacts of the last force computation, 3 per owned particle.
     std::unique_ptr<WallContactBlock> wall_block_ = std::make_unique<WallContactBlock>();
-    std::vector<std::uint8_t> wall_touching_;
-    std::vector<Vec3> wall_contact_force_;
-    std::vector<Vec3> wall_contact_torque_;           // −(r − δ/2) n × F_t
     mutable bool history_stored_ = true;              // the store's history is the pair list's
     std::vector<std::array<GlobalId, 2>> kept_pairs_; // keepContacts()
     std::vector<Real> kept_force_;
