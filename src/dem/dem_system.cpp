@@ -461,7 +461,8 @@ void DemSystem::pairsOneByOne(Real& largest_ratio) {
         const Real touch = s.radius[a] + s.radius[b];
         const Real distance_squared = d.squaredNorm();
         if (distance_squared >= touch * touch) {
-            endPairContact(pair, a, b);
+            if (pair.slot_i >= 0 || pair.slot_j >= 0)
+                endPairContact(pair, a, b);
             active_[p] = 0;
             continue;
         }
@@ -513,7 +514,8 @@ void DemSystem::hertzMindlinPairsInBlocks(Real& largest_ratio) {
         const Real touch = s.radius[a] + s.radius[b];
         const Real distance_squared = d.squaredNorm();
         if (distance_squared >= touch * touch) {
-            endPairContact(pair, a, b);
+            if (pair.slot_i >= 0 || pair.slot_j >= 0)
+                endPairContact(pair, a, b);
             active_[p] = 0;
             continue;
         }
@@ -648,8 +650,6 @@ PairKinematics DemSystem::pairKinematics(std::size_t a, std::size_t b, const Vec
 }
 
 void DemSystem::endPairContact(Pair& pair, std::size_t a, std::size_t b) {
-    if (pair.slot_i < 0 && pair.slot_j < 0)
-        return;
     auto& s = store_;
     const std::size_t num_owned = s.numOwned();
     if (a < num_owned && pair.slot_i >= 0)

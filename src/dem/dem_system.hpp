@@ -178,8 +178,8 @@ private:
     void hertzMindlinWallsInBlocks(Real& largest_ratio);
     PairKinematics pairKinematics(std::size_t a, std::size_t b, const Vec3& separation,
                                   Real distance_squared, Real touch) const;
-    // A contact's end clears its history; its start opens one (in each owned partner), counts
-    // it and checks that the step resolves its impact.
+    // A contact's end clears its history (the pair has one); its start opens one (in each owned
+    // partner), counts it and checks that the step resolves its impact.
     void endPairContact(Pair& pair, std::size_t a, std::size_t b);
     void startPairContact(Pair& pair, std::size_t a, std::size_t b, const PairKinematics& k,
                           Real touch);
