@@ -1,6 +1,9 @@
 # DEM tests: contact kernels and collisions (unit), packing and partition independence (2 ranks).
 
 tubebed_test(test_dem_kernels SOURCES test_kernels.cpp DEPENDS dem particles core)
+# Its reference for the block kernels is the scalar kernel without fused multiply-adds, as the
+# block kernels are built (GCC fuses by default where the target has FMA: TUBEBED_NATIVE).
+set_source_files_properties(test_kernels.cpp PROPERTIES COMPILE_OPTIONS -ffp-contract=off)
 tubebed_test(test_dem_restitution SOURCES test_restitution.cpp DEPENDS dem particles core)
 set_tests_properties(test_dem_kernels test_dem_restitution PROPERTIES TIMEOUT 120)
 tubebed_test(test_dem_oblique SOURCES test_oblique.cpp DEPENDS dem particles core)
