@@ -449,6 +449,17 @@ void DemSystem::computeForces() {
         contact_law_, rolling_law_);
 }
 
+// The candidate p apart (δ ≤ 0): its contact, if it had one, ends and it is inactive.
+inline bool DemSystem::stillTouching(std::size_t p, Real distance_squared, Real touch) {
+    if (distance_squared < touch * touch)
+        return true;
+    Pair& pair = pairs_[p];
+    if (pair.slot_i >= 0 || pair.slot_j >= 0)
+        endPairContact(pair, static_cast<std::size_t>(pair.i), static_cast<std::size_t>(pair.j));
+    active_[p] = 0;
+    return false;
+}
+
 template <typename Contact, typename Rolling>
 void DemSystem::pairsOneByOne(Real& largest_ratio) {
     auto& s = store_;
@@ -460,12 +471,8 @@ void DemSystem::pairsOneByOne(Real& largest_ratio) {
         const Vec3 d = s.position[a] - s.position[b];
         const Real touch = s.radius[a] + s.radius[b];
         const Real distance_squared = d.squaredNorm();
-        if (distance_squared >= touch * touch) {
-            if (pair.slot_i >= 0 || pair.slot_j >= 0)
-                endPairContact(pair, a, b);
-            active_[p] = 0;
+        if (!stillTouching(p, distance_squared, touch))
             continue;
-        }
         PairKinematics k = pairKinematics(a, b, d, distance_squared, touch);
         if constexpr (!std::is_same_v<Rolling, NoRolling>) {
             k.effective_radius = s.radius[a] * s.radius[b] / touch;
@@ -498,10 +505,10 @@ void DemSystem::hertzMindlinPairsInBlocks(Real& largest_ratio) {
         for (std::size_t q = 0; q < n; ++q) {
             const std::size_t p = pair_of[q];
             PairResult& out = results_[p];
-            out.force = Vec3(block.force[0][q], block.force[1][q], block.force[2][q]);
+            out.force = block.forceOf(q);
             out.lever = Vec3(block.lever[0][q], block.lever[1][q], block.lever[2][q]);
             out.overlap = block.overlap[q];
-            pairs_[p].shear = Vec3(block.shear[0][q], block.shear[1][q], block.shear[2][q]);
+            pairs_[p].shear = block.shearOf(q);
             largest_ratio = std::max(largest_ratio, block.overlap_ratio[q]);
         }
         n = 0;
@@ -513,30 +520,20 @@ void DemSystem::hertzMindlinPairsInBlocks(Real& largest_ratio) {
         const Vec3 d = s.position[a] - s.position[b];
         const Real touch = s.radius[a] + s.radius[b];
         const Real distance_squared = d.squaredNorm();
-        if (distance_squared >= touch * touch) {
-            if (pair.slot_i >= 0 || pair.slot_j >= 0)
-                endPairContact(pair, a, b);
-            active_[p] = 0;
+        if (!stillTouching(p, distance_squared, touch))
             continue;
-        }
         if (pair.slot_i < 0 && pair.slot_j < 0)
             startPairContact(pair, a, b, pairKinematics(a, b, d, distance_squared, touch), touch);
-        const PairConstants& c = pair_constants_[pair.constants];
         for (int k = 0; k < 3; ++k) {
             block.separation[k][n] = d[k];
             block.velocity_difference[k][n] = s.velocity[a][k] - s.velocity[b][k];
             block.omega_a[k][n] = s.omega[a][k];
             block.omega_b[k][n] = s.omega[b][k];
-            block.shear[k][n] = pair.shear[k];
         }
         block.distance_squared[n] = distance_squared;
         block.radius_a[n] = s.radius[a];
         block.radius_b[n] = s.radius[b];
-        block.stiffness_n[n] = c.stiffness_n;
-        block.stiffness_t[n] = c.stiffness_t;
-        block.damping_n[n] = c.damping_n;
-        block.damping_t[n] = c.damping_t;
-        block.friction[n] = c.friction;
+        block.setLaw(n, pair_constants_[pair.constants], pair.shear);
         pair_of[n] = p;
         active_[p] = 1;
         if (++n == ContactBlock::capacity)
@@ -560,8 +557,8 @@ void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
         for (std::size_t q = 0; q < n; ++q) {
             const std::size_t k = contact_of[q];
             const std::size_t i = k / 3;
-            wall_shear_[k] = Vec3(block.shear[0][q], block.shear[1][q], block.shear[2][q]);
-            s.force[i] += Vec3(block.force[0][q], block.force[1][q], block.force[2][q]);
+            wall_shear_[k] = block.shearOf(q);
+            s.force[i] += block.forceOf(q);
             s.torque[i] += Vec3(block.torque[0][q], block.torque[1][q], block.torque[2][q]);
             wall_force_[k] = block.force_magnitude[q];
         }
@@ -609,20 +606,14 @@ void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
                     wall_table_[static_cast<std::size_t>(w) * num_species_ + sp].effective_youngs,
                     v_n, i, -1 - w);
             }
-            const PairConstants& c = wallConstants(i, static_cast<std::size_t>(w));
             for (int d = 0; d < 3; ++d) {
                 block.normal[d][n] = normal[d];
                 block.velocity[d][n] = s.velocity[i][d];
                 block.omega[d][n] = s.omega[i][d];
-                block.shear[d][n] = wall_shear_[k][d];
             }
             block.overlap[n] = overlap;
             block.radius[n] = r;
-            block.stiffness_n[n] = c.stiffness_n;
-            block.stiffness_t[n] = c.stiffness_t;
-            block.damping_n[n] = c.damping_n;
-            block.damping_t[n] = c.damping_t;
-            block.friction[n] = c.friction;
+            block.setLaw(n, wallConstants(i, static_cast<std::size_t>(w)), wall_shear_[k]);
             contact_of[n] = k;
             largest_ratio = std::max(largest_ratio, overlap / r);
             if (++n == WallContactBlock::capacity)

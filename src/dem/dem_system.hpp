@@ -178,6 +178,8 @@ private:
     void hertzMindlinWallsInBlocks(Real& largest_ratio);
     PairKinematics pairKinematics(std::size_t a, std::size_t b, const Vec3& separation,
                                   Real distance_squared, Real touch) const;
+    // Whether candidate p touches (δ > 0); if not, ends its contact and marks it inactive.
+    bool stillTouching(std::size_t p, Real distance_squared, Real touch);
     // A contact's end clears its history (the pair has one); its start opens one (in each owned
     // partner), counts it and checks that the step resolves its impact.
     void endPairContact(Pair& pair, std::size_t a, std::size_t b);

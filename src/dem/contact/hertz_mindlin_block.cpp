@@ -18,23 +18,22 @@ namespace tubebed::dem {
 
 namespace {
 
-// HertzMindlin::force on one column entry: the normal n, overlap δ and relative velocity u of
-// the contact, its constants, and its shear history s (updated); returns F and F_t.
-struct LawResult {
+// HertzMindlin::force on entry p of the columns: the normal n, overlap δ and relative
+// velocity u of the contact; writes its force and updated shear, returns F_t.
+struct Tangential {
     Real force[3];
-    Real tangential[3];
 };
-[[gnu::always_inline]] inline LawResult law(const Real n[3], Real overlap, const Real u[3],
-                                            Real stiffness_n_, Real stiffness_t_, Real damping_n,
-                                            Real damping_t, Real friction, Real s[3], Real dt) {
+[[gnu::always_inline]] inline Tangential law(LawColumns& c, std::size_t q, const Real n[3],
+                                             Real overlap, const Real u[3], Real dt) {
     const Real root = std::sqrt(overlap);
     const Real quarter = std::sqrt(root);
-    const Real stiffness_t = stiffness_t_ * root;
+    const Real stiffness_t = c.stiffness_t[q] * root;
     const Real v_n = (u[0] * n[0] + u[1] * n[1]) + u[2] * n[2];
-    const Real f_n = stiffness_n_ * root * overlap - damping_n * quarter * v_n;
+    const Real f_n = c.stiffness_n[q] * root * overlap - c.damping_n[q] * quarter * v_n;
     const Real t[3] = {u[0] - v_n * n[0], u[1] - v_n * n[1], u[2] - v_n * n[2]};
 
     // History rotated into the tangent plane (HertzMindlin::rotateIntoTangentPlane).
+    const Real s[3] = {c.shear[0][q], c.shear[1][q], c.shear[2][q]};
     const Real along = (s[0] * n[0] + s[1] * n[1]) + s[2] * n[2];
     const Real length_squared = (s[0] * s[0] + s[1] * s[1]) + s[2] * s[2];
     const Real p[3] = {s[0] - along * n[0], s[1] - along * n[1], s[2] - along * n[2]};
@@ -51,16 +50,16 @@ struct LawResult {
     // Tangential force and the Coulomb limit.
     const Real spring_squared =
         stiffness_t * stiffness_t * ((r[0] * r[0] + r[1] * r[1]) + r[2] * r[2]);
-    const Real limit = friction * std::abs(f_n);
+    const Real limit = c.friction[q] * std::abs(f_n);
     const bool sliding = spring_squared > limit * limit;
     const Real slip = limit / std::sqrt(spring_squared);
     const Real slip_stiffness = -(slip * stiffness_t);
-    const Real damping = damping_t * quarter;
-    LawResult out;
+    const Real damping = c.damping_t[q] * quarter;
+    Tangential out;
     for (int k = 0; k < 3; ++k) {
-        out.tangential[k] = sliding ? slip_stiffness * r[k] : -stiffness_t * r[k] - damping * t[k];
-        s[k] = sliding ? r[k] * slip : r[k];
-        out.force[k] = f_n * n[k] + out.tangential[k];
+        out.force[k] = sliding ? slip_stiffness * r[k] : -stiffness_t * r[k] - damping * t[k];
+        c.shear[k][q] = sliding ? r[k] * slip : r[k];
+        c.force[k][q] = f_n * n[k] + out.force[k];
     }
     return out;
 }
@@ -84,16 +83,10 @@ void hertzMindlinBlock(ContactBlock& b, std::size_t count, Real dt) {
         const Real u[3] = {b.velocity_difference[0][p] - (w[1] * n[2] - w[2] * n[1]),
                            b.velocity_difference[1][p] - (w[2] * n[0] - w[0] * n[2]),
                            b.velocity_difference[2][p] - (w[0] * n[1] - w[1] * n[0])};
-        Real s[3] = {b.shear[0][p], b.shear[1][p], b.shear[2][p]};
-        const LawResult f = law(n, overlap, u, b.stiffness_n[p], b.stiffness_t[p], b.damping_n[p],
-                                b.damping_t[p], b.friction[p], s, dt);
-        for (int k = 0; k < 3; ++k) {
-            b.shear[k][p] = s[k];
-            b.force[k][p] = f.force[k];
-        }
-        b.lever[0][p] = n[1] * f.tangential[2] - n[2] * f.tangential[1];
-        b.lever[1][p] = n[2] * f.tangential[0] - n[0] * f.tangential[2];
-        b.lever[2][p] = n[0] * f.tangential[1] - n[1] * f.tangential[0];
+        const Tangential tangential = law(b, p, n, overlap, u, dt);
+        b.lever[0][p] = n[1] * tangential.force[2] - n[2] * tangential.force[1];
+        b.lever[1][p] = n[2] * tangential.force[0] - n[0] * tangential.force[2];
+        b.lever[2][p] = n[0] * tangential.force[1] - n[1] * tangential.force[0];
         b.overlap[p] = overlap;
         b.overlap_ratio[p] = overlap / std::min(b.radius_a[p], b.radius_b[p]);
     }
@@ -110,19 +103,14 @@ void hertzMindlinWallBlock(WallContactBlock& b, std::size_t count, Real dt) {
         const Real u[3] = {b.velocity[0][p] - arm * (o[1] * n[2] - o[2] * n[1]),
                            b.velocity[1][p] - arm * (o[2] * n[0] - o[0] * n[2]),
                            b.velocity[2][p] - arm * (o[0] * n[1] - o[1] * n[0])};
-        Real s[3] = {b.shear[0][p], b.shear[1][p], b.shear[2][p]};
-        const LawResult f = law(n, overlap, u, b.stiffness_n[p], b.stiffness_t[p], b.damping_n[p],
-                                b.damping_t[p], b.friction[p], s, dt);
-        for (int k = 0; k < 3; ++k) {
-            b.shear[k][p] = s[k];
-            b.force[k][p] = f.force[k];
-        }
+        const Tangential tangential = law(b, p, n, overlap, u, dt);
         // −arm n × F_t, and |F| = √(F·F) as Eigen's norm() takes it.
-        b.torque[0][p] = -arm * (n[1] * f.tangential[2] - n[2] * f.tangential[1]);
-        b.torque[1][p] = -arm * (n[2] * f.tangential[0] - n[0] * f.tangential[2]);
-        b.torque[2][p] = -arm * (n[0] * f.tangential[1] - n[1] * f.tangential[0]);
-        b.force_magnitude[p] = std::sqrt((f.force[0] * f.force[0] + f.force[1] * f.force[1]) +
-                                         f.force[2] * f.force[2]);
+        b.torque[0][p] = -arm * (n[1] * tangential.force[2] - n[2] * tangential.force[1]);
+        b.torque[1][p] = -arm * (n[2] * tangential.force[0] - n[0] * tangential.force[2]);
+        b.torque[2][p] = -arm * (n[0] * tangential.force[1] - n[1] * tangential.force[0]);
+        b.force_magnitude[p] =
+            std::sqrt((b.force[0][p] * b.force[0][p] + b.force[1][p] * b.force[1][p]) +
+                      b.force[2][p] * b.force[2][p]);
     }
 }
 

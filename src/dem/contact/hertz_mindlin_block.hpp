@@ -9,13 +9,37 @@
 // too, from the two particles' states, exactly as the pair loop forms them.
 
 #include "core/types.hpp"
+#include "dem/contact/kinematics.hpp"
 
 #include <cstddef>
 
 namespace tubebed::dem {
 
-struct ContactBlock {
+// The columns the law itself reads and writes, shared by both blocks.
+struct LawColumns {
     static constexpr std::size_t capacity = 64;
+    Real stiffness_n[capacity]; // the contact's PairConstants
+    Real stiffness_t[capacity];
+    Real damping_n[capacity];
+    Real damping_t[capacity];
+    Real friction[capacity];
+    Real shear[3][capacity]; // δ_t, updated in place
+    Real force[3][capacity]; // output: on the particle (a), normal + tangential
+
+    void setLaw(std::size_t q, const PairConstants& c, const Vec3& shear_displacement) {
+        stiffness_n[q] = c.stiffness_n;
+        stiffness_t[q] = c.stiffness_t;
+        damping_n[q] = c.damping_n;
+        damping_t[q] = c.damping_t;
+        friction[q] = c.friction;
+        for (int k = 0; k < 3; ++k)
+            shear[k][q] = shear_displacement[k];
+    }
+    Vec3 shearOf(std::size_t q) const { return Vec3(shear[0][q], shear[1][q], shear[2][q]); }
+    Vec3 forceOf(std::size_t q) const { return Vec3(force[0][q], force[1][q], force[2][q]); }
+};
+
+struct ContactBlock : LawColumns {
     // Inputs, per pair (a: the lower id, b: its partner).
     Real separation[3][capacity]; // x_a − x_b, m
     Real distance_squared[capacity];
@@ -24,36 +48,21 @@ struct ContactBlock {
     Real velocity_difference[3][capacity]; // v_a − v_b
     Real omega_a[3][capacity];
     Real omega_b[3][capacity];
-    Real stiffness_n[capacity]; // the pair's PairConstants
-    Real stiffness_t[capacity];
-    Real damping_n[capacity];
-    Real damping_t[capacity];
-    Real friction[capacity];
-    Real shear[3][capacity]; // δ_t, updated in place
     // Outputs.
-    Real force[3][capacity]; // on a, normal + tangential
     Real lever[3][capacity]; // n × F_t
     Real overlap[capacity];
     Real overlap_ratio[capacity]; // δ / min(r_a, r_b)
 };
 
 // Contacts of particles with a wall: the same law, with the wall loop's kinematics.
-struct WallContactBlock {
-    static constexpr std::size_t capacity = 64;
+struct WallContactBlock : LawColumns {
     // Inputs, per contact.
     Real normal[3][capacity]; // unit, from the wall towards the particle
     Real overlap[capacity];   // m
     Real radius[capacity];
     Real velocity[3][capacity];
     Real omega[3][capacity];
-    Real stiffness_n[capacity]; // the contact's PairConstants
-    Real stiffness_t[capacity];
-    Real damping_n[capacity];
-    Real damping_t[capacity];
-    Real friction[capacity];
-    Real shear[3][capacity]; // δ_t, updated in place
     // Outputs.
-    Real force[3][capacity];  // on the particle, normal + tangential
     Real torque[3][capacity]; // −(r − δ/2) n × F_t
     Real force_magnitude[capacity];
 };

@@ -176,16 +176,11 @@ TEST(DemKernel, BlockKernelGivesEachPairTheScalarKernelsResultBitForBit) {
                 block.velocity_difference[k][q] = c.velocity_a[k] - c.velocity_b[k];
                 block.omega_a[k][q] = c.omega_a[k];
                 block.omega_b[k][q] = c.omega_b[k];
-                block.shear[k][q] = c.shear[k];
             }
             block.distance_squared[q] = c.separation.squaredNorm();
             block.radius_a[q] = c.radius_a;
             block.radius_b[q] = c.radius_b;
-            block.stiffness_n[q] = c.constants.stiffness_n;
-            block.stiffness_t[q] = c.constants.stiffness_t;
-            block.damping_n[q] = c.constants.damping_n;
-            block.damping_t[q] = c.constants.damping_t;
-            block.friction[q] = c.constants.friction;
+            block.setLaw(q, c.constants, c.shear);
         }
         dem::hertzMindlinBlock(block, n, dt);
         for (std::size_t q = 0; q < n; ++q) {
@@ -258,15 +253,10 @@ TEST(DemKernel, WallBlockKernelGivesEachContactTheScalarKernelsResultBitForBit) 
                 block.normal[k][q] = c.normal[k];
                 block.velocity[k][q] = c.velocity[k];
                 block.omega[k][q] = c.omega[k];
-                block.shear[k][q] = c.shear[k];
             }
             block.overlap[q] = c.overlap;
             block.radius[q] = c.radius;
-            block.stiffness_n[q] = c.constants.stiffness_n;
-            block.stiffness_t[q] = c.constants.stiffness_t;
-            block.damping_n[q] = c.constants.damping_n;
-            block.damping_t[q] = c.constants.damping_t;
-            block.friction[q] = c.constants.friction;
+            block.setLaw(q, c.constants, c.shear);
         }
         dem::hertzMindlinWallBlock(block, n, dt);
         for (std::size_t q = 0; q < n; ++q) {
