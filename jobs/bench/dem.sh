@@ -2,16 +2,18 @@
 # DEM benchmark and packing validation, tubebed against LIGGGHTS 3.8 (Debian package
 # `liggghts`) on the same particles, materials and step, in one call.
 #   dem.sh speed   (default) settled case I and IV beds (300 and 500 particles, the paper's E,
-#                  Δt = 1e-6 s, buoyancy-reduced gravity and stand-in drag) and 100 stacked copies
-#                  of the case IV bed (50 000 particles, a 17 m tube), on 1 and 2 ranks; time per
-#                  step and per particle-step, best of REPEATS; last line:
+#                  Δt = 1e-6 s, buoyancy-reduced gravity and stand-in drag) and 100 copies of the
+#                  case IV bed stacked in a 17 m tube, each resting on the one below, settled for
+#                  STACK_STEPS steps (50 000 particles), on 1 and 2 ranks; time per step and per
+#                  particle-step, best of REPEATS; last line:
 #                  "dem speed-up vs LIGGGHTS: X× (1 rank), Y× (2 ranks)" (the 300- and 500-particle
 #                  beds, geometric mean of the two).
 #   dem.sh pack    pours the paper's four beds with both codes (tubebed seeds 1-3, LIGGGHTS
 #                  seeds 0-2; II and III one seed each) and prints z_top/D, z_int/D and the solid
 #                  fraction by the definitions of src/dem/bed_metrics.hpp, means and scatter.
 # Environment: BUILD_DIR (default build-bench), REPEATS (3), STEPS_SMALL (20000),
-# STEPS_LARGE (500), SKIP_PEER=1 (tubebed only), WORK (scratch folder, default a temp dir).
+# STEPS_LARGE (500), STACK_STEPS (20000), SKIP_PEER=1 (tubebed only), WORK (scratch folder, default
+# a temp dir; the settled beds in it are reused).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 cd "$root"
@@ -83,13 +85,19 @@ for name in I IV; do
     dump=$work/settled_case$name.dump
     [ -f "$dump" ] || "$tool" pack "$name" 1 "$dump" 1 1e-6 >/dev/null
 done
+# The copies first touch where their closest beads meet; the settling lets the contacts between
+# them form (the first thousands of steps cost up to twice a settled step) before either code
+# is timed on the same positions.
+stack=$work/stacked_caseIVx100.dump
+[ -f "$stack" ] || mpiexec -n 2 "$tool" stack "${STACK_STEPS:-20000}" "$stack" \
+    "$work/settled_caseIV.dump*100" | tail -1
 declare -A ours theirs ours_cpu theirs_cpu
-run_case() { # label dump copies steps
-    local label=$1 dump=$2 copies=$3 steps=$4 np
+run_case() { # label dump steps
+    local label=$1 dump=$2 steps=$3 np
     for np in 1 2; do
         local t=() l=() tc=() lc=()
         for _ in $(seq "$repeats"); do
-            line=$(mpiexec -n "$np" "$tool" bench "$dump" "$copies" "$steps" 1e-6)
+            line=$(mpiexec -n "$np" "$tool" bench "$dump" "$steps" 1e-6)
             echo "tubebed $label np=$np $line"
             t+=("$(echo "$line" | field us_per_step)")
             tc+=("$(echo "$line" | field cpu_us_per_step)")
@@ -97,7 +105,7 @@ run_case() { # label dump copies steps
         ours[$label,$np]=$(printf '%s\n' "${t[@]}" | best)
         ours_cpu[$label,$np]=$(printf '%s\n' "${tc[@]}" | best)
         if [ $have_peer = 1 ]; then
-            top=$(python3 "$peers/liggghts_data.py" "$dump" "$copies" "$work/bed_$label.data")
+            top=$(python3 "$peers/liggghts_data.py" "$dump" "$work/bed_$label.data")
             local warm=$((steps / 10 < 2000 ? steps / 10 : 2000))
             lig() { # nsteps -> CPU seconds of the whole run (all ranks), log in lig_$label.log
                 (cd "$work" && /usr/bin/time -f "%U %S" -o "$work/lig.time" mpiexec -n "$np" liggghts \
@@ -123,9 +131,9 @@ run_case() { # label dump copies steps
         fi
     done
 }
-run_case caseI "$work/settled_caseI.dump" 1 "$steps_small"
-run_case caseIV "$work/settled_caseIV.dump" 1 "$steps_small"
-run_case caseIVx100 "$work/settled_caseIV.dump" 100 "$steps_large"
+run_case caseI "$work/settled_caseI.dump" "$steps_small"
+run_case caseIV "$work/settled_caseIV.dump" "$steps_small"
+run_case caseIVx100 "$stack" "$steps_large"
 
 echo
 echo "Best of $repeats. Wall: the time per step; CPU: the process CPU time per step and rank"

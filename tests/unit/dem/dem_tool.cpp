@@ -2,10 +2,15 @@
 // validation call it).
 //   pack  CASE SEED OUT.dump [youngs_scale=1] [dt=1e-6] [settle_time=case's]
 //         pours a bed of the paper on one rank and writes the settled bed (LIGGGHTS dump layout)
-//   bench DUMP COPIES STEPS [dt=1e-6]
-//         stacks COPIES copies of a settled bed in a tube long enough, runs STEPS steps on the
-//         MPI ranks (axial slabs weighted by particles) and prints the time per step.
-// Both print one line of key=value figures.
+//   bench DUMP STEPS [dt=1e-6]
+//         runs STEPS steps of a settled bed in a tube ending 11 mm above it on the MPI ranks
+//         (axial slabs weighted by particles), from rest, and prints the time per step.
+//   stack STEPS OUT.dump DUMP[*COPIES]... [dt=1e-6]
+//         stacks the beds of the dumps in order from the bottom (COPIES times each), each
+//         lowered until it rests on the one below, settles them for STEPS steps on the MPI
+//         ranks and writes the stack: jobs/bench/dem.sh's large bed, whose copies bear on each
+//         other like the layers of one tall bed.
+// Each prints one line of key=value figures (stack one per tenth of its steps, too).
 
 #include "core/error.hpp"
 #include "core/timer.hpp"
@@ -15,10 +20,15 @@
 #include "parallel/communicator.hpp"
 #include "parallel_driver.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
+#include <memory>
+#include <numeric>
+#include <span>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -90,45 +100,103 @@ std::vector<particles::PlacedSphere> readDump(const std::string& path) {
     return out;
 }
 
-int bench(int argc, char** argv) {
-    if (argc < 5)
-        throw InputError("bench DUMP COPIES STEPS [dt]");
-    parallel::Communicator comm;
-    const auto bed = readDump(argv[2]);
-    const int copies = std::stoi(argv[3]);
-    const long steps = std::stol(argv[4]);
-    const Real dt = argc > 5 ? std::stod(argv[5]) : 1e-6;
-    Real height = 0;
-    for (const auto& s : bed)
-        height = std::max(height, s.centre.z() + s.radius);
-    const Real stride = height + 1e-3; // each copy rests 1 mm above the one below
-    dem::TubeWalls walls = testing::pack_walls;
-    walls.top = std::max(0.45, copies * stride + 0.01);
-    auto settings = testing::packSettings(testing::bedCase("I"), 1, 1.0, dt);
-    settings.insertion.batches.clear();
-
-    mesh::OGridSpec spec;
-    spec.diameter = 2 * walls.radius;
-    spec.length = walls.top;
-    spec.core_cells = 4;
-    spec.radial_cells = 4;
-    spec.axial_layers = static_cast<int>(std::ceil(walls.top / 0.009));
-    const mesh::Mesh mesh = mesh::buildOGrid(spec);
-    std::vector<double> layer_cost(static_cast<std::size_t>(mesh.numLayers()), 1e-3);
-    std::vector<particles::PlacedSphere> all;
-    for (int k = 0; k < copies; ++k)
-        for (const auto& s : bed) {
-            auto c = s;
-            c.centre.z() += k * stride;
-            all.push_back(c);
-            layer_cost[static_cast<std::size_t>(mesh.layerOf(mesh.locateNearest(c.centre)))] += 1;
+// The lowest shift up at which bed `above` does not overlap bed `below`: for each bead below
+// and bead above closer horizontally than their radii's sum, the height at which the two just
+// touch. Beads sorted by height let the search stop where no pair can raise the shift.
+Real restingShift(std::vector<particles::PlacedSphere> below,
+                  std::vector<particles::PlacedSphere> above) {
+    std::sort(below.begin(), below.end(),
+              [](const auto& a, const auto& b) { return a.centre.z() > b.centre.z(); });
+    std::sort(above.begin(), above.end(),
+              [](const auto& a, const auto& b) { return a.centre.z() < b.centre.z(); });
+    Real largest_radius = 0;
+    for (const auto& s : below)
+        largest_radius = std::max(largest_radius, s.radius);
+    for (const auto& s : above)
+        largest_radius = std::max(largest_radius, s.radius);
+    const Real reach_bound = 2 * largest_radius;
+    Real shift = -std::numeric_limits<Real>::infinity();
+    for (const auto& b : below) {
+        if (b.centre.z() - above.front().centre.z() + reach_bound <= shift)
+            break;
+        for (const auto& a : above) {
+            if (b.centre.z() - a.centre.z() + reach_bound <= shift)
+                break;
+            const Real reach = b.radius + a.radius;
+            const Real dx = b.centre.x() - a.centre.x();
+            const Real dy = b.centre.y() - a.centre.y();
+            const Real horizontal_squared = dx * dx + dy * dy;
+            if (horizontal_squared < reach * reach)
+                shift = std::max(shift, b.centre.z() - a.centre.z() +
+                                            std::sqrt(reach * reach - horizontal_squared));
         }
-    const auto partition = parallel::partitionSlabs(
-        mesh.numLayers(), static_cast<int>(mesh.cellsPerLayer()), layer_cost, comm.size());
-    particles::ParticleStore store;
-    if (comm.isRoot())
-        dem::DemSystem::addParticles(store, settings, all, 0);
-    testing::ParallelDem run(comm, mesh, partition, settings, walls, store);
+    }
+    return shift;
+}
+
+Real topOf(const std::vector<particles::PlacedSphere>& bed) {
+    Real top = 0;
+    for (const auto& s : bed)
+        top = std::max(top, s.centre.z() + s.radius);
+    return top;
+}
+
+// The particles in a tube ending 11 mm above them, distributed over the ranks.
+class TubeBed {
+public:
+    TubeBed(const parallel::Communicator& comm, const std::vector<particles::PlacedSphere>& all,
+            Real dt)
+        : walls_(wallsAbove(topOf(all))), mesh_(meshFor(walls_)), particles_(all.size()) {
+        auto settings = testing::packSettings(testing::bedCase("I"), 1, 1.0, dt);
+        settings.insertion.batches.clear();
+        std::vector<double> layer_cost(static_cast<std::size_t>(mesh_.numLayers()), 1e-3);
+        for (const auto& s : all)
+            layer_cost[static_cast<std::size_t>(mesh_.layerOf(mesh_.locateNearest(s.centre)))] += 1;
+        partition_ = parallel::partitionSlabs(
+            mesh_.numLayers(), static_cast<int>(mesh_.cellsPerLayer()), layer_cost, comm.size());
+        if (comm.isRoot())
+            dem::DemSystem::addParticles(store_, settings, all, 0);
+        run_ = std::make_unique<testing::ParallelDem>(comm, mesh_, partition_, settings, walls_,
+                                                      store_);
+    }
+
+    testing::ParallelDem& run() { return *run_; }
+    const particles::ParticleStore& store() const { return store_; }
+    std::size_t particles() const { return particles_; }
+
+private:
+    static dem::TubeWalls wallsAbove(Real bed_top) {
+        dem::TubeWalls walls = testing::pack_walls;
+        walls.top = std::max(0.45, bed_top + 0.011);
+        return walls;
+    }
+
+    static mesh::Mesh meshFor(const dem::TubeWalls& walls) {
+        mesh::OGridSpec spec;
+        spec.diameter = 2 * walls.radius;
+        spec.length = walls.top;
+        spec.core_cells = 4;
+        spec.radial_cells = 4;
+        spec.axial_layers = static_cast<int>(std::ceil(walls.top / 0.009));
+        return mesh::buildOGrid(spec);
+    }
+
+    dem::TubeWalls walls_;
+    mesh::Mesh mesh_;
+    std::size_t particles_;
+    parallel::Partition partition_;
+    particles::ParticleStore store_;
+    std::unique_ptr<testing::ParallelDem> run_;
+};
+
+int bench(int argc, char** argv) {
+    if (argc < 4)
+        throw InputError("bench DUMP STEPS [dt]");
+    parallel::Communicator comm;
+    const long steps = std::stol(argv[3]);
+    const Real dt = argc > 4 ? std::stod(argv[4]) : 1e-6;
+    TubeBed stack(comm, readDump(argv[2]), dt);
+    auto& run = stack.run();
     const long warmup = std::min<long>(steps / 10, 2000);
     for (long n = 0; n < warmup; ++n)
         run.step();
@@ -140,14 +208,104 @@ int bench(int argc, char** argv) {
     const double cpu = comm.max(cpuSeconds() - c0);
     comm.barrier();
     const double wall = comm.max(seconds() - t0);
-    const auto n_total = static_cast<double>(all.size());
+    const auto n_total = static_cast<double>(stack.particles());
     const auto rebuilds = comm.max(static_cast<std::int64_t>(run.dem().statistics().rebuilds));
     if (comm.isRoot())
         std::printf("tubebed bench particles=%zu ranks=%d dt=%.3g steps=%ld us_per_step=%.3f "
                     "ns_per_particle_step=%.2f cpu_us_per_step=%.3f rebuilds=%lld\n",
-                    all.size(), comm.size(), dt, steps, 1e6 * wall / static_cast<double>(steps),
+                    stack.particles(), comm.size(), dt, steps,
+                    1e6 * wall / static_cast<double>(steps),
                     1e9 * wall / (static_cast<double>(steps) * n_total),
                     1e6 * cpu / static_cast<double>(steps), static_cast<long long>(rebuilds));
+    return 0;
+}
+
+int stack(int argc, char** argv) {
+    if (argc < 5)
+        throw InputError("stack STEPS OUT.dump DUMP DUMP... [dt=1e-6]");
+    parallel::Communicator comm;
+    const long steps = std::stol(argv[2]);
+    int last = argc - 1;
+    Real dt = 1e-6;
+    if (std::string(argv[last]).rfind("dt=", 0) == 0)
+        dt = std::stod(argv[last--] + 3);
+    std::vector<particles::PlacedSphere> all;
+    int beds = 0;
+    for (int k = 4; k <= last; ++k) {
+        std::string item = argv[k];
+        int repeats = 1;
+        if (const auto star = item.rfind('*'); star != std::string::npos) {
+            repeats = std::stoi(item.substr(star + 1));
+            item.resize(star);
+        }
+        const auto bed = readDump(item);
+        for (int r = 0; r < repeats; ++r, ++beds) {
+            // A micrometre apart where closest, so that no contact starts overlapped.
+            const Real shift = all.empty() ? 0.0 : restingShift(all, bed) + 1e-6;
+            for (auto s : bed) {
+                s.centre.z() += shift;
+                all.push_back(s);
+            }
+        }
+    }
+    TubeBed stacked(comm, all, dt);
+    auto& run = stacked.run();
+    const long window = std::max<long>(steps / 10, 1);
+    double t0 = seconds();
+    std::int64_t rebuilds0 = 0;
+    for (long n = 1; n <= steps; ++n) {
+        run.step();
+        if (n % window != 0 && n != steps)
+            continue;
+        const double wall = comm.max(seconds() - t0);
+        const auto rebuilds = comm.sum(static_cast<std::int64_t>(run.dem().statistics().rebuilds));
+        const double ke = comm.sum(run.dem().kineticEnergy());
+        if (comm.isRoot())
+            std::printf("tubebed stack step=%ld us_per_step=%.1f rebuilds=%lld "
+                        "ke_per_particle=%.2e\n",
+                        n, 1e6 * wall / static_cast<double>(window),
+                        static_cast<long long>(rebuilds - rebuilds0),
+                        ke / static_cast<double>(stacked.particles()));
+        std::fflush(stdout);
+        rebuilds0 = rebuilds;
+        t0 = seconds();
+    }
+    // Gathers the owned particles (id, species, radius, position, velocity) on every rank.
+    const auto& s = stacked.store();
+    constexpr std::size_t fields = 9;
+    std::vector<double> mine;
+    for (std::size_t i = 0; i < s.numOwned(); ++i)
+        mine.insert(mine.end(),
+                    {static_cast<double>(s.id[i]), static_cast<double>(s.species[i]), s.radius[i],
+                     s.position[i].x(), s.position[i].y(), s.position[i].z(), s.velocity[i].x(),
+                     s.velocity[i].y(), s.velocity[i].z()});
+    const auto gathered = comm.allgatherv(std::span<const double>(mine));
+    if (!comm.isRoot())
+        return 0;
+    std::vector<std::size_t> order(gathered.size() / fields);
+    std::iota(order.begin(), order.end(), std::size_t{0});
+    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
+        return gathered[a * fields] < gathered[b * fields];
+    });
+    FILE* f = std::fopen(argv[3], "w");
+    if (!f)
+        throw InputError(std::string("cannot write ") + argv[3]);
+    std::fprintf(f, "ITEM: TIMESTEP\n%ld\nITEM: NUMBER OF ATOMS\n%zu\n", steps, order.size());
+    std::fprintf(f, "ITEM: BOX BOUNDS ff ff ff\n-0.0135 0.0135\n-0.0135 0.0135\n0 %.17g\n",
+                 std::max(0.45, topOf(all) + 0.011));
+    std::fprintf(f, "ITEM: ATOMS id type x y z radius vx vy vz\n");
+    for (const auto k : order) {
+        const double* p = &gathered[k * fields];
+        std::fprintf(f, "%lld %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
+                     static_cast<long long>(p[0]) + 1, static_cast<int>(p[1]), p[3], p[4], p[5],
+                     p[2], p[6], p[7], p[8]);
+    }
+    std::fclose(f);
+    Real top = 0;
+    for (std::size_t k = 0; k < order.size(); ++k)
+        top = std::max(top, gathered[k * fields + 5] + gathered[k * fields + 2]);
+    std::printf("tubebed stack particles=%zu beds=%d top_stacked=%.6f top_settled=%.6f steps=%ld\n",
+                order.size(), beds, topOf(all), top, steps);
     return 0;
 }
 
@@ -158,11 +316,11 @@ int main(int argc, char** argv) {
         const std::string command = argc > 1 ? argv[1] : "";
         if (command == "pack")
             return pack(argc, argv);
-        if (command == "bench") {
+        if (command == "bench" || command == "stack") {
             parallel::MpiSession mpi(argc, argv);
-            return bench(argc, argv);
+            return command == "bench" ? bench(argc, argv) : stack(argc, argv);
         }
-        std::fprintf(stderr, "usage: tubebed-dem-tool pack|bench ...\n");
+        std::fprintf(stderr, "usage: tubebed-dem-tool pack|bench|stack ...\n");
         return 2;
     } catch (const InputError& e) {
         std::fprintf(stderr, "error: %s\n", e.what());
