@@ -19,6 +19,7 @@
 #include "pack_scene.hpp"
 #include "parallel/communicator.hpp"
 #include "parallel_driver.hpp"
+#include "stack_beds.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -100,53 +101,12 @@ std::vector<particles::PlacedSphere> readDump(const std::string& path) {
     return out;
 }
 
-// The lowest shift up at which bed `above` does not overlap bed `below`: for each bead below
-// and bead above closer horizontally than their radii's sum, the height at which the two just
-// touch. Beads sorted by height let the search stop where no pair can raise the shift.
-Real restingShift(std::vector<particles::PlacedSphere> below,
-                  std::vector<particles::PlacedSphere> above) {
-    std::sort(below.begin(), below.end(),
-              [](const auto& a, const auto& b) { return a.centre.z() > b.centre.z(); });
-    std::sort(above.begin(), above.end(),
-              [](const auto& a, const auto& b) { return a.centre.z() < b.centre.z(); });
-    Real largest_radius = 0;
-    for (const auto& s : below)
-        largest_radius = std::max(largest_radius, s.radius);
-    for (const auto& s : above)
-        largest_radius = std::max(largest_radius, s.radius);
-    const Real reach_bound = 2 * largest_radius;
-    Real shift = -std::numeric_limits<Real>::infinity();
-    for (const auto& b : below) {
-        if (b.centre.z() - above.front().centre.z() + reach_bound <= shift)
-            break;
-        for (const auto& a : above) {
-            if (b.centre.z() - a.centre.z() + reach_bound <= shift)
-                break;
-            const Real reach = b.radius + a.radius;
-            const Real dx = b.centre.x() - a.centre.x();
-            const Real dy = b.centre.y() - a.centre.y();
-            const Real horizontal_squared = dx * dx + dy * dy;
-            if (horizontal_squared < reach * reach)
-                shift = std::max(shift, b.centre.z() - a.centre.z() +
-                                            std::sqrt(reach * reach - horizontal_squared));
-        }
-    }
-    return shift;
-}
-
-Real topOf(const std::vector<particles::PlacedSphere>& bed) {
-    Real top = 0;
-    for (const auto& s : bed)
-        top = std::max(top, s.centre.z() + s.radius);
-    return top;
-}
-
 // The particles in a tube ending 11 mm above them, distributed over the ranks.
 class TubeBed {
 public:
     TubeBed(const parallel::Communicator& comm, const std::vector<particles::PlacedSphere>& all,
             Real dt)
-        : walls_(wallsAbove(topOf(all))), mesh_(meshFor(walls_)), particles_(all.size()) {
+        : walls_(wallsAbove(testing::topOf(all))), mesh_(meshFor(walls_)), particles_(all.size()) {
         auto settings = testing::packSettings(testing::bedCase("I"), 1, 1.0, dt);
         settings.insertion.batches.clear();
         std::vector<double> layer_cost(static_cast<std::size_t>(mesh_.numLayers()), 1e-3);
@@ -241,7 +201,7 @@ int stack(int argc, char** argv) {
         const auto bed = readDump(item);
         for (int r = 0; r < repeats; ++r, ++beds) {
             // A micrometre apart where closest, so that no contact starts overlapped.
-            const Real shift = all.empty() ? 0.0 : restingShift(all, bed) + 1e-6;
+            const Real shift = all.empty() ? 0.0 : testing::restingShift(all, bed) + 1e-6;
             for (auto s : bed) {
                 s.centre.z() += shift;
                 all.push_back(s);
@@ -292,7 +252,7 @@ int stack(int argc, char** argv) {
         throw InputError(std::string("cannot write ") + argv[3]);
     std::fprintf(f, "ITEM: TIMESTEP\n%ld\nITEM: NUMBER OF ATOMS\n%zu\n", steps, order.size());
     std::fprintf(f, "ITEM: BOX BOUNDS ff ff ff\n-0.0135 0.0135\n-0.0135 0.0135\n0 %.17g\n",
-                 std::max(0.45, topOf(all) + 0.011));
+                 std::max(0.45, testing::topOf(all) + 0.011));
     std::fprintf(f, "ITEM: ATOMS id type x y z radius vx vy vz\n");
     for (const auto k : order) {
         const double* p = &gathered[k * fields];
@@ -305,7 +265,7 @@ int stack(int argc, char** argv) {
     for (std::size_t k = 0; k < order.size(); ++k)
         top = std::max(top, gathered[k * fields + 5] + gathered[k * fields + 2]);
     std::printf("tubebed stack particles=%zu beds=%d top_stacked=%.6f top_settled=%.6f steps=%ld\n",
-                order.size(), beds, topOf(all), top, steps);
+                order.size(), beds, testing::topOf(all), top, steps);
     return 0;
 }
 

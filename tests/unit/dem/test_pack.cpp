@@ -11,7 +11,9 @@
 
 #include "dem/bed_metrics.hpp"
 #include "pack_scene.hpp"
+#include "stack_beds.hpp"
 
+#include <cmath>
 #include <cstdio>
 #include <gtest/gtest.h>
 
@@ -54,6 +56,48 @@ TEST(DemPack, CaseIPourMatchesLiggghts) {
     EXPECT_NEAR(h.interface_a / d / int_ref, 1, 0.03);
     EXPECT_NEAR(h.solid_fraction / phi_ref, 1, 0.03);
     EXPECT_LT(ke, rest_energy);
+}
+
+// The DEM bench stacks copies of a settled bed so that each rests on the one below: two beads
+// offset sideways by h touch when their centres are √((r₁ + r₂)² − h²) apart in height.
+TEST(DemPackStack, RestingShiftOfTwoBeadsIsWhereTheyTouch) {
+    const std::vector<particles::PlacedSphere> below{{1, 0.003, Vec3(0.001, 0, 0.01)}};
+    const std::vector<particles::PlacedSphere> above{{2, 0.0024, Vec3(-0.002, 0.001, 0.004)}};
+    const Real reach = 0.0054, h_squared = 0.003 * 0.003 + 0.001 * 0.001;
+    EXPECT_NEAR(testing::restingShift(below, above),
+                0.01 - 0.004 + std::sqrt(reach * reach - h_squared),
+                1e-15); // a few roundings of millimetre values
+    // Beads that cannot meet, side by side: the beds are stacked by their extents.
+    const std::vector<particles::PlacedSphere> aside{{2, 0.0024, Vec3(0.0095, 0, 0.004)}};
+    EXPECT_NEAR(testing::restingShift(below, aside), (0.01 + 0.003) - (0.004 - 0.0024), 1e-15);
+}
+
+// A random bed on a copy of itself at the resting shift: the closest pair of beads across the
+// two copies just touches (gap 0 to rounding), and none overlaps.
+TEST(DemPackStack, ARandomBedRestsOnItsCopyWithoutOverlap) {
+    const auto bed = particles::insertRandom(
+        {{1, 60, 0.003, 0.0, 0.06}, {2, 60, 0.0024, 0.06, 0.1}}, testing::pack_walls.radius, 7);
+    ASSERT_EQ(bed.size(), 120u);
+    const Real shift = testing::restingShift(bed, bed);
+    Real closest = std::numeric_limits<Real>::infinity();
+    for (const auto& b : bed)
+        for (const auto& a : bed) {
+            const Vec3 up = a.centre + Vec3(0, 0, shift);
+            closest = std::min(closest, (up - b.centre).norm() - (a.radius + b.radius));
+        }
+    EXPECT_NEAR(closest, 0, 1e-15); // metres: the rounding of a 0.1 m height
+    // The pruned search found the largest of all pairs: a brute force over every pair agrees.
+    Real brute = -std::numeric_limits<Real>::infinity();
+    for (const auto& b : bed)
+        for (const auto& a : bed) {
+            const Real reach = a.radius + b.radius;
+            const Real h_squared =
+                std::pow(a.centre.x() - b.centre.x(), 2) + std::pow(a.centre.y() - b.centre.y(), 2);
+            if (h_squared < reach * reach)
+                brute = std::max(brute, b.centre.z() - a.centre.z() +
+                                            std::sqrt(reach * reach - h_squared));
+        }
+    EXPECT_EQ(shift, brute);
 }
 
 } // namespace
