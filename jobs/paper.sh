@@ -273,7 +273,9 @@ fi
   echo
   echo "Why the paper base smooths the void fraction over 1 bead diameter (the default) and not 2," \
     "and what the drag law alone predicts: jobs/expansion-study/README.md. Why the beds stand" \
-    "higher at rest than the experiment's: jobs/settling-study/README.md."
+    "higher at rest than the experiment's: jobs/settling-study/README.md. How far the" \
+    "experiment's own layers agree with each other (each over its height at minimum" \
+    "fluidization): the last table below."
   if [[ ${#finished[@]} -gt 0 ]]; then
     echo
     echo "## Against the goals (python3 -m postproc compare)"

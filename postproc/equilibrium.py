@@ -11,6 +11,12 @@ z_int = N₁V₁/(A(1 − ε₁)) and z_top = z_int + N₂V₂/(A(1 − ε₂)).
 on the fluid and mixing at the interface are left out: a simulation of the same law that
 fluidizes freely should come close to these heights; one far above them holds plugs or gaps.
 
+A second table holds the measured heights against themselves: each species' layer after the
+inversion (species 1 from the floor to z_int, species 2 from z_int to z_top) over that layer's
+measured height at minimum fluidization (the paper's h_mf1, h_mf2). A fluidized layer stands
+at least at h_mf, and at one Ū the same beads expand alike whatever their number, so the spread
+of h/h_mf over the beds of one Ū is a floor on how closely any model can meet all of them.
+
 With no RUN_DIR it takes the paper's eight runs (cases/paper/); with run folders, each one's
 case.yaml (species, fluid, inlet velocity, tube diameter, drag law)."""
 
@@ -108,6 +114,43 @@ def run_from_dir(run_dir):
             "species": species}
 
 
+def layer_expansions(run, z_int, z_top):
+    """Each species' layer (species 1 below z_int, species 2 from z_int to z_top; heights over
+    D) over its height at minimum fluidization (scene.LAYER_HMF by species and count); nan
+    where the count has no measured h_mf."""
+    counts = [s[2] for s in run["species"]]
+    layers = [z_int * run["D"], (z_top - z_int) * run["D"]]
+    return [layer / scene.LAYER_HMF[(k + 1, counts[k])] if (k + 1, counts[k]) in scene.LAYER_HMF
+            else math.nan for k, layer in enumerate(layers[:len(counts)])]
+
+
+def layer_table(rows):
+    """Markdown: the measured and predicted layers over h_mf, and per species and Ū the spread
+    of the measured ones (largest over smallest)."""
+    lines = ["| run | measured h₁/h_mf1 | h₂/h_mf2 | Gidaspow h₁/h_mf1 | h₂/h_mf2 "
+             "| Di Felice h₁/h_mf1 | h₂/h_mf2 |", "|---|---|---|---|---|---|---|"]
+    for r in rows:
+        lines.append(f"| {r['run']} | {r['layer1_measured']:.2f} | {r['layer2_measured']:.2f} "
+                     f"| {r['layer1_gidaspow']:.2f} | {r['layer2_gidaspow']:.2f} "
+                     f"| {r['layer1_di_felice']:.2f} | {r['layer2_di_felice']:.2f} |")
+    notes = []
+    for velocity in sorted({r["U"] for r in rows}):
+        for k, name in ((1, "species 1"), (2, "species 2")):
+            values = [(r[f"layer{k}_measured"], r["run"]) for r in rows
+                      if r["U"] == velocity and math.isfinite(r[f"layer{k}_measured"])]
+            if len(values) < 2:
+                continue
+            low, high = min(values), max(values)
+            notes.append(f"- Ū = {velocity} m/s, {name}: measured h/h_mf from {low[0]:.2f} "
+                         f"({low[1]}) to {high[0]:.2f} ({high[1]}), a spread of "
+                         f"{(high[0] / low[0] - 1) * 100:.0f} %"
+                         + (" (below 1: lower than the same beads stand at minimum "
+                            "fluidization)" if low[0] < 1 else "")
+                         + f"; one expansion for both misses each by at least "
+                         f"{(high[0] - low[0]) / (high[0] + low[0]) * 100:.1f} %.")
+    return "\n".join(lines) + ("\n\n" + "\n".join(notes) if notes else "")
+
+
 def add_arguments(parser):
     parser.add_argument("run_dir", metavar="RUN_DIR", nargs="*",
                         help="run folders (default: the paper's eight runs)")
@@ -136,6 +179,10 @@ def main(args):
             row[f"z_top_{law}"] = p[law]["z_top"]
         row["z_int_measured"] = ref["z_int"] if ref else math.nan
         row["z_top_measured"] = ref["z_top"] if ref else math.nan
+        for source in ("measured", *LAWS):
+            layers = layer_expansions(run, row[f"z_int_{source}"], row[f"z_top_{source}"])
+            layers += [math.nan] * (2 - len(layers))
+            row[f"layer1_{source}"], row[f"layer2_{source}"] = layers[:2]
         rows.append(row)
     with open(os.path.join(out, "equilibrium.csv"), "w", newline="", encoding="utf-8") as handle:
         writer = csv.DictWriter(handle, fieldnames=list(rows[0]))
@@ -153,11 +200,19 @@ def main(args):
             f"| {r['z_int_di_felice']:.2f} | {r['z_top_di_felice']:.2f} "
             f"| {r['z_int_measured']:.1f} | {r['z_top_measured']:.1f} | {diff:+.0f} % |")
     table = "\n".join(lines)
+    layers = layer_table(rows)
     with open(os.path.join(out, "equilibrium.md"), "w", encoding="utf-8") as handle:
         handle.write("# Fully fluidized, segregated bed heights of the drag laws (1-D)\n\n"
                      "`python3 -m postproc equilibrium` (see its --help for the model).\n\n"
-                     + table + "\n")
+                     + table + "\n\n"
+                     "### Each species' layer after the inversion over its height at minimum "
+                     "fluidization\n\n"
+                     "A fluidized layer stands at least at h_mf, and at one Ū the same beads "
+                     "expand alike whatever their number: the measured spread at one Ū bounds "
+                     "how closely a model can meet every bed.\n\n" + layers + "\n")
     print(table)
+    print()
+    print(layers)
 
     fig, ax = plt.subplots(figsize=(style.DOUBLE_COLUMN, 3.2))
     x = list(range(len(rows)))

@@ -15,6 +15,9 @@ CASES = {
     (250, 150): ("III", 0.129),
     (250, 250): ("IV", 0.151),
 }
+# Each species' layer alone at minimum fluidization (m), by species (1 alumina, 2 aluminum) and
+# bead count: the paper's measured h_mf1 and h_mf2.
+LAYER_HMF = {(1, 150): 0.064, (1, 250): 0.104, (2, 150): 0.030, (2, 250): 0.051}
 REFERENCE_TABLE = os.path.join(os.path.dirname(__file__), "reference", "cunez2020_table3.csv")
 
 

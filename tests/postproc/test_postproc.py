@@ -605,6 +605,33 @@ def test_equilibrium_of_the_ergun_branch_is_the_textbook_fluidization_balance(tm
     assert os.path.getsize(tmp_path / "equilibrium.png") > 10000
 
 
+def test_equilibrium_sets_each_measured_layer_against_its_height_at_minimum_fluidization(
+        tmp_path):
+    """Species 1 fills the floor to z_int, species 2 z_int to z_top: over the paper's h_mf1 and
+    h_mf2 of the same count, by hand for case I at 0.137 m/s (z_int 2.2 D, z_top 4.4 D; 150
+    beads each: 64 and 30 mm). The law's layers take the same path: Gidaspow's h₁ is its
+    z_int over h_mf1. The spread line names the runs at its two ends."""
+    from postproc import equilibrium
+    out = run_cli("equilibrium", "--out", str(tmp_path))
+    rows = {r["run"]: r for r in read_csv(tmp_path / "equilibrium.csv")}
+    first = rows["I-0.137"]
+    assert float(first["layer1_measured"]) == pytest.approx(2.2 * 0.0254 / 0.064, rel=1e-12)
+    assert float(first["layer2_measured"]) == pytest.approx(2.2 * 0.0254 / 0.030, rel=1e-12)
+    assert float(first["layer1_gidaspow"]) == pytest.approx(
+        float(first["z_int_gidaspow"]) * 0.0254 / 0.064, rel=1e-12)
+    fourth = rows["IV-0.164"]  # 250 beads of each: 104 and 51 mm
+    assert float(fourth["layer2_measured"]) == pytest.approx((10.3 - 5.9) * 0.0254 / 0.051,
+                                                             rel=1e-12)
+    # Case I's alumina at 0.137 m/s stands below its h_mf: the note says so, IV's does not.
+    line = next(l for l in out.splitlines() if l.startswith("- Ū = 0.137 m/s, species 1"))
+    assert "0.87 (I-0.137)" in line and "1.12 (IV-0.137)" in line and "below 1" in line
+    low, high = 2.2 * 0.0254 / 0.064, 4.6 * 0.0254 / 0.104  # the best single value: the middle
+    assert f"at least {(high - low) / (high + low) * 100:.1f} %" in line
+    assert equilibrium.layer_expansions(equilibrium.paper_runs()[0], 2.0, 3.0) == pytest.approx(
+        [2.0 * 0.0254 / 0.064, 1.0 * 0.0254 / 0.030])
+    assert "### Each species' layer" in (tmp_path / "equilibrium.md").read_text(encoding="utf-8")
+
+
 def test_support_tells_a_fluidized_bed_from_plugs_and_a_jam(tmp_path):
     """Three synthetic beds of the same 100 beads: an expanded bed moving at cm/s with the
     fluid carrying its weight exactly (Δp = W: Δp/W = 1 to round-off), the same bed cut in
