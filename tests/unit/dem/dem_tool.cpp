@@ -28,7 +28,6 @@
 #include <fstream>
 #include <limits>
 #include <memory>
-#include <numeric>
 #include <span>
 #include <sstream>
 #include <string>
@@ -155,8 +154,8 @@ int bench(int argc, char** argv) {
     parallel::Communicator comm;
     const long steps = std::stol(argv[3]);
     const Real dt = argc > 4 ? std::stod(argv[4]) : 1e-6;
-    TubeBed stack(comm, readDump(argv[2]), dt);
-    auto& run = stack.run();
+    TubeBed bed(comm, readDump(argv[2]), dt);
+    auto& run = bed.run();
     const long warmup = std::min<long>(steps / 10, 2000);
     for (long n = 0; n < warmup; ++n)
         run.step();
@@ -168,12 +167,12 @@ int bench(int argc, char** argv) {
     const double cpu = comm.max(cpuSeconds() - c0);
     comm.barrier();
     const double wall = comm.max(seconds() - t0);
-    const auto n_total = static_cast<double>(stack.particles());
+    const auto n_total = static_cast<double>(bed.particles());
     const auto rebuilds = comm.max(static_cast<std::int64_t>(run.dem().statistics().rebuilds));
     if (comm.isRoot())
         std::printf("tubebed bench particles=%zu ranks=%d dt=%.3g steps=%ld us_per_step=%.3f "
                     "ns_per_particle_step=%.2f cpu_us_per_step=%.3f rebuilds=%lld\n",
-                    stack.particles(), comm.size(), dt, steps,
+                    bed.particles(), comm.size(), dt, steps,
                     1e6 * wall / static_cast<double>(steps),
                     1e9 * wall / (static_cast<double>(steps) * n_total),
                     1e6 * cpu / static_cast<double>(steps), static_cast<long long>(rebuilds));
@@ -242,30 +241,19 @@ int stack(int argc, char** argv) {
     const auto gathered = comm.allgatherv(std::span<const double>(mine));
     if (!comm.isRoot())
         return 0;
-    std::vector<std::size_t> order(gathered.size() / fields);
-    std::iota(order.begin(), order.end(), std::size_t{0});
-    std::sort(order.begin(), order.end(), [&](std::size_t a, std::size_t b) {
-        return gathered[a * fields] < gathered[b * fields];
-    });
-    FILE* f = std::fopen(argv[3], "w");
-    if (!f)
-        throw InputError(std::string("cannot write ") + argv[3]);
-    std::fprintf(f, "ITEM: TIMESTEP\n%ld\nITEM: NUMBER OF ATOMS\n%zu\n", steps, order.size());
-    std::fprintf(f, "ITEM: BOX BOUNDS ff ff ff\n-0.0135 0.0135\n-0.0135 0.0135\n0 %.17g\n",
-                 std::max(0.45, testing::topOf(all) + 0.011));
-    std::fprintf(f, "ITEM: ATOMS id type x y z radius vx vy vz\n");
-    for (const auto k : order) {
-        const double* p = &gathered[k * fields];
-        std::fprintf(f, "%lld %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
-                     static_cast<long long>(p[0]) + 1, static_cast<int>(p[1]), p[3], p[4], p[5],
-                     p[2], p[6], p[7], p[8]);
+    std::vector<testing::DumpRow> rows;
+    for (std::size_t k = 0; k < gathered.size(); k += fields) {
+        const double* p = &gathered[k];
+        rows.push_back({static_cast<long long>(p[0]), static_cast<int>(p[1]), p[2],
+                        Vec3(p[3], p[4], p[5]), Vec3(p[6], p[7], p[8])});
     }
-    std::fclose(f);
+    std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
+    testing::writeDump(argv[3], rows, steps, std::max(0.45, testing::topOf(all) + 0.011));
     Real top = 0;
-    for (std::size_t k = 0; k < order.size(); ++k)
-        top = std::max(top, gathered[k * fields + 5] + gathered[k * fields + 2]);
+    for (const auto& r : rows)
+        top = std::max(top, r.position.z() + r.radius);
     std::printf("tubebed stack particles=%zu beds=%d top_stacked=%.6f top_settled=%.6f steps=%ld\n",
-                order.size(), beds, testing::topOf(all), top, steps);
+                rows.size(), beds, testing::topOf(all), top, steps);
     return 0;
 }
 

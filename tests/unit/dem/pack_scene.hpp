@@ -12,6 +12,7 @@
 #include <cstdio>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace tubebed::testing {
 
@@ -54,19 +55,37 @@ inline dem::DemSettings packSettings(const BedCase& c, std::uint64_t seed, Real 
 }
 
 // LIGGGHTS `custom id type x y z radius vx vy vz` layout, readable by liggghts_heights.py.
-inline void writeDump(const std::string& path, const particles::ParticleStore& s, long step) {
+// One particle of a dump: id (from 0), species, radius, centre and velocity.
+struct DumpRow {
+    long long id = 0;
+    int species = 1;
+    Real radius = 0;
+    Vec3 position = Vec3::Zero();
+    Vec3 velocity = Vec3::Zero();
+};
+
+inline void writeDump(const std::string& path, const std::vector<DumpRow>& rows, long step,
+                      Real box_top = 0.45) {
     FILE* f = std::fopen(path.c_str(), "w");
     if (!f)
         throw std::runtime_error("cannot write " + path);
-    std::fprintf(f, "ITEM: TIMESTEP\n%ld\nITEM: NUMBER OF ATOMS\n%zu\n", step, s.numOwned());
-    std::fprintf(f, "ITEM: BOX BOUNDS ff ff ff\n-0.0135 0.0135\n-0.0135 0.0135\n0 0.45\n");
+    std::fprintf(f, "ITEM: TIMESTEP\n%ld\nITEM: NUMBER OF ATOMS\n%zu\n", step, rows.size());
+    std::fprintf(f, "ITEM: BOX BOUNDS ff ff ff\n-0.0135 0.0135\n-0.0135 0.0135\n0 %.17g\n",
+                 box_top);
     std::fprintf(f, "ITEM: ATOMS id type x y z radius vx vy vz\n");
-    for (std::size_t i = 0; i < s.numOwned(); ++i)
-        std::fprintf(f, "%lld %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n",
-                     static_cast<long long>(s.id[i] + 1), s.species[i], s.position[i].x(),
-                     s.position[i].y(), s.position[i].z(), s.radius[i], s.velocity[i].x(),
-                     s.velocity[i].y(), s.velocity[i].z());
+    for (const auto& r : rows)
+        std::fprintf(f, "%lld %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", r.id + 1, r.species,
+                     r.position.x(), r.position.y(), r.position.z(), r.radius, r.velocity.x(),
+                     r.velocity.y(), r.velocity.z());
     std::fclose(f);
+}
+
+inline void writeDump(const std::string& path, const particles::ParticleStore& s, long step) {
+    std::vector<DumpRow> rows;
+    for (std::size_t i = 0; i < s.numOwned(); ++i)
+        rows.push_back({static_cast<long long>(s.id[i]), s.species[i], s.radius[i], s.position[i],
+                        s.velocity[i]});
+    writeDump(path, rows, step);
 }
 
 } // namespace tubebed::testing
