@@ -275,7 +275,8 @@ fi
     "and what the drag law alone predicts: jobs/expansion-study/README.md. Why the beds stand" \
     "higher at rest than the experiment's: jobs/settling-study/README.md. How far the" \
     "experiment's own layers agree with each other (each over its height at minimum" \
-    "fluidization): the last table below."
+    "fluidization): the last table below. The effect of virtual mass on t_inv over three seeds:" \
+    "jobs/virtual-mass-study/README.md."
   if [[ ${#finished[@]} -gt 0 ]]; then
     echo
     echo "## Against the goals (python3 -m postproc compare)"
