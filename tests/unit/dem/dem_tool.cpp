@@ -30,6 +30,7 @@
 #include <memory>
 #include <span>
 #include <sstream>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
@@ -276,5 +277,14 @@ int main(int argc, char** argv) {
     } catch (const Fault& e) {
         std::fprintf(stderr, "fault: %s\n", e.what());
         return exit_fault;
+    } catch (const std::logic_error& e) { // std::stol on a non-number, an unknown bed case
+        std::fprintf(
+            stderr,
+            "error: bad argument (%s); usage:\n"
+            "  tubebed-dem-tool pack CASE SEED OUT.dump [youngs_scale] [dt] [settle_time]\n"
+            "  tubebed-dem-tool bench DUMP STEPS [dt]\n"
+            "  tubebed-dem-tool stack STEPS OUT.dump DUMP[*COPIES]... [dt=1e-6]\n",
+            e.what());
+        return exit_input_error;
     }
 }
