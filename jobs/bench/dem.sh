@@ -88,8 +88,9 @@ done
 # The copies first touch where their closest beads meet; the settling lets the contacts between
 # them form (the first thousands of steps cost up to twice a settled step) before either code
 # is timed on the same positions.
-stack=$work/stacked_caseIVx100.dump
-[ -f "$stack" ] || mpiexec -n 2 "$tool" stack "${STACK_STEPS:-20000}" "$stack" \
+stack_steps=${STACK_STEPS:-20000}
+stack=$work/stacked_caseIVx100_$stack_steps.dump
+[ -f "$stack" ] || mpiexec -n 2 "$tool" stack "$stack_steps" "$stack" \
     "$work/settled_caseIV.dump*100" | tail -1
 declare -A ours theirs ours_cpu theirs_cpu
 run_case() { # label dump steps
