@@ -26,7 +26,6 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
-#include <limits>
 #include <memory>
 #include <span>
 #include <sstream>
@@ -101,6 +100,12 @@ std::vector<particles::PlacedSphere> readDump(const std::string& path) {
     return out;
 }
 
+// The top wall of the tube a bed runs in: 11 mm above the bed, and no lower than the paper's
+// 0.45 m tube.
+Real tubeTopAbove(Real bed_top) {
+    return std::max(0.45, bed_top + 0.011);
+}
+
 // The particles in a tube ending 11 mm above them, distributed over the ranks.
 class TubeBed {
 public:
@@ -127,7 +132,7 @@ public:
 private:
     static dem::TubeWalls wallsAbove(Real bed_top) {
         dem::TubeWalls walls = testing::pack_walls;
-        walls.top = std::max(0.45, bed_top + 0.011);
+        walls.top = tubeTopAbove(bed_top);
         return walls;
     }
 
@@ -182,7 +187,7 @@ int bench(int argc, char** argv) {
 
 int stack(int argc, char** argv) {
     if (argc < 5)
-        throw InputError("stack STEPS OUT.dump DUMP DUMP... [dt=1e-6]");
+        throw InputError("stack STEPS OUT.dump DUMP[*COPIES]... [dt=1e-6]");
     parallel::Communicator comm;
     const long steps = std::stol(argv[2]);
     int last = argc - 1;
@@ -249,7 +254,7 @@ int stack(int argc, char** argv) {
                         Vec3(p[3], p[4], p[5]), Vec3(p[6], p[7], p[8])});
     }
     std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
-    testing::writeDump(argv[3], rows, steps, std::max(0.45, testing::topOf(all) + 0.011));
+    testing::writeDump(argv[3], rows, steps, tubeTopAbove(testing::topOf(all)));
     Real top = 0;
     for (const auto& r : rows)
         top = std::max(top, r.position.z() + r.radius);
