@@ -2,9 +2,9 @@
 # DEM benchmark and packing validation, tubebed against LIGGGHTS 3.8 (Debian package
 # `liggghts`) on the same particles, materials and step, in one call.
 #   dem.sh speed   (default) settled case I and IV beds (300 and 500 particles, the paper's E,
-#                  Δt = 1e-6 s, buoyancy-reduced gravity and stand-in drag) and 100 copies of the
-#                  case IV bed stacked in a 17 m tube, each resting on the one below, settled for
-#                  STACK_STEPS steps (50 000 particles), on 1 and 2 ranks; time per step and per
+#                  Δt = 1e-6 s, buoyancy-reduced gravity and stand-in drag) and a bed of 50 000
+#                  (25 000 of each species, poured the same way into a tube ten times as wide,
+#                  254 mm: as tall as case IV's), on 1 and 2 ranks; time per step and per
 #                  particle-step, best of REPEATS; last line:
 #                  "dem speed-up vs LIGGGHTS: X× (1 rank), Y× (2 ranks)" (the 300- and 500-particle
 #                  beds, geometric mean of the two).
@@ -12,8 +12,8 @@
 #                  seeds 0-2; II and III one seed each) and prints z_top/D, z_int/D and the solid
 #                  fraction by the definitions of src/dem/bed_metrics.hpp, means and scatter.
 # Environment: BUILD_DIR (default build-bench), REPEATS (3), STEPS_SMALL (20000),
-# STEPS_LARGE (500), STACK_STEPS (20000), SKIP_PEER=1 (tubebed only), WORK (scratch folder, default
-# a temp dir; the settled beds in it are reused).
+# STEPS_LARGE (500), SKIP_PEER=1 (tubebed only), WORK (scratch folder, default a temp dir; the
+# settled beds in it are reused: the large one takes about 20 minutes to pour on 2 ranks).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 cd "$root"
@@ -85,13 +85,16 @@ for name in I IV; do
     dump=$work/settled_case$name.dump
     [ -f "$dump" ] || "$tool" pack "$name" 1 "$dump" 1 1e-6 >/dev/null
 done
-# The copies first touch where their closest beads meet; the settling lets the contacts between
-# them form (the first thousands of steps cost up to twice a settled step) before either code
-# is timed on the same positions.
-stack_steps=${STACK_STEPS:-20000}
-stack=$work/stacked_caseIVx100_$stack_steps.dump
-[ -f "$stack" ] || mpiexec -n 2 "$tool" stack "$stack_steps" "$stack" \
-    "$work/settled_caseIV.dump*100" | tail -1
+# The large bed: poured into a tube ten times as wide for 0.25 s, then settled twice for 0.1 s
+# from rest, each stage on slabs cut anew by particle count (a pour's slabs, cut while the beads
+# still fall, leave one rank most of the bed). A long column of copies of the case IV bed in the
+# paper's tube, the large bed before, kept falling and loosening: jobs/bench/README.md.
+large=$work/poured_wide_D254_50000.dump
+if [ ! -f "$large" ]; then
+    mpiexec -n 2 "$tool" pour 0.254 25000 25000 1 "$work/wide_stage1.dump" 0.25 | tail -1
+    mpiexec -n 2 "$tool" stack 100000 "$work/wide_stage2.dump" "$work/wide_stage1.dump" | tail -1
+    mpiexec -n 2 "$tool" stack 100000 "$large" "$work/wide_stage2.dump" | tail -1
+fi
 declare -A ours theirs ours_cpu theirs_cpu
 run_case() { # label dump steps
     local label=$1 dump=$2 steps=$3 np
@@ -106,11 +109,11 @@ run_case() { # label dump steps
         ours[$label,$np]=$(printf '%s\n' "${t[@]}" | best)
         ours_cpu[$label,$np]=$(printf '%s\n' "${tc[@]}" | best)
         if [ $have_peer = 1 ]; then
-            top=$(python3 "$peers/liggghts_data.py" "$dump" "$work/bed_$label.data")
+            read -r top radius < <(python3 "$peers/liggghts_data.py" "$dump" "$work/bed_$label.data")
             local warm=$((steps / 10 < 2000 ? steps / 10 : 2000))
             lig() { # nsteps -> CPU seconds of the whole run (all ranks), log in lig_$label.log
                 (cd "$work" && /usr/bin/time -f "%U %S" -o "$work/lig.time" mpiexec -n "$np" liggghts \
-                    -in "$peers/liggghts_bench.in" -var data "bed_$label.data" -var top "$top" \
+                    -in "$peers/liggghts_bench.in" -var data "bed_$label.data" -var top "$top" -var radius "$radius" \
                     -var pz "$np" -var dt 1e-6 -var warm "$warm" -var nsteps "$1" \
                     -log "lig_$label.log" -echo none >/dev/null 2>&1)
                 awk '{print $1 + $2}' "$work/lig.time"
@@ -134,7 +137,7 @@ run_case() { # label dump steps
 }
 run_case caseI "$work/settled_caseI.dump" "$steps_small"
 run_case caseIV "$work/settled_caseIV.dump" "$steps_small"
-run_case caseIVx100 "$stack" "$steps_large"
+run_case wide50k "$large" "$steps_large"
 
 echo
 echo "Best of $repeats. Wall: the time per step; CPU: the process CPU time per step and rank"
@@ -142,15 +145,15 @@ echo "(set-up and warm-up subtracted for LIGGGHTS), which other load on the mach
 echo "| bed | particles | ranks | tubebed wall us/step | tubebed CPU us/step | tubebed ns/particle-step (wall) | LIGGGHTS wall us/step | LIGGGHTS CPU us/step | ratio wall | ratio CPU |"
 echo "|---|---|---|---|---|---|---|---|---|---|"
 ratio() { [ -n "$2" ] && python3 -c "print('%.2f' % ($2 / $1))" || echo "-"; }
-for label in caseI caseIV caseIVx100; do
-    n=300; [ $label = caseIV ] && n=500; [ $label = caseIVx100 ] && n=50000
+for label in caseI caseIV wide50k; do
+    n=300; [ $label = caseIV ] && n=500; [ $label = wide50k ] && n=50000
     for np in 1 2; do
         ow=${ours[$label,$np]}; ocpu=${ours_cpu[$label,$np]}; tw=${theirs[$label,$np]:-}; tcpu=${theirs_cpu[$label,$np]:-}
         echo "| $label | $n | $np | $ow | $ocpu | $(python3 -c "print('%.1f' % (1000 * $ow / $n))") | ${tw:--} | ${tcpu:--} | $(ratio "$ow" "$tw") | $(ratio "$ocpu" "$tcpu") |"
     done
 done
-flat=$(python3 -c "print('%.2f' % ((${ours[caseIVx100,1]} / 50000) / (${ours[caseIV,1]} / 500)))")
-flat_cpu=$(python3 -c "print('%.2f' % ((${ours_cpu[caseIVx100,1]} / 50000) / (${ours_cpu[caseIV,1]} / 500)))")
+flat=$(python3 -c "print('%.2f' % ((${ours[wide50k,1]} / 50000) / (${ours[caseIV,1]} / 500)))")
+flat_cpu=$(python3 -c "print('%.2f' % ((${ours_cpu[wide50k,1]} / 50000) / (${ours_cpu[caseIV,1]} / 500)))")
 echo "cost per particle-step, 50 000 over 500 particles (1 rank): $flat (wall), $flat_cpu (CPU)"
 if [ $have_peer = 1 ]; then
     gm() { python3 -c "import math; print('%.1f' % math.sqrt($1 / $2 * $3 / $4))"; }

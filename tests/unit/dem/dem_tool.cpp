@@ -5,11 +5,19 @@
 //   bench DUMP STEPS [dt=1e-6]
 //         runs STEPS steps of a settled bed in a tube ending 11 mm above it on the MPI ranks
 //         (axial slabs weighted by particles), from rest, and prints the time per step.
+//   pour DIAMETER ALUMINA ALUMINUM SEED OUT.dump [settle_time=1.1] [dt=1e-6]
+//         pours a bed as pack does, with these counts into a tube of this diameter (m), on the
+//         MPI ranks, and writes it: the first stage of jobs/bench/dem.sh's large bed (50 000
+//         beads in a tube ten times as wide as the paper's).
 //   stack STEPS OUT.dump DUMP[*COPIES]... [dt=1e-6]
 //         stacks the beds of the dumps in order from the bottom (COPIES times each), each
 //         lowered until it rests on the one below, settles them for STEPS steps on the MPI
-//         ranks and writes the stack: jobs/bench/dem.sh's large bed, whose copies bear on each
-//         other like the layers of one tall bed.
+//         ranks and writes the stack; with one dump and no copies, settles that bed further
+//         from rest (the large bed's later stages). The stack was the bench's large bed until
+//         2026-12-24: a long column in the paper's tube keeps falling and loosening, so its
+//         copies held few contacts (jobs/bench/README.md).
+// A dump's box is the tube's with 0.8 mm to spare (pack_scene.hpp): bench and stack take the
+// tube's radius from it.
 // Each prints one line of key=value figures (stack one per tenth of its steps, too).
 
 #include "core/error.hpp"
@@ -80,13 +88,23 @@ int pack(int argc, char** argv) {
     return 0;
 }
 
-// Reads a dump written by writeDump (or LIGGGHTS): id type x y z radius vx vy vz.
-std::vector<particles::PlacedSphere> readDump(const std::string& path) {
+// Reads a dump written by writeDump (or LIGGGHTS): id type x y z radius vx vy vz; the tube's
+// radius from the box's x bounds when asked.
+std::vector<particles::PlacedSphere> readDump(const std::string& path,
+                                              Real* tube_radius = nullptr) {
     std::ifstream in(path);
     if (!in)
         throw InputError("cannot read " + path);
     std::string line;
     while (std::getline(in, line) && line.rfind("ITEM: ATOMS", 0) != 0) {
+        if (line.rfind("ITEM: BOX BOUNDS", 0) == 0 && std::getline(in, line) && tube_radius) {
+            std::istringstream bounds(line);
+            double lo = 0, hi = 0;
+            if (!(bounds >> lo >> hi) || !(hi - lo > 2 * testing::dump_box_margin))
+                throw InputError(path + ": no tube in the box's x bounds '" + line + "'");
+            // To the nanometre: the box's printed bounds carry the margin's rounding.
+            *tube_radius = std::round((0.5 * (hi - lo) - testing::dump_box_margin) * 1e9) / 1e9;
+        }
     }
     std::vector<particles::PlacedSphere> out;
     while (std::getline(in, line)) {
@@ -110,8 +128,9 @@ Real tubeTopAbove(Real bed_top) {
 class TubeBed {
 public:
     TubeBed(const parallel::Communicator& comm, const std::vector<particles::PlacedSphere>& all,
-            Real dt)
-        : walls_(wallsAbove(testing::topOf(all))), mesh_(meshFor(walls_)), particles_(all.size()) {
+            Real dt, Real tube_radius)
+        : walls_(wallsAbove(testing::topOf(all), tube_radius)), mesh_(meshFor(walls_)),
+          particles_(all.size()) {
         auto settings = testing::packSettings(testing::bedCase("I"), 1, 1.0, dt);
         settings.insertion.batches.clear();
         std::vector<double> layer_cost(static_cast<std::size_t>(mesh_.numLayers()), 1e-3);
@@ -128,10 +147,12 @@ public:
     testing::ParallelDem& run() { return *run_; }
     const particles::ParticleStore& store() const { return store_; }
     std::size_t particles() const { return particles_; }
+    const dem::TubeWalls& walls() const { return walls_; }
 
 private:
-    static dem::TubeWalls wallsAbove(Real bed_top) {
+    static dem::TubeWalls wallsAbove(Real bed_top, Real tube_radius) {
         dem::TubeWalls walls = testing::pack_walls;
+        walls.radius = tube_radius;
         walls.top = tubeTopAbove(bed_top);
         return walls;
     }
@@ -160,7 +181,9 @@ int bench(int argc, char** argv) {
     parallel::Communicator comm;
     const long steps = std::stol(argv[3]);
     const Real dt = argc > 4 ? std::stod(argv[4]) : 1e-6;
-    TubeBed bed(comm, readDump(argv[2]), dt);
+    Real tube_radius = 0;
+    const auto spheres = readDump(argv[2], &tube_radius);
+    TubeBed bed(comm, spheres, dt, tube_radius);
     auto& run = bed.run();
     const long warmup = std::min<long>(steps / 10, 2000);
     for (long n = 0; n < warmup; ++n)
@@ -185,36 +208,13 @@ int bench(int argc, char** argv) {
     return 0;
 }
 
-int stack(int argc, char** argv) {
-    if (argc < 5)
-        throw InputError("stack STEPS OUT.dump DUMP[*COPIES]... [dt=1e-6]");
-    parallel::Communicator comm;
-    const long steps = std::stol(argv[2]);
-    int last = argc - 1;
-    Real dt = 1e-6;
-    if (std::string(argv[last]).rfind("dt=", 0) == 0)
-        dt = std::stod(argv[last--] + 3);
-    std::vector<particles::PlacedSphere> all;
-    int beds = 0;
-    for (int k = 4; k <= last; ++k) {
-        std::string item = argv[k];
-        int repeats = 1;
-        if (const auto star = item.rfind('*'); star != std::string::npos) {
-            repeats = std::stoi(item.substr(star + 1));
-            item.resize(star);
-        }
-        const auto bed = readDump(item);
-        for (int r = 0; r < repeats; ++r, ++beds) {
-            // A micrometre apart where closest, so that no contact starts overlapped.
-            const Real shift = all.empty() ? 0.0 : testing::restingShift(all, bed) + 1e-6;
-            for (auto s : bed) {
-                s.centre.z() += shift;
-                all.push_back(s);
-            }
-        }
-    }
-    TubeBed stacked(comm, all, dt);
-    auto& run = stacked.run();
+// Runs the particles for `steps` steps on the ranks from rest, printing the pace and kinetic
+// energy ten times, and writes them (by id) to `out`.
+void settleAndWrite(const parallel::Communicator& comm,
+                    const std::vector<particles::PlacedSphere>& all, long steps, Real dt,
+                    Real tube_radius, const std::string& out, const char* label) {
+    TubeBed bed(comm, all, dt, tube_radius);
+    auto& run = bed.run();
     const long window = std::max<long>(steps / 10, 1);
     double t0 = seconds();
     std::int64_t rebuilds0 = 0;
@@ -226,17 +226,17 @@ int stack(int argc, char** argv) {
         const auto rebuilds = comm.sum(static_cast<std::int64_t>(run.dem().statistics().rebuilds));
         const double ke = comm.sum(run.dem().kineticEnergy());
         if (comm.isRoot())
-            std::printf("tubebed stack step=%ld us_per_step=%.1f rebuilds=%lld "
+            std::printf("tubebed %s step=%ld us_per_step=%.1f rebuilds=%lld "
                         "ke_per_particle=%.2e\n",
-                        n, 1e6 * wall / static_cast<double>(window),
+                        label, n, 1e6 * wall / static_cast<double>(window),
                         static_cast<long long>(rebuilds - rebuilds0),
-                        ke / static_cast<double>(stacked.particles()));
+                        ke / static_cast<double>(bed.particles()));
         std::fflush(stdout);
         rebuilds0 = rebuilds;
         t0 = seconds();
     }
     // Gathers the owned particles (id, species, radius, position, velocity) on every rank.
-    const auto& s = stacked.store();
+    const auto& s = bed.store();
     constexpr std::size_t fields = 9;
     std::vector<double> mine;
     for (std::size_t i = 0; i < s.numOwned(); ++i)
@@ -246,7 +246,7 @@ int stack(int argc, char** argv) {
                      s.velocity[i].y(), s.velocity[i].z()});
     const auto gathered = comm.allgatherv(std::span<const double>(mine));
     if (!comm.isRoot())
-        return 0;
+        return;
     std::vector<testing::DumpRow> rows;
     for (std::size_t k = 0; k < gathered.size(); k += fields) {
         const double* p = &gathered[k];
@@ -254,12 +254,82 @@ int stack(int argc, char** argv) {
                         Vec3(p[3], p[4], p[5]), Vec3(p[6], p[7], p[8])});
     }
     std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
-    testing::writeDump(argv[3], rows, steps, tubeTopAbove(testing::topOf(all)));
+    testing::writeDump(out, rows, steps, bed.walls().top, tube_radius);
+}
+
+Real topOfRows(const std::string& path) {
     Real top = 0;
-    for (const auto& r : rows)
-        top = std::max(top, r.position.z() + r.radius);
-    std::printf("tubebed stack particles=%zu beds=%d top_stacked=%.6f top_settled=%.6f steps=%ld\n",
-                rows.size(), beds, testing::topOf(all), top, steps);
+    for (const auto& s : readDump(path))
+        top = std::max(top, s.centre.z() + s.radius);
+    return top;
+}
+
+int stack(int argc, char** argv) {
+    if (argc < 5)
+        throw InputError("stack STEPS OUT.dump DUMP[*COPIES]... [dt=1e-6]");
+    parallel::Communicator comm;
+    const long steps = std::stol(argv[2]);
+    int last = argc - 1;
+    Real dt = 1e-6;
+    if (std::string(argv[last]).rfind("dt=", 0) == 0)
+        dt = std::stod(argv[last--] + 3);
+    std::vector<particles::PlacedSphere> all;
+    int beds = 0;
+    Real tube_radius = 0;
+    for (int k = 4; k <= last; ++k) {
+        std::string item = argv[k];
+        int repeats = 1;
+        if (const auto star = item.rfind('*'); star != std::string::npos) {
+            repeats = std::stoi(item.substr(star + 1));
+            item.resize(star);
+        }
+        const auto bed = readDump(item, &tube_radius);
+        for (int r = 0; r < repeats; ++r, ++beds) {
+            // A micrometre apart where closest, so that no contact starts overlapped.
+            const Real shift = all.empty() ? 0.0 : testing::restingShift(all, bed) + 1e-6;
+            for (auto s : bed) {
+                s.centre.z() += shift;
+                all.push_back(s);
+            }
+        }
+    }
+    settleAndWrite(comm, all, steps, dt, tube_radius, argv[3], "stack");
+    if (comm.isRoot())
+        std::printf("tubebed stack particles=%zu beds=%d top_stacked=%.6f top_settled=%.6f "
+                    "steps=%ld\n",
+                    all.size(), beds, testing::topOf(all), topOfRows(argv[3]), steps);
+    return 0;
+}
+
+int pour(int argc, char** argv) {
+    if (argc < 7)
+        throw InputError("pour DIAMETER ALUMINA ALUMINUM SEED OUT.dump [settle_time] [dt]");
+    parallel::Communicator comm;
+    const Real tube_radius = 0.5 * std::stod(argv[2]);
+    const testing::BedCase bed{"pour", std::stoi(argv[3]), std::stoi(argv[4]),
+                               argc > 7 ? std::stod(argv[7]) : 1.1};
+    const auto seed = std::stoull(argv[5]);
+    const Real dt = argc > 8 ? std::stod(argv[8]) : 1e-6;
+    if (!(tube_radius > 0) || bed.alumina < 0 || bed.aluminum < 0 || !(bed.settle_time > 0))
+        throw InputError("pour: the diameter and settle time must be > 0, the counts >= 0");
+    const auto settings = testing::packSettings(bed, seed, 1.0, dt, tube_radius);
+    particles::ParticleStore store;
+    dem::TubeWalls walls = testing::pack_walls;
+    walls.radius = tube_radius;
+    dem::DemSystem::insertParticles(store, settings, walls);
+    std::vector<particles::PlacedSphere> all;
+    for (std::size_t i = 0; i < store.numOwned(); ++i)
+        all.push_back({store.species[i], store.radius[i], store.position[i]});
+    const long steps = std::lround(bed.settle_time / dt);
+    settleAndWrite(comm, all, steps, dt, tube_radius, argv[6], "pour");
+    if (comm.isRoot()) {
+        std::vector<dem::BedSphere> settled;
+        for (const auto& s : readDump(argv[6]))
+            settled.push_back({s.species, s.centre.z(), s.radius});
+        std::printf("tubebed pour particles=%zu diameter=%.4g steps=%ld %s\n", all.size(),
+                    2 * tube_radius, steps,
+                    dem::bedHeights(settled, 2 * tube_radius).format(2 * tube_radius).c_str());
+    }
     return 0;
 }
 
@@ -270,11 +340,13 @@ int main(int argc, char** argv) {
         const std::string command = argc > 1 ? argv[1] : "";
         if (command == "pack")
             return pack(argc, argv);
-        if (command == "bench" || command == "stack") {
+        if (command == "bench" || command == "stack" || command == "pour") {
             parallel::MpiSession mpi(argc, argv);
+            if (command == "pour")
+                return pour(argc, argv);
             return command == "bench" ? bench(argc, argv) : stack(argc, argv);
         }
-        std::fprintf(stderr, "usage: tubebed-dem-tool pack|bench|stack ...\n");
+        std::fprintf(stderr, "usage: tubebed-dem-tool pack|bench|stack|pour ...\n");
         return 2;
     } catch (const InputError& e) {
         std::fprintf(stderr, "error: %s\n", e.what());
@@ -288,7 +360,9 @@ int main(int argc, char** argv) {
             "error: bad argument (%s); usage:\n"
             "  tubebed-dem-tool pack CASE SEED OUT.dump [youngs_scale] [dt] [settle_time]\n"
             "  tubebed-dem-tool bench DUMP STEPS [dt]\n"
-            "  tubebed-dem-tool stack STEPS OUT.dump DUMP[*COPIES]... [dt=1e-6]\n",
+            "  tubebed-dem-tool stack STEPS OUT.dump DUMP[*COPIES]... [dt=1e-6]\n"
+            "  tubebed-dem-tool pour DIAMETER ALUMINA ALUMINUM SEED OUT.dump [settle_time] "
+            "[dt]\n",
             e.what());
         return exit_input_error;
     }

@@ -35,7 +35,7 @@ inline const BedCase& bedCase(const std::string& name) {
 inline const dem::TubeWalls pack_walls{0.0127, 0.0, 0.45};
 
 inline dem::DemSettings packSettings(const BedCase& c, std::uint64_t seed, Real youngs_scale,
-                                     Real time_step) {
+                                     Real time_step, Real tube_radius = pack_walls.radius) {
     dem::DemSettings s = paperSettings(0.5, 0.5);
     for (auto& sp : s.species)
         sp.material.youngs_modulus *= youngs_scale;
@@ -46,7 +46,7 @@ inline dem::DemSettings packSettings(const BedCase& c, std::uint64_t seed, Real 
     s.time_step =
         time_step > 0 ? time_step : s.time_step_fraction * dem::timeStepReport(s).min_hertz_time;
     s.accept_long_time_step = time_step > 0; // an explicit step is the caller's choice
-    const Real r = pack_walls.radius;
+    const Real r = tube_radius;
     const Real h2 = particles::insertionHeight(c.aluminum, s.species[1].radius(), r, 0.33);
     const Real h1 = particles::insertionHeight(c.alumina, s.species[0].radius(), r, 0.33);
     s.insertion.seed = seed;
@@ -64,14 +64,17 @@ struct DumpRow {
     Vec3 velocity = Vec3::Zero();
 };
 
+// The box is the tube's with 0.8 mm to spare each side (readers take the tube's radius from it).
+inline constexpr Real dump_box_margin = 0.0008;
 inline void writeDump(const std::string& path, const std::vector<DumpRow>& rows, long step,
-                      Real box_top = 0.45) {
+                      Real box_top = 0.45, Real tube_radius = pack_walls.radius) {
     FILE* f = std::fopen(path.c_str(), "w");
     if (!f)
         throw std::runtime_error("cannot write " + path);
     std::fprintf(f, "ITEM: TIMESTEP\n%ld\nITEM: NUMBER OF ATOMS\n%zu\n", step, rows.size());
-    std::fprintf(f, "ITEM: BOX BOUNDS ff ff ff\n-0.0135 0.0135\n-0.0135 0.0135\n0 %.17g\n",
-                 box_top);
+    const Real half = tube_radius + dump_box_margin;
+    std::fprintf(f, "ITEM: BOX BOUNDS ff ff ff\n%.17g %.17g\n%.17g %.17g\n0 %.17g\n", -half, half,
+                 -half, half, box_top);
     std::fprintf(f, "ITEM: ATOMS id type x y z radius vx vy vz\n");
     for (const auto& r : rows)
         std::fprintf(f, "%lld %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g\n", r.id + 1, r.species,
