@@ -5,7 +5,6 @@
 
 #include <algorithm>
 #include <cmath>
-#include <cstdint>
 #include <numeric>
 
 namespace tubebed::particles {
@@ -111,39 +110,18 @@ Real VerletList::maxDisplacement(const ParticleStore& store) const {
     return std::sqrt(largest_squared);
 }
 
-namespace {
-
-// Bit k of v moved to bit 3k (v < 2^21): one coordinate's share of a Morton key.
-std::uint64_t spreadBits(std::uint64_t v) {
-    v &= 0x1fffff;
-    v = (v | v << 32) & 0x1f00000000ffffULL;
-    v = (v | v << 16) & 0x1f0000ff0000ffULL;
-    v = (v | v << 8) & 0x100f00f00f00f00fULL;
-    v = (v | v << 4) & 0x10c30c30c30c30c3ULL;
-    v = (v | v << 2) & 0x1249249249249249ULL;
-    return v;
-}
-
-} // namespace
-
 void sortOwnedByBin(ParticleStore& store, Real bin_size) {
     if (store.numGhosts() != 0)
         throw InternalError("sortOwnedByBin called while ghosts are present");
     const std::size_t n = store.numOwned();
     LinkedCells cells;
     cells.build(std::span<const Vec3>(store.position.data(), n), bin_size);
-    std::vector<std::uint64_t> key(n);
-    for (std::size_t i = 0; i < n; ++i) {
-        const auto c = cells.binCoordinates(store.position[i]);
-        key[i] = spreadBits(static_cast<std::uint64_t>(c[0])) |
-                 spreadBits(static_cast<std::uint64_t>(c[1])) << 1 |
-                 spreadBits(static_cast<std::uint64_t>(c[2])) << 2;
-    }
-    std::vector<LocalIndex> order(n);
-    std::iota(order.begin(), order.end(), LocalIndex{0});
-    std::stable_sort(order.begin(), order.end(), [&](LocalIndex a, LocalIndex b) {
-        return key[static_cast<std::size_t>(a)] < key[static_cast<std::size_t>(b)];
-    });
+    std::vector<LocalIndex> order;
+    order.reserve(n);
+    const auto dims = cells.dims();
+    for (int b = 0; b < dims[0] * dims[1] * dims[2]; ++b)
+        for (LocalIndex i : cells.bin(b))
+            order.push_back(i);
     store.permuteOwned(order);
 }
 

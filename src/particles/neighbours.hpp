@@ -61,9 +61,8 @@ private:
     LinkedCells cells_;
 };
 
-// Reorders the owned particles bin by bin, the bins along a Morton (Z-order) curve, so that
-// neighbours in all three directions sit close in memory (in a wide bed, bins in rows put the
-// layer above a whole cross-section away). Only while there are no ghosts.
+// Reorders the owned particles bin by bin (z slowest) so that neighbours sit close in memory.
+// Only while there are no ghosts.
 void sortOwnedByBin(ParticleStore& store, Real bin_size);
 
 } // namespace tubebed::particles
