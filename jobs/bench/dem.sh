@@ -13,7 +13,7 @@
 #                  fraction by the definitions of src/dem/bed_metrics.hpp, means and scatter.
 # Environment: BUILD_DIR (default build-bench), REPEATS (3), STEPS_SMALL (20000),
 # STEPS_LARGE (500), SKIP_PEER=1 (tubebed only), WORK (scratch folder, default a temp dir; the
-# settled beds in it are reused: the large one takes about 20 minutes to pour on 2 ranks).
+# settled beds in it are reused: the large one takes about 40 minutes to pour on 2 ranks).
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)
 cd "$root"
