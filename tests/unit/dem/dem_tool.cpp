@@ -209,10 +209,11 @@ int bench(int argc, char** argv) {
 }
 
 // Runs the particles for `steps` steps on the ranks from rest, printing the pace and kinetic
-// energy ten times, and writes them (by id) to `out`.
-void settleAndWrite(const parallel::Communicator& comm,
-                    const std::vector<particles::PlacedSphere>& all, long steps, Real dt,
-                    Real tube_radius, const std::string& out, const char* label) {
+// energy ten times, and writes them (by id) to `out`; returns them on the root rank.
+std::vector<testing::DumpRow> settleAndWrite(const parallel::Communicator& comm,
+                                             const std::vector<particles::PlacedSphere>& all,
+                                             long steps, Real dt, Real tube_radius,
+                                             const std::string& out, const char* label) {
     TubeBed bed(comm, all, dt, tube_radius);
     auto& run = bed.run();
     const long window = std::max<long>(steps / 10, 1);
@@ -245,9 +246,9 @@ void settleAndWrite(const parallel::Communicator& comm,
                      s.position[i].x(), s.position[i].y(), s.position[i].z(), s.velocity[i].x(),
                      s.velocity[i].y(), s.velocity[i].z()});
     const auto gathered = comm.allgatherv(std::span<const double>(mine));
-    if (!comm.isRoot())
-        return;
     std::vector<testing::DumpRow> rows;
+    if (!comm.isRoot())
+        return rows;
     for (std::size_t k = 0; k < gathered.size(); k += fields) {
         const double* p = &gathered[k];
         rows.push_back({static_cast<long long>(p[0]), static_cast<int>(p[1]), p[2],
@@ -255,13 +256,7 @@ void settleAndWrite(const parallel::Communicator& comm,
     }
     std::sort(rows.begin(), rows.end(), [](const auto& a, const auto& b) { return a.id < b.id; });
     testing::writeDump(out, rows, steps, bed.walls().top, tube_radius);
-}
-
-Real topOfRows(const std::string& path) {
-    Real top = 0;
-    for (const auto& s : readDump(path))
-        top = std::max(top, s.centre.z() + s.radius);
-    return top;
+    return rows;
 }
 
 int stack(int argc, char** argv) {
@@ -293,11 +288,14 @@ int stack(int argc, char** argv) {
             }
         }
     }
-    settleAndWrite(comm, all, steps, dt, tube_radius, argv[3], "stack");
+    const auto rows = settleAndWrite(comm, all, steps, dt, tube_radius, argv[3], "stack");
+    Real top = 0;
+    for (const auto& r : rows)
+        top = std::max(top, r.position.z() + r.radius);
     if (comm.isRoot())
         std::printf("tubebed stack particles=%zu beds=%d top_stacked=%.6f top_settled=%.6f "
                     "steps=%ld\n",
-                    all.size(), beds, testing::topOf(all), topOfRows(argv[3]), steps);
+                    all.size(), beds, testing::topOf(all), top, steps);
     return 0;
 }
 
@@ -321,11 +319,11 @@ int pour(int argc, char** argv) {
     for (std::size_t i = 0; i < store.numOwned(); ++i)
         all.push_back({store.species[i], store.radius[i], store.position[i]});
     const long steps = std::lround(bed.settle_time / dt);
-    settleAndWrite(comm, all, steps, dt, tube_radius, argv[6], "pour");
+    const auto rows = settleAndWrite(comm, all, steps, dt, tube_radius, argv[6], "pour");
     if (comm.isRoot()) {
         std::vector<dem::BedSphere> settled;
-        for (const auto& s : readDump(argv[6]))
-            settled.push_back({s.species, s.centre.z(), s.radius});
+        for (const auto& r : rows)
+            settled.push_back({r.species, r.position.z(), r.radius});
         std::printf("tubebed pour particles=%zu diameter=%.4g steps=%ld %s\n", all.size(),
                     2 * tube_radius, steps,
                     dem::bedHeights(settled, 2 * tube_radius).format(2 * tube_radius).c_str());
