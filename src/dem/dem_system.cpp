@@ -370,8 +370,23 @@ void DemSystem::rebuildNeighbours() {
     updateParticleConstants();
     ++statistics_.rebuilds;
     const std::size_t num_owned = s.numOwned();
-    const auto candidates = verlet_.pairs();
-    statistics_.candidate_pairs = candidates.size();
+    // The candidates touching now first, then those apart, each group in the Verlet list's
+    // order. Most stay as they are until the next rebuild, so the pair loop's test of touching
+    // goes the same way for nearly all of a group and the branch predictor follows it. In list
+    // order it went at random; in a large bed, a pattern too long to learn, it missed for half
+    // the candidates (the wide bed of jobs/bench/dem.sh: jobs/bench/README.md).
+    const auto listed = verlet_.pairs();
+    statistics_.candidate_pairs = listed.size();
+    std::vector<std::array<LocalIndex, 2>> candidates;
+    candidates.reserve(listed.size());
+    for (const bool touching_group : {true, false})
+        for (const auto& c : listed) {
+            const auto ia = static_cast<std::size_t>(c[0]);
+            const auto ib = static_cast<std::size_t>(c[1]);
+            const Real touch = s.radius[ia] + s.radius[ib];
+            if (((s.position[ia] - s.position[ib]).squaredNorm() < touch * touch) == touching_group)
+                candidates.push_back(c);
+        }
     pairs_.resize(candidates.size());
     std::vector<std::uint8_t> keep(num_owned * particles::history_capacity, 0);
     std::vector<std::size_t> count(num_owned + 1, 0);
@@ -434,7 +449,7 @@ void DemSystem::rebuildNeighbours() {
             [&](const Accumulation& x, const Accumulation& y) { return partner(x) < partner(y); });
     std::visit([this](const auto& law) { updatePairConstants<std::decay_t<decltype(law)>>(); },
                contact_law_);
-    results_.resize(pairs_.size());
+    results_.assign(pairs_.size(), PairResult{});
     rolling_torque_.assign(std::holds_alternative<NoRolling>(rolling_law_) ? 0 : pairs_.size(),
                            Vec3::Zero());
     active_.assign(pairs_.size(), 0);
@@ -456,6 +471,11 @@ inline bool DemSystem::stillTouching(std::size_t p, Real distance_squared, Real 
     Pair& pair = pairs_[p];
     if (pair.slot_i >= 0 || pair.slot_j >= 0)
         endPairContact(pair, static_cast<std::size_t>(pair.i), static_cast<std::size_t>(pair.j));
+    if (active_[p]) { // the sums add every candidate's result: zero when apart
+        results_[p] = PairResult{};
+        if (!rolling_torque_.empty())
+            rolling_torque_[p] = Vec3::Zero();
+    }
     active_[p] = 0;
     return false;
 }
@@ -757,9 +777,9 @@ void DemSystem::computeForcesWith() {
             }
         }
         for (std::size_t e = accumulation_start_[i]; e < accumulation_start_[i + 1]; ++e) {
+            // No test of active_ (a candidate apart has a zero result): a branch that goes
+            // at random for half the candidates costs more than the additions.
             const auto p = static_cast<std::size_t>(accumulation_[e].pair);
-            if (!active_[p])
-                continue;
             const PairResult& result = results_[p];
             const Real pair_arm = r - 0.5 * result.overlap;
             const Vec3 rolling =
