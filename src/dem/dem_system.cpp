@@ -4,6 +4,7 @@
 #include "core/error.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 #include <limits>
 #include <sstream>
@@ -784,13 +785,19 @@ void DemSystem::computeForcesWith() {
             const Real pair_arm = r - 0.5 * result.overlap;
             const Vec3 rolling =
                 std::is_same_v<Rolling, NoRolling> ? Vec3::Zero().eval() : rolling_torque_[p];
-            if (accumulation_[e].is_j) {
-                force -= result.force;
-                torque += -pair_arm * result.lever - rolling;
-            } else {
-                force += result.force;
-                torque += -pair_arm * result.lever + rolling;
-            }
+            // j's share is −force, and its rolling torque is −rolling: the sign bit flipped
+            // (exact), where a branch on is_j went at random in a large bed.
+            const std::uint64_t flip = static_cast<std::uint64_t>(accumulation_[e].is_j) << 63;
+            const auto flipped = [flip](Real value) {
+                return std::bit_cast<Real>(std::bit_cast<std::uint64_t>(value) ^ flip);
+            };
+            force += Vec3(flipped(result.force.x()), flipped(result.force.y()),
+                          flipped(result.force.z()));
+            if constexpr (std::is_same_v<Rolling, NoRolling>)
+                torque += -pair_arm * result.lever;
+            else
+                torque += -pair_arm * result.lever +
+                          Vec3(flipped(rolling.x()), flipped(rolling.y()), flipped(rolling.z()));
         }
         s.force[i] = force;
         s.torque[i] = torque;
