@@ -380,7 +380,8 @@ void DemSystem::rebuildNeighbours() {
     statistics_.candidate_pairs = listed.size();
     std::vector<std::array<LocalIndex, 2>> candidates;
     candidates.reserve(listed.size());
-    for (const bool touching_group : {true, false})
+    std::size_t num_touching = 0;
+    for (const bool touching_group : {true, false}) {
         for (const auto& c : listed) {
             const auto ia = static_cast<std::size_t>(c[0]);
             const auto ib = static_cast<std::size_t>(c[1]);
@@ -388,6 +389,9 @@ void DemSystem::rebuildNeighbours() {
             if (((s.position[ia] - s.position[ib]).squaredNorm() < touch * touch) == touching_group)
                 candidates.push_back(c);
         }
+        if (touching_group)
+            num_touching = candidates.size();
+    }
     pairs_.resize(candidates.size());
     std::vector<std::uint8_t> keep(num_owned * particles::history_capacity, 0);
     std::vector<std::size_t> count(num_owned + 1, 0);
@@ -439,10 +443,7 @@ void DemSystem::rebuildNeighbours() {
         if (ib < num_owned)
             accumulation_[fill[ib]++] = {static_cast<std::int32_t>(p), 1};
     }
-    auto partner = [&](const Accumulation& e) {
-        const Pair& pr = pairs_[static_cast<std::size_t>(e.pair)];
-        return s.id[static_cast<std::size_t>(e.is_j ? pr.i : pr.j)];
-    };
+    auto partner = [&](const Accumulation& e) { return partnerOf(e); };
     for (std::size_t i = 0; i < num_owned; ++i)
         std::sort(
             accumulation_.begin() + static_cast<std::ptrdiff_t>(accumulation_start_[i]),
@@ -450,11 +451,61 @@ void DemSystem::rebuildNeighbours() {
             [&](const Accumulation& x, const Accumulation& y) { return partner(x) < partner(y); });
     std::visit([this](const auto& law) { updatePairConstants<std::decay_t<decltype(law)>>(); },
                contact_law_);
-    results_.assign(pairs_.size(), PairResult{});
+    results_.resize(pairs_.size());
     rolling_torque_.assign(std::holds_alternative<NoRolling>(rolling_law_) ? 0 : pairs_.size(),
                            Vec3::Zero());
+    // The pairs touching now are the contacts the next force computation finds (at these same
+    // positions), so they start live; each particle's live entries come first, still in
+    // ascending partner id.
     active_.assign(pairs_.size(), 0);
+    std::fill(active_.begin(), active_.begin() + static_cast<std::ptrdiff_t>(num_touching), 1);
+    live_end_.resize(num_owned);
+    for (std::size_t i = 0; i < num_owned; ++i) {
+        const auto first =
+            accumulation_.begin() + static_cast<std::ptrdiff_t>(accumulation_start_[i]);
+        const auto end =
+            accumulation_.begin() + static_cast<std::ptrdiff_t>(accumulation_start_[i + 1]);
+        live_end_[i] = static_cast<std::size_t>(
+            std::stable_partition(first, end,
+                                  [&](const Accumulation& e) {
+                                      return active_[static_cast<std::size_t>(e.pair)] != 0;
+                                  }) -
+            accumulation_.begin());
+    }
     forces_current_ = false;
+}
+
+GlobalId DemSystem::partnerOf(const Accumulation& entry) const {
+    const Pair& pair = pairs_[static_cast<std::size_t>(entry.pair)];
+    return store_.id[static_cast<std::size_t>(entry.is_j ? pair.i : pair.j)];
+}
+
+void DemSystem::setActive(std::size_t p, bool active) {
+    active_[p] = active ? 1 : 0;
+    const Pair& pair = pairs_[p];
+    const std::size_t num_owned = store_.numOwned();
+    for (const auto particle :
+         {static_cast<std::size_t>(pair.i), static_cast<std::size_t>(pair.j)}) {
+        if (particle >= num_owned)
+            continue;
+        const std::size_t first = accumulation_start_[particle];
+        const std::size_t end = accumulation_start_[particle + 1];
+        std::size_t& live_end = live_end_[particle];
+        std::size_t k = first;
+        while (k < end && static_cast<std::size_t>(accumulation_[k].pair) != p)
+            ++k;
+        TUBEBED_ASSERT(k < end && (k < live_end) != active);
+        if (active) { // into the live entries, at its place by partner id
+            std::swap(accumulation_[k], accumulation_[live_end]);
+            for (k = live_end++;
+                 k > first && partnerOf(accumulation_[k - 1]) > partnerOf(accumulation_[k]); --k)
+                std::swap(accumulation_[k - 1], accumulation_[k]);
+        } else { // out of them, keeping the others in order
+            for (; k + 1 < live_end; ++k)
+                std::swap(accumulation_[k], accumulation_[k + 1]);
+            --live_end;
+        }
+    }
 }
 
 void DemSystem::computeForces() {
@@ -472,12 +523,8 @@ inline bool DemSystem::stillTouching(std::size_t p, Real distance_squared, Real 
     Pair& pair = pairs_[p];
     if (pair.slot_i >= 0 || pair.slot_j >= 0)
         endPairContact(pair, static_cast<std::size_t>(pair.i), static_cast<std::size_t>(pair.j));
-    if (active_[p]) { // the sums add every candidate's result: zero when apart
-        results_[p] = PairResult{};
-        if (!rolling_torque_.empty())
-            rolling_torque_[p] = Vec3::Zero();
-    }
-    active_[p] = 0;
+    if (active_[p])
+        setActive(p, false);
     return false;
 }
 
@@ -511,7 +558,8 @@ void DemSystem::pairsOneByOne(Real& largest_ratio) {
         out.overlap = k.overlap;
         if constexpr (!std::is_same_v<Rolling, NoRolling>)
             rolling_torque_[p] = rolling;
-        active_[p] = 1;
+        if (!active_[p]) [[unlikely]]
+            setActive(p, true);
         largest_ratio = std::max(largest_ratio, k.overlap / std::min(s.radius[a], s.radius[b]));
     }
 }
@@ -556,7 +604,8 @@ void DemSystem::hertzMindlinPairsInBlocks(Real& largest_ratio) {
         block.radius_b[n] = s.radius[b];
         block.setLaw(n, pair_constants_[pair.constants], pair.shear);
         pair_of[n] = p;
-        active_[p] = 1;
+        if (!active_[p]) [[unlikely]]
+            setActive(p, true);
         if (++n == ContactBlock::capacity)
             flush();
     }
@@ -777,9 +826,8 @@ void DemSystem::computeForcesWith() {
                 largest_ratio = std::max(largest_ratio, overlap / r);
             }
         }
-        for (std::size_t e = accumulation_start_[i]; e < accumulation_start_[i + 1]; ++e) {
-            // No test of active_ (a candidate apart has a zero result): a branch that goes
-            // at random for half the candidates costs more than the additions.
+        // Only the live entries: no test of active_, which goes at random in a large bed.
+        for (std::size_t e = accumulation_start_[i]; e < live_end_[i]; ++e) {
             const auto p = static_cast<std::size_t>(accumulation_[e].pair);
             const PairResult& result = results_[p];
             const Real pair_arm = r - 0.5 * result.overlap;

@@ -208,6 +208,10 @@ private:
     // A contact's end clears its history (the pair has one); its start opens one (in each owned
     // partner), counts it and checks that the step resolves its impact.
     void endPairContact(Pair& pair, std::size_t a, std::size_t b);
+    // Pair p becomes a contact the sums add, or stops being one: active_ and the live entries
+    // of its owned partners (a rare event; the list stays in ascending partner id).
+    void setActive(std::size_t p, bool active);
+    GlobalId partnerOf(const Accumulation& entry) const;
     void startPairContact(Pair& pair, std::size_t a, std::size_t b, const PairKinematics& k,
                           Real touch);
     void computeForces();
@@ -254,8 +258,11 @@ private:
     std::vector<Vec3> rolling_torque_; // per pair, on i; filled only with a rolling law
     std::vector<std::uint8_t> active_;
     std::unique_ptr<ContactBlock> contact_block_ = std::make_unique<ContactBlock>();
-    std::vector<std::size_t> accumulation_start_; // per owned particle, CSR
+    // Per owned particle, CSR: its pairs' entries, the live ones (the pairs touching at the last
+    // force computation) first, up to live_end_, in ascending partner id, the others after.
+    std::vector<std::size_t> accumulation_start_;
     std::vector<Accumulation> accumulation_;
+    std::vector<std::size_t> live_end_;
     std::vector<Real> inverse_mass_; // 1/(m + m_added) of the owned particles
     std::vector<Real> inverse_inertia_;
     // The law's constants of the pairs: one per species pair when every particle of a species
