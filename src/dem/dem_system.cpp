@@ -348,13 +348,14 @@ void DemSystem::updatePairConstants() {
 void DemSystem::storeHistory() const {
     auto& s = store_;
     const std::size_t num_owned = s.numOwned();
-    for (const Pair& pair : pairs_) {
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+        const Pair& pair = pairs_[p];
         const auto a = static_cast<std::size_t>(pair.i);
         const auto b = static_cast<std::size_t>(pair.j);
         if (a < num_owned && pair.slot_i >= 0)
-            s.historyDisplacement(a, pair.slot_i) = pair.shear;
+            s.historyDisplacement(a, pair.slot_i) = shear_[p];
         if (b < num_owned && pair.slot_j >= 0)
-            s.historyDisplacement(b, pair.slot_j) = pair.shear;
+            s.historyDisplacement(b, pair.slot_j) = shear_[p];
     }
     for (std::size_t k = 0; k < wall_slot_.size() && k / 3 < num_owned; ++k)
         if (wall_slot_[k] >= 0)
@@ -393,13 +394,14 @@ void DemSystem::rebuildNeighbours() {
             num_touching = candidates.size();
     }
     pairs_.resize(candidates.size());
+    shear_.assign(candidates.size(), Vec3::Zero());
     std::vector<std::uint8_t> keep(num_owned * particles::history_capacity, 0);
     std::vector<std::size_t> count(num_owned + 1, 0);
     for (std::size_t p = 0; p < candidates.size(); ++p) {
         auto [a, b] = candidates[p];
         if (s.id[static_cast<std::size_t>(b)] < s.id[static_cast<std::size_t>(a)])
             std::swap(a, b);
-        Pair pair{a, b, -1, -1, 0, Vec3::Zero()};
+        Pair pair{a, b, -1, -1, 0};
         const auto ia = static_cast<std::size_t>(a);
         const auto ib = static_cast<std::size_t>(b);
         if (ia < num_owned) {
@@ -415,9 +417,9 @@ void DemSystem::rebuildNeighbours() {
             ++count[ib + 1];
         }
         if (pair.slot_i >= 0)
-            pair.shear = s.historyDisplacement(ia, pair.slot_i);
+            shear_[p] = s.historyDisplacement(ia, pair.slot_i);
         else if (pair.slot_j >= 0)
-            pair.shear = s.historyDisplacement(ib, pair.slot_j);
+            shear_[p] = s.historyDisplacement(ib, pair.slot_j);
         pairs_[p] = pair;
     }
     // History with particles that are no longer candidates cannot be a live contact.
@@ -522,7 +524,7 @@ inline bool DemSystem::stillTouching(std::size_t p, Real distance_squared, Real 
         return true;
     Pair& pair = pairs_[p];
     if (pair.slot_i >= 0 || pair.slot_j >= 0)
-        endPairContact(pair, static_cast<std::size_t>(pair.i), static_cast<std::size_t>(pair.j));
+        endPairContact(p, static_cast<std::size_t>(pair.i), static_cast<std::size_t>(pair.j));
     if (active_[p])
         setActive(p, false);
     return false;
@@ -547,9 +549,9 @@ void DemSystem::pairsOneByOne(Real& largest_ratio) {
             k.relative_spin = s.omega[a] - s.omega[b];
         }
         if (pair.slot_i < 0 && pair.slot_j < 0)
-            startPairContact(pair, a, b, k, touch);
+            startPairContact(p, a, b, k, touch);
         const PairConstants& constants = pair_constants_[pair.constants];
-        const ContactForce f = Contact::force(k, constants, dt, pair.shear);
+        const ContactForce f = Contact::force(k, constants, dt, shear_[p]);
         const Vec3 lever = k.normal.cross(f.tangential);
         const Vec3 rolling = Rolling::torque(k, constants, f.normal.dot(k.normal));
         PairResult& out = results_[p];
@@ -577,7 +579,7 @@ void DemSystem::hertzMindlinPairsInBlocks(Real& largest_ratio) {
             out.force = block.forceOf(q);
             out.lever = Vec3(block.lever[0][q], block.lever[1][q], block.lever[2][q]);
             out.overlap = block.overlap[q];
-            pairs_[p].shear = block.shearOf(q);
+            shear_[p] = block.shearOf(q);
             largest_ratio = std::max(largest_ratio, block.overlap_ratio[q]);
         }
         n = 0;
@@ -592,7 +594,7 @@ void DemSystem::hertzMindlinPairsInBlocks(Real& largest_ratio) {
         if (!stillTouching(p, distance_squared, touch))
             continue;
         if (pair.slot_i < 0 && pair.slot_j < 0)
-            startPairContact(pair, a, b, pairKinematics(a, b, d, distance_squared, touch), touch);
+            startPairContact(p, a, b, pairKinematics(a, b, d, distance_squared, touch), touch);
         for (int k = 0; k < 3; ++k) {
             block.separation[k][n] = d[k];
             block.velocity_difference[k][n] = s.velocity[a][k] - s.velocity[b][k];
@@ -602,7 +604,7 @@ void DemSystem::hertzMindlinPairsInBlocks(Real& largest_ratio) {
         block.distance_squared[n] = distance_squared;
         block.radius_a[n] = s.radius[a];
         block.radius_b[n] = s.radius[b];
-        block.setLaw(n, pair_constants_[pair.constants], pair.shear);
+        block.setLaw(n, pair_constants_[pair.constants], shear_[p]);
         pair_of[n] = p;
         if (!active_[p]) [[unlikely]]
             setActive(p, true);
@@ -710,20 +712,22 @@ PairKinematics DemSystem::pairKinematics(std::size_t a, std::size_t b, const Vec
     return k;
 }
 
-void DemSystem::endPairContact(Pair& pair, std::size_t a, std::size_t b) {
+void DemSystem::endPairContact(std::size_t p, std::size_t a, std::size_t b) {
     auto& s = store_;
+    Pair& pair = pairs_[p];
     const std::size_t num_owned = s.numOwned();
     if (a < num_owned && pair.slot_i >= 0)
         s.eraseHistory(a, s.id[b]);
     if (b < num_owned && pair.slot_j >= 0)
         s.eraseHistory(b, s.id[a]);
     pair.slot_i = pair.slot_j = -1;
-    pair.shear = Vec3::Zero();
+    shear_[p] = Vec3::Zero();
 }
 
-void DemSystem::startPairContact(Pair& pair, std::size_t a, std::size_t b, const PairKinematics& k,
-                                 Real touch) {
+void DemSystem::startPairContact(std::size_t p, std::size_t a, std::size_t b,
+                                 const PairKinematics& k, Real touch) {
     auto& s = store_;
+    Pair& pair = pairs_[p];
     const std::size_t num_owned = s.numOwned();
     const bool owned_a = a < num_owned;
     const bool owned_b = b < num_owned;
@@ -731,7 +735,7 @@ void DemSystem::startPairContact(Pair& pair, std::size_t a, std::size_t b, const
         pair.slot_i = static_cast<std::int8_t>(s.insertHistory(a, s.id[b]));
     if (owned_b)
         pair.slot_j = static_cast<std::int8_t>(s.insertHistory(b, s.id[a]));
-    pair.shear = Vec3::Zero();
+    shear_[p] = Vec3::Zero();
     if (!owned_a)
         return;
     const Real v_n = k.relative_velocity.dot(k.normal);

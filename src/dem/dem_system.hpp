@@ -176,7 +176,6 @@ private:
         std::int8_t slot_i = -1; // history slot in i (if owned) / j (if owned), −1 none
         std::int8_t slot_j = -1;
         std::uint32_t constants = 0; // entry of pair_constants_
-        Vec3 shear = Vec3::Zero();   // δ_t of a live contact (the store's copy: storeHistory)
     };
     // What each owned partner sums: the torques follow from the lever n × F_t and the overlap
     // (arm = r − δ/2), so a pair stores 56 bytes instead of 72 (a large bed streams them).
@@ -207,12 +206,12 @@ private:
     bool stillTouching(std::size_t p, Real distance_squared, Real touch);
     // A contact's end clears its history (the pair has one); its start opens one (in each owned
     // partner), counts it and checks that the step resolves its impact.
-    void endPairContact(Pair& pair, std::size_t a, std::size_t b);
+    void endPairContact(std::size_t p, std::size_t a, std::size_t b);
     // Pair p becomes a contact the sums add, or stops being one: active_ and the live entries
     // of its owned partners (a rare event; the list stays in ascending partner id).
     void setActive(std::size_t p, bool active);
     GlobalId partnerOf(const Accumulation& entry) const;
-    void startPairContact(Pair& pair, std::size_t a, std::size_t b, const PairKinematics& k,
+    void startPairContact(std::size_t p, std::size_t a, std::size_t b, const PairKinematics& k,
                           Real touch);
     void computeForces();
     template <bool with_checksum>
@@ -254,6 +253,9 @@ private:
 
     particles::VerletList verlet_;
     std::vector<Pair> pairs_;
+    // δ_t of each pair's live contact (the store's copy: storeHistory), apart from the pairs so
+    // that the many candidates apart are read at 16 bytes each.
+    std::vector<Vec3> shear_;
     std::vector<PairResult> results_;
     std::vector<Vec3> rolling_torque_; // per pair, on i; filled only with a rolling law
     std::vector<std::uint8_t> active_;
