@@ -10,7 +10,8 @@
 #                  beds, geometric mean of the two).
 #   dem.sh pack    pours the paper's four beds with both codes (tubebed seeds 1-3, LIGGGHTS
 #                  seeds 0-2; II and III one seed each) and prints z_top/D, z_int/D and the solid
-#                  fraction by the definitions of src/dem/bed_metrics.hpp, means and scatter.
+#                  fraction by the definitions of src/dem/bed_metrics.hpp, means and scatter, and
+#                  the time per step of the pours (a moving bed, 1 rank) with its ratio.
 # Environment: BUILD_DIR (default build-bench), REPEATS (3), STEPS_SMALL (20000),
 # STEPS_LARGE (500), SKIP_PEER=1 (tubebed only), WORK (scratch folder, default a temp dir; the
 # settled beds in it are reused: the large one takes about 40 minutes to pour on 2 ranks).
@@ -70,6 +71,21 @@ for (code, case), runs in sorted(rows.items(), key=lambda kv: (kv[0][1], kv[0][0
         m = statistics.mean(v); means[(code, case, k)] = m
         cells.append('%.3f' % m + (' ± %.3f' % statistics.stdev(v) if len(v) > 1 else ''))
     print('| %s | %s | %d | %s | %s / %s |' % (case, code, len(runs), ' | '.join(cells), *exp[case]))
+# The pours as a speed test of a moving bed (insertion, fall and settling, 1 rank): wall µs a
+# step over the whole pour, mean over the seeds.
+print('\n| case | tubebed µs/step (pour) | LIGGGHTS µs/step (pour) | ratio |')
+print('|---|---|---|---|')
+for case in ('I', 'II', 'III', 'IV'):
+    speed = {}
+    for code in ('tubebed', 'liggghts'):
+        v = [float(r['us_per_step_settling']) for r in rows.get((code, case), [])
+             if 'us_per_step_settling' in r]
+        speed[code] = statistics.mean(v) if v else None
+    if speed['tubebed'] is None:
+        continue
+    peer = speed['liggghts']
+    print('| %s | %.2f | %s | %s |' % (case, speed['tubebed'], '%.2f' % peer if peer else '-',
+                                       '%.2f' % (peer / speed['tubebed']) if peer else '-'))
 print()
 for case in ('I', 'II', 'III', 'IV'):
     if ('tubebed', case, 'zA_top/D') in means and ('liggghts', case, 'zA_top/D') in means:
