@@ -379,20 +379,16 @@ void DemSystem::rebuildNeighbours() {
     // the candidates (the wide bed of jobs/bench/dem.sh: jobs/bench/README.md).
     const auto listed = verlet_.pairs();
     statistics_.candidate_pairs = listed.size();
-    std::vector<std::array<LocalIndex, 2>> candidates;
-    candidates.reserve(listed.size());
-    std::size_t num_touching = 0;
-    for (const bool touching_group : {true, false}) {
-        for (const auto& c : listed) {
-            const auto ia = static_cast<std::size_t>(c[0]);
-            const auto ib = static_cast<std::size_t>(c[1]);
-            const Real touch = s.radius[ia] + s.radius[ib];
-            if (((s.position[ia] - s.position[ib]).squaredNorm() < touch * touch) == touching_group)
-                candidates.push_back(c);
-        }
-        if (touching_group)
-            num_touching = candidates.size();
-    }
+    std::vector<std::array<LocalIndex, 2>> candidates(listed.begin(), listed.end());
+    const auto touching_now = [&s](const std::array<LocalIndex, 2>& c) {
+        const auto ia = static_cast<std::size_t>(c[0]);
+        const auto ib = static_cast<std::size_t>(c[1]);
+        const Real touch = s.radius[ia] + s.radius[ib];
+        return (s.position[ia] - s.position[ib]).squaredNorm() < touch * touch;
+    };
+    const auto num_touching = static_cast<std::size_t>(
+        std::stable_partition(candidates.begin(), candidates.end(), touching_now) -
+        candidates.begin());
     pairs_.resize(candidates.size());
     shear_.assign(candidates.size(), Vec3::Zero());
     std::vector<std::uint8_t> keep(num_owned * particles::history_capacity, 0);
@@ -445,12 +441,12 @@ void DemSystem::rebuildNeighbours() {
         if (ib < num_owned)
             accumulation_[fill[ib]++] = {static_cast<std::int32_t>(p), 1};
     }
-    auto partner = [&](const Accumulation& e) { return partnerOf(e); };
     for (std::size_t i = 0; i < num_owned; ++i)
-        std::sort(
-            accumulation_.begin() + static_cast<std::ptrdiff_t>(accumulation_start_[i]),
-            accumulation_.begin() + static_cast<std::ptrdiff_t>(accumulation_start_[i + 1]),
-            [&](const Accumulation& x, const Accumulation& y) { return partner(x) < partner(y); });
+        std::sort(accumulation_.begin() + static_cast<std::ptrdiff_t>(accumulation_start_[i]),
+                  accumulation_.begin() + static_cast<std::ptrdiff_t>(accumulation_start_[i + 1]),
+                  [this](const Accumulation& x, const Accumulation& y) {
+                      return partnerOf(x) < partnerOf(y);
+                  });
     std::visit([this](const auto& law) { updatePairConstants<std::decay_t<decltype(law)>>(); },
                contact_law_);
     results_.resize(pairs_.size());
