@@ -113,31 +113,30 @@ if [ ! -f "$large" ]; then
 fi
 declare -A ours theirs ours_cpu theirs_cpu
 run_case() { # label dump steps
+    # The two codes alternate, one run each per repeat, so that a slower spell of the machine
+    # falls on both and their ratio holds.
     local label=$1 dump=$2 steps=$3 np
     for np in 1 2; do
-        local t=() l=() tc=() lc=()
+        local t=() l=() tc=() lc=() top radius base=0
+        local warm=$((steps / 10 < 2000 ? steps / 10 : 2000))
+        lig() { # nsteps -> CPU seconds of the whole run (all ranks), log in lig_$label.log
+            (cd "$work" && /usr/bin/time -f "%U %S" -o "$work/lig.time" mpiexec -n "$np" liggghts \
+                -in "$peers/liggghts_bench.in" -var data "bed_$label.data" -var top "$top" -var radius "$radius" \
+                -var pz "$np" -var dt 1e-6 -var warm "$warm" -var nsteps "$1" \
+                -log "lig_$label.log" -echo none >/dev/null 2>&1)
+            awk '{print $1 + $2}' "$work/lig.time"
+        }
+        if [ $have_peer = 1 ]; then
+            read -r top radius < <(python3 "$peers/liggghts_data.py" "$dump" "$work/bed_$label.data")
+            # CPU time of set-up and warm-up alone, subtracted from the timed runs below.
+            base=$(lig 0)
+        fi
         for _ in $(seq "$repeats"); do
             line=$(mpiexec -n "$np" "$tool" bench "$dump" "$steps" 1e-6)
             echo "tubebed $label np=$np $line"
             t+=("$(echo "$line" | field us_per_step)")
             tc+=("$(echo "$line" | field cpu_us_per_step)")
-        done
-        ours[$label,$np]=$(printf '%s\n' "${t[@]}" | best)
-        ours_cpu[$label,$np]=$(printf '%s\n' "${tc[@]}" | best)
-        if [ $have_peer = 1 ]; then
-            read -r top radius < <(python3 "$peers/liggghts_data.py" "$dump" "$work/bed_$label.data")
-            local warm=$((steps / 10 < 2000 ? steps / 10 : 2000))
-            lig() { # nsteps -> CPU seconds of the whole run (all ranks), log in lig_$label.log
-                (cd "$work" && /usr/bin/time -f "%U %S" -o "$work/lig.time" mpiexec -n "$np" liggghts \
-                    -in "$peers/liggghts_bench.in" -var data "bed_$label.data" -var top "$top" -var radius "$radius" \
-                    -var pz "$np" -var dt 1e-6 -var warm "$warm" -var nsteps "$1" \
-                    -log "lig_$label.log" -echo none >/dev/null 2>&1)
-                awk '{print $1 + $2}' "$work/lig.time"
-            }
-            # CPU time of set-up and warm-up alone, subtracted from the timed runs below.
-            local base
-            base=$(lig 0)
-            for _ in $(seq "$repeats"); do
+            if [ $have_peer = 1 ]; then
                 cpu=$(lig "$steps")
                 us=$(grep '^Loop time' "$work/lig_$label.log" | tail -1 | awk '{printf "%.3f", 1e6*$4/$9}')
                 atoms=$(grep '^Loop time' "$work/lig_$label.log" | tail -1 | awk '{print $12}')
@@ -145,7 +144,11 @@ run_case() { # label dump steps
                 echo "liggghts $label np=$np atoms=$atoms us_per_step=$us cpu_us_per_step=$cpu_us"
                 l+=("$us")
                 lc+=("$cpu_us")
-            done
+            fi
+        done
+        ours[$label,$np]=$(printf '%s\n' "${t[@]}" | best)
+        ours_cpu[$label,$np]=$(printf '%s\n' "${tc[@]}" | best)
+        if [ $have_peer = 1 ]; then
             theirs_cpu[$label,$np]=$(printf '%s\n' "${lc[@]}" | best)
             theirs[$label,$np]=$(printf '%s\n' "${l[@]}" | best)
         fi
