@@ -252,13 +252,13 @@ private:
     std::vector<GlobalId> unresolved_impact_ids_; // its particles (one, at a wall)
 
     particles::VerletList verlet_;
-    std::vector<Pair> pairs_;
+    std::vector<Pair> pairs_; // those touching at the last rebuild first (rebuildNeighbours)
     // δ_t of each pair's live contact (the store's copy: storeHistory), apart from the pairs so
     // that the many candidates apart are read at 16 bytes each.
     std::vector<Vec3> shear_;
     std::vector<PairResult> results_;
     std::vector<Vec3> rolling_torque_; // per pair, on i; filled only with a rolling law
-    std::vector<std::uint8_t> active_;
+    std::vector<std::uint8_t> active_; // per pair: touching at the last force computation
     std::unique_ptr<ContactBlock> contact_block_ = std::make_unique<ContactBlock>();
     // Per owned particle, CSR: its pairs' entries, the live ones (the pairs touching at the last
     // force computation) first, up to live_end_, in ascending partner id, the others after.
