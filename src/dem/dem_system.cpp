@@ -427,7 +427,7 @@ void DemSystem::rebuildNeighbours() {
                 s.history_displacement[k] = Vec3::Zero();
             }
         }
-    // Each owned particle sums its pairs in ascending partner id: the partition-free order.
+    // Each owned particle's entries for its sums, one per pair (CSR), ordered below.
     for (std::size_t i = 0; i < num_owned; ++i)
         count[i + 1] += count[i];
     accumulation_start_ = count;
@@ -441,35 +441,31 @@ void DemSystem::rebuildNeighbours() {
         if (ib < num_owned)
             accumulation_[fill[ib]++] = {static_cast<std::int32_t>(p), 1};
     }
-    for (std::size_t i = 0; i < num_owned; ++i)
-        std::sort(accumulation_.begin() + static_cast<std::ptrdiff_t>(accumulation_start_[i]),
-                  accumulation_.begin() + static_cast<std::ptrdiff_t>(accumulation_start_[i + 1]),
-                  [this](const Accumulation& x, const Accumulation& y) {
-                      return partnerOf(x) < partnerOf(y);
-                  });
-    std::visit([this](const auto& law) { updatePairConstants<std::decay_t<decltype(law)>>(); },
-               contact_law_);
-    results_.resize(pairs_.size());
-    rolling_torque_.assign(std::holds_alternative<NoRolling>(rolling_law_) ? 0 : pairs_.size(),
-                           Vec3::Zero());
     // The pairs touching now are the contacts the next force computation finds (at these same
-    // positions), so they start live; each particle's live entries come first, still in
-    // ascending partner id.
-    active_.assign(pairs_.size(), 0);
-    std::fill(active_.begin(), active_.begin() + static_cast<std::ptrdiff_t>(num_touching), 1);
+    // positions), so they start live: each particle's live entries first, in ascending partner
+    // id (the partition-free order of its sums), then the others.
+    const auto live = [num_touching](const Accumulation& e) {
+        return static_cast<std::size_t>(e.pair) < num_touching;
+    };
     live_end_.resize(num_owned);
     for (std::size_t i = 0; i < num_owned; ++i) {
         const auto first =
             accumulation_.begin() + static_cast<std::ptrdiff_t>(accumulation_start_[i]);
         const auto end =
             accumulation_.begin() + static_cast<std::ptrdiff_t>(accumulation_start_[i + 1]);
-        live_end_[i] = static_cast<std::size_t>(
-            std::stable_partition(first, end,
-                                  [&](const Accumulation& e) {
-                                      return active_[static_cast<std::size_t>(e.pair)] != 0;
-                                  }) -
-            accumulation_.begin());
+        std::sort(first, end, [&](const Accumulation& x, const Accumulation& y) {
+            return live(x) != live(y) ? live(x) : partnerOf(x) < partnerOf(y);
+        });
+        live_end_[i] = static_cast<std::size_t>(std::partition_point(first, end, live) -
+                                                accumulation_.begin());
     }
+    std::visit([this](const auto& law) { updatePairConstants<std::decay_t<decltype(law)>>(); },
+               contact_law_);
+    results_.resize(pairs_.size());
+    rolling_torque_.assign(std::holds_alternative<NoRolling>(rolling_law_) ? 0 : pairs_.size(),
+                           Vec3::Zero());
+    active_.assign(pairs_.size(), 0);
+    std::fill(active_.begin(), active_.begin() + static_cast<std::ptrdiff_t>(num_touching), 1);
     forces_current_ = false;
 }
 
