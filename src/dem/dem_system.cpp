@@ -2,6 +2,7 @@
 #include "dem/dem_system.hpp"
 
 #include "core/error.hpp"
+#include "dem/integration.hpp"
 
 #include <algorithm>
 #include <bit>
@@ -160,12 +161,10 @@ void DemSystem::beginStep() {
     // keeps it second order like the positions.
     if (time_ >= next_release_) // a released species starts this step from rest, exactly
         updateInverseMasses();
-    kick<false>();
     const Real dt = settings_.time_step;
-    Real* __restrict x = store_.position.data()->data();
-    const Real* __restrict v = store_.velocity.data()->data();
-    for (std::size_t k = 0; k < 3 * store_.numOwned(); ++k)
-        x[k] += dt * v[k];
+    const std::size_t n = store_.numOwned();
+    halfKickUnchecked(kickColumns(), n, 0.5 * dt);
+    drift(store_.position.data()->data(), store_.velocity.data()->data(), 3 * n, dt);
     time_ += dt;
 }
 
@@ -199,10 +198,9 @@ int subStepsWithoutRebuildCheck(const MotionSinceRebuild& motion, Real skin, Rea
 
 void DemSystem::finishStep() {
     computeForces();
-    const Real checksum = kick<true>();
+    const bool finite = halfKick(kickColumns(), store_.numOwned(), 0.5 * settings_.time_step);
     ++statistics_.steps;
-    if (!std::isfinite(checksum) ||
-        statistics_.largest_overlap_ratio > settings_.overlap_guard_fraction ||
+    if (!finite || statistics_.largest_overlap_ratio > settings_.overlap_guard_fraction ||
         !unresolved_impact_.empty())
         checkGuards();
 }
@@ -222,38 +220,12 @@ void DemSystem::sortOwned() {
     particles::sortOwnedByBin(store_, interactionRange());
 }
 
-template <bool with_checksum>
-Real DemSystem::kick() {
-    // Raw arrays: the columns cannot alias, and the compiler cannot know that of the vectors.
-    const Real half_dt = 0.5 * settings_.time_step;
-    const std::size_t n = store_.numOwned();
-    TUBEBED_ASSERT(inverse_mass_.size() == n);
-    Real* __restrict v = store_.velocity.data()->data();
-    Real* __restrict w = store_.omega.data()->data();
-    const Real* __restrict f = store_.force.data()->data();
-    const Real* __restrict fe = store_.external_force.data()->data();
-    const Real* __restrict t = store_.torque.data()->data();
-    const Real* __restrict beta = store_.drag_coefficient.data();
-    const Real* __restrict im = inverse_mass_.data();
-    const Real* __restrict ii = inverse_inertia_.data();
-    // Any NaN or infinity in the forces or velocities makes the checksum non-finite; three
-    // partial sums keep the additions from forming one long dependency chain.
-    Real checksum[3] = {0, 0, 0};
-    for (std::size_t i = 0; i < n; ++i) {
-        const Real a = half_dt * im[i];
-        const Real b = half_dt * ii[i];
-        // A semi-implicit drag −β v taken at the end of the half kick: stable for any β dt/m
-        // (the explicit, held drag needs β Δt_f/m < 2); β = 0 leaves the kick as it was.
-        const Real damping = 1 / (1 + a * beta[i]);
-        for (std::size_t d = 0; d < 3; ++d) {
-            const std::size_t k = 3 * i + d;
-            v[k] = (v[k] + a * (f[k] + fe[k])) * damping;
-            w[k] += b * t[k];
-            if constexpr (with_checksum)
-                checksum[d] += v[k] + w[k];
-        }
-    }
-    return checksum[0] + checksum[1] + checksum[2];
+KickColumns DemSystem::kickColumns() {
+    TUBEBED_ASSERT(inverse_mass_.size() == store_.numOwned());
+    return {store_.velocity.data()->data(), store_.omega.data()->data(),
+            store_.force.data()->data(),    store_.external_force.data()->data(),
+            store_.torque.data()->data(),   store_.drag_coefficient.data(),
+            inverse_mass_.data(),           inverse_inertia_.data()};
 }
 
 void DemSystem::updateParticleConstants() {
@@ -370,6 +342,7 @@ void DemSystem::rebuildNeighbours() {
                             "is still in the pair list (call storeHistory() before migrating)");
     verlet_.build(s, settings_.skin);
     updateParticleConstants();
+    listWallCandidates();
     ++statistics_.rebuilds;
     const std::size_t num_owned = s.numOwned();
     // The candidates touching now first, then those apart, each group in the Verlet list's
@@ -559,6 +532,13 @@ void DemSystem::pairsOneByOne(Real& largest_ratio) {
 }
 
 void DemSystem::hertzMindlinPairsInBlocks(Real& largest_ratio) {
+    if (uniform_species_)
+        hertzMindlinPairsInTypedBlocks(largest_ratio);
+    else
+        hertzMindlinPairsInOneBlock(largest_ratio);
+}
+
+void DemSystem::hertzMindlinPairsInOneBlock(Real& largest_ratio) {
     auto& s = store_;
     ContactBlock& block = *contact_block_;
     std::array<std::size_t, ContactBlock::capacity> pair_of;
@@ -607,15 +587,79 @@ void DemSystem::hertzMindlinPairsInBlocks(Real& largest_ratio) {
         flush();
 }
 
+void DemSystem::hertzMindlinPairsInTypedBlocks(Real& largest_ratio) {
+    auto& s = store_;
+    const std::size_t num_types = num_species_ * num_species_;
+    if (typed_blocks_.size() != num_types) {
+        typed_blocks_.clear();
+        for (std::size_t t = 0; t < num_types; ++t)
+            typed_blocks_.push_back(std::make_unique<TypedBlock>());
+    }
+    const auto flush = [&](std::size_t type) {
+        TypedBlock& typed = *typed_blocks_[type];
+        ContactBlock& block = typed.block;
+        const std::size_t n = typed.count;
+        hertzMindlinBlock(block, n, settings_.time_step, pair_constants_[type],
+                          settings_.species[type / num_species_].radius(),
+                          settings_.species[type % num_species_].radius());
+        for (std::size_t q = 0; q < n; ++q) {
+            const std::size_t p = typed.pair_of[q];
+            PairResult& out = results_[p];
+            out.force = block.forceOf(q);
+            out.lever = Vec3(block.lever[0][q], block.lever[1][q], block.lever[2][q]);
+            out.overlap = block.overlap[q];
+            shear_[p] = block.shearOf(q);
+            largest_ratio = std::max(largest_ratio, block.overlap_ratio[q]);
+        }
+        typed.count = 0;
+    };
+    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+        Pair& pair = pairs_[p];
+        const auto a = static_cast<std::size_t>(pair.i);
+        const auto b = static_cast<std::size_t>(pair.j);
+        const Vec3 d = s.position[a] - s.position[b];
+        const Real touch = s.radius[a] + s.radius[b];
+        const Real distance_squared = d.squaredNorm();
+        if (!stillTouching(p, distance_squared, touch))
+            continue;
+        if (pair.slot_i < 0 && pair.slot_j < 0)
+            startPairContact(p, a, b, pairKinematics(a, b, d, distance_squared, touch), touch);
+        TypedBlock& typed = *typed_blocks_[pair.constants];
+        ContactBlock& block = typed.block;
+        const std::size_t n = typed.count;
+        for (int k = 0; k < 3; ++k) {
+            block.separation[k][n] = d[k];
+            block.velocity_difference[k][n] = s.velocity[a][k] - s.velocity[b][k];
+            block.omega_a[k][n] = s.omega[a][k];
+            block.omega_b[k][n] = s.omega[b][k];
+            block.shear[k][n] = shear_[p][k];
+        }
+        block.distance_squared[n] = distance_squared;
+        typed.pair_of[n] = p;
+        if (!active_[p]) [[unlikely]]
+            setActive(p, true);
+        if (++typed.count == ContactBlock::capacity)
+            flush(pair.constants);
+    }
+    for (std::size_t t = 0; t < num_types; ++t)
+        if (typed_blocks_[t]->count > 0)
+            flush(t);
+}
+
 void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
     auto& s = store_;
-    const Real skin = settings_.skin;
     const std::size_t num_owned = s.numOwned();
     WallContactBlock& block = *wall_block_;
     std::array<std::size_t, WallContactBlock::capacity> contact_of; // 3 × particle + wall
     std::size_t n = 0;
     // Each particle's force and torque start here, with the body forces, and take its wall
-    // contacts in the order tube, bottom, top (the contacts are flushed in that order).
+    // contacts in the order tube, bottom, top (its candidates are listed, and the contacts
+    // flushed, in that order).
+    for (std::size_t i = 0; i < num_owned; ++i) {
+        const auto sp = static_cast<std::size_t>(s.species[i] - 1);
+        s.force[i] = s.mass[i] * species_gravity_[sp] - species_drag_[sp] * s.velocity[i];
+        s.torque[i] = Vec3::Zero();
+    }
     const auto flush = [&] {
         hertzMindlinWallBlock(block, n, settings_.time_step);
         for (std::size_t q = 0; q < n; ++q) {
@@ -628,64 +672,84 @@ void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
         }
         n = 0;
     };
-    for (std::size_t i = 0; i < num_owned; ++i) {
+    for (const std::uint32_t candidate : wall_candidates_) {
+        const std::size_t k = candidate;
+        const std::size_t i = k / 3;
+        const int w = static_cast<int>(k % 3);
         const Vec3& x = s.position[i];
         const Real r = s.radius[i];
-        const auto sp = static_cast<std::size_t>(s.species[i] - 1);
-        s.force[i] = s.mass[i] * species_gravity_[sp] - species_drag_[sp] * s.velocity[i];
-        s.torque[i] = Vec3::Zero();
-        const Real rho = std::sqrt(x.x() * x.x() + x.y() * x.y());
-        const Real wall_overlaps[3] = {r - (walls_.radius - rho), r - (x.z() - walls_.bottom),
-                                       r - (walls_.top - x.z())};
-        for (int w = 0; w < 3; ++w) {
-            const Real overlap = wall_overlaps[w];
-            if (overlap <= -skin)
-                continue; // too far to have touched last step: no history or force to clear
-            const std::size_t k = 3 * i + static_cast<std::size_t>(w);
-            std::int8_t& slot = wall_slot_[k];
-            if (overlap <= 0) {
-                wall_force_[k] = 0;
-                if (slot >= 0) {
-                    s.eraseHistory(i, -1 - w);
-                    slot = -1;
-                    wall_shear_[k] = Vec3::Zero();
-                }
-                continue;
-            }
-            Vec3 normal;
-            if (w == 0)
-                normal = rho > 0 ? Vec3(-x.x() / rho, -x.y() / rho, 0) : Vec3(1, 0, 0);
-            else
-                normal = w == 1 ? Vec3(0, 0, 1) : Vec3(0, 0, -1);
-            if (slot < 0) {
-                slot = static_cast<std::int8_t>(s.insertHistory(i, -1 - w));
+        const Real rho = w == 0 ? std::sqrt(x.x() * x.x() + x.y() * x.y()) : 0;
+        const Real overlap = w == 0   ? r - (walls_.radius - rho)
+                             : w == 1 ? r - (x.z() - walls_.bottom)
+                                      : r - (walls_.top - x.z());
+        std::int8_t& slot = wall_slot_[k];
+        if (overlap <= 0) {
+            wall_force_[k] = 0;
+            if (slot >= 0) {
+                s.eraseHistory(i, -1 - w);
+                slot = -1;
                 wall_shear_[k] = Vec3::Zero();
-                ++statistics_.wall_contacts_started;
-                const Real arm = r - 0.5 * overlap;
-                const Vec3 relative_velocity = s.velocity[i] - arm * s.omega[i].cross(normal);
-                const Real v_n = relative_velocity.dot(normal);
-                statistics_.impact_energy += 0.5 * s.mass[i] * v_n * v_n;
-                checkImpact(
-                    s.mass[i], r,
-                    wall_table_[static_cast<std::size_t>(w) * num_species_ + sp].effective_youngs,
-                    v_n, i, -1 - w);
             }
-            for (int d = 0; d < 3; ++d) {
-                block.normal[d][n] = normal[d];
-                block.velocity[d][n] = s.velocity[i][d];
-                block.omega[d][n] = s.omega[i][d];
-            }
-            block.overlap[n] = overlap;
-            block.radius[n] = r;
-            block.setLaw(n, wallConstants(i, static_cast<std::size_t>(w)), wall_shear_[k]);
-            contact_of[n] = k;
-            largest_ratio = std::max(largest_ratio, overlap / r);
-            if (++n == WallContactBlock::capacity)
-                flush();
+            continue;
         }
+        Vec3 normal;
+        if (w == 0)
+            normal = rho > 0 ? Vec3(-x.x() / rho, -x.y() / rho, 0) : Vec3(1, 0, 0);
+        else
+            normal = w == 1 ? Vec3(0, 0, 1) : Vec3(0, 0, -1);
+        if (slot < 0) {
+            const auto sp = static_cast<std::size_t>(s.species[i] - 1);
+            slot = static_cast<std::int8_t>(s.insertHistory(i, -1 - w));
+            wall_shear_[k] = Vec3::Zero();
+            ++statistics_.wall_contacts_started;
+            const Real arm = r - 0.5 * overlap;
+            const Vec3 relative_velocity = s.velocity[i] - arm * s.omega[i].cross(normal);
+            const Real v_n = relative_velocity.dot(normal);
+            statistics_.impact_energy += 0.5 * s.mass[i] * v_n * v_n;
+            checkImpact(
+                s.mass[i], r,
+                wall_table_[static_cast<std::size_t>(w) * num_species_ + sp].effective_youngs, v_n,
+                i, -1 - w);
+        }
+        for (int d = 0; d < 3; ++d) {
+            block.normal[d][n] = normal[d];
+            block.velocity[d][n] = s.velocity[i][d];
+            block.omega[d][n] = s.omega[i][d];
+        }
+        block.overlap[n] = overlap;
+        block.radius[n] = r;
+        block.setLaw(n, wallConstants(i, static_cast<std::size_t>(w)), wall_shear_[k]);
+        contact_of[n] = k;
+        largest_ratio = std::max(largest_ratio, overlap / r);
+        if (++n == WallContactBlock::capacity)
+            flush();
     }
     if (n > 0)
         flush();
+}
+
+void DemSystem::listWallCandidates() {
+    // A wall within the skin now: the particle moves less than half the skin before the next
+    // rebuild, so no other wall contact can start. The particles touching a wall now first, as
+    // the pair list's touching pairs (the loop's test of touching goes one way for most of each
+    // group; over the particles in turn it went at random), each particle's walls in order.
+    const auto& s = store_;
+    const Real skin = settings_.skin;
+    wall_candidates_.clear();
+    std::vector<std::uint32_t> apart;
+    for (std::size_t i = 0; i < s.numOwned(); ++i) {
+        const Vec3& x = s.position[i];
+        const Real r = s.radius[i];
+        const Real rho = std::sqrt(x.x() * x.x() + x.y() * x.y());
+        const Real wall_overlaps[3] = {r - (walls_.radius - rho), r - (x.z() - walls_.bottom),
+                                       r - (walls_.top - x.z())};
+        const bool touching = wall_overlaps[0] > 0 || wall_overlaps[1] > 0 || wall_overlaps[2] > 0;
+        for (std::size_t w = 0; w < 3; ++w)
+            if (wall_overlaps[w] > -skin)
+                (touching ? wall_candidates_ : apart)
+                    .push_back(static_cast<std::uint32_t>(3 * i + w));
+    }
+    wall_candidates_.insert(wall_candidates_.end(), apart.begin(), apart.end());
 }
 
 PairKinematics DemSystem::pairKinematics(std::size_t a, std::size_t b, const Vec3& d,

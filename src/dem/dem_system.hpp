@@ -35,6 +35,7 @@
 
 #include "dem/contact/hertz_mindlin_block.hpp"
 #include "dem/contact_registry.hpp"
+#include "dem/integration.hpp"
 #include "dem/settings.hpp"
 #include "dem/timestep.hpp"
 #include "particles/insertion.hpp"
@@ -197,9 +198,14 @@ private:
     template <typename Contact, typename Rolling>
     void pairsOneByOne(Real& largest_ratio);
     void hertzMindlinPairsInBlocks(Real& largest_ratio);
+    void hertzMindlinPairsInOneBlock(Real& largest_ratio);
+    // Every particle of a species has its radius and mass: one block per species pair, whose
+    // constants and radii the kernel takes once instead of from 7 columns filled per contact.
+    void hertzMindlinPairsInTypedBlocks(Real& largest_ratio);
     // The walls' part of it, before the per-particle sums: each owned particle's force and
     // torque from its body forces and wall contacts, for the sums to add the pairs to.
     void hertzMindlinWallsInBlocks(Real& largest_ratio);
+    void listWallCandidates(); // at a rebuild: wall_candidates_
     PairKinematics pairKinematics(std::size_t a, std::size_t b, const Vec3& separation,
                                   Real distance_squared, Real touch) const;
     // Whether candidate p touches (δ > 0); if not, ends its contact and marks it inactive.
@@ -214,8 +220,7 @@ private:
     void startPairContact(std::size_t p, std::size_t a, std::size_t b, const PairKinematics& k,
                           Real touch);
     void computeForces();
-    template <bool with_checksum>
-    Real kick(); // returns a checksum of the new velocities and spins (finite or not)
+    KickColumns kickColumns();      // the owned particles' columns for halfKick (integration.hpp)
     void updateParticleConstants(); // per owned particle, after every reordering
     void updateInverseMasses();     // zero for a species not yet released
     template <typename Contact>
@@ -260,6 +265,12 @@ private:
     std::vector<Vec3> rolling_torque_; // per pair, on i; filled only with a rolling law
     std::vector<std::uint8_t> active_; // per pair: touching at the last force computation
     std::unique_ptr<ContactBlock> contact_block_ = std::make_unique<ContactBlock>();
+    struct TypedBlock {
+        ContactBlock block;
+        std::array<std::size_t, ContactBlock::capacity> pair_of;
+        std::size_t count = 0;
+    };
+    std::vector<std::unique_ptr<TypedBlock>> typed_blocks_; // per species pair (i's, j's)
     // Per owned particle, CSR: its pairs' entries, the live ones (the pairs touching at the last
     // force computation) first, up to live_end_, in ascending partner id, the others after.
     std::vector<std::size_t> accumulation_start_;
@@ -280,8 +291,11 @@ private:
                    : wall_constants_[3 * particle + wall];
     }
     std::vector<std::int8_t> wall_slot_; // history slots of the 3 wall contacts, −1 none
-    std::vector<Vec3> wall_shear_;       // their δ_t (the store's copy: storeHistory)
-    std::vector<Real> wall_force_;       // |F| of the 3 wall contacts per owned particle
+    // 3 × particle + wall of the wall contacts possible before the next rebuild (those of
+    // particles touching a wall at the rebuild first), for hertzMindlinWallsInBlocks.
+    std::vector<std::uint32_t> wall_candidates_;
+    std::vector<Vec3> wall_shear_; // their δ_t (the store's copy: storeHistory)
+    std::vector<Real> wall_force_; // |F| of the 3 wall contacts per owned particle
     std::unique_ptr<WallContactBlock> wall_block_ = std::make_unique<WallContactBlock>();
     mutable bool history_stored_ = true;              // the store's history is the pair list's
     std::vector<std::array<GlobalId, 2>> kept_pairs_; // keepContacts()

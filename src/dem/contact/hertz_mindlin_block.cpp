@@ -18,18 +18,39 @@ namespace tubebed::dem {
 
 namespace {
 
+// The law's constants of entry q: its own columns, or one set for the whole block.
+struct ColumnConstants {
+    const LawColumns& c;
+    Real stiffness_n(std::size_t q) const { return c.stiffness_n[q]; }
+    Real stiffness_t(std::size_t q) const { return c.stiffness_t[q]; }
+    Real damping_n(std::size_t q) const { return c.damping_n[q]; }
+    Real damping_t(std::size_t q) const { return c.damping_t[q]; }
+    Real friction(std::size_t q) const { return c.friction[q]; }
+};
+struct SharedConstants {
+    const PairConstants& c;
+    Real stiffness_n(std::size_t) const { return c.stiffness_n; }
+    Real stiffness_t(std::size_t) const { return c.stiffness_t; }
+    Real damping_n(std::size_t) const { return c.damping_n; }
+    Real damping_t(std::size_t) const { return c.damping_t; }
+    Real friction(std::size_t) const { return c.friction; }
+};
+
 // HertzMindlin::force on entry p of the columns: the normal n, overlap δ and relative
 // velocity u of the contact; writes its force and updated shear, returns F_t.
 struct Tangential {
     Real force[3];
 };
-[[gnu::always_inline]] inline Tangential law(LawColumns& c, std::size_t q, const Real n[3],
-                                             Real overlap, const Real u[3], Real dt) {
+template <typename Constants>
+[[gnu::always_inline]] inline Tangential law(LawColumns& c, const Constants& constants,
+                                             std::size_t q, const Real n[3], Real overlap,
+                                             const Real u[3], Real dt) {
     const Real root = std::sqrt(overlap);
     const Real quarter = std::sqrt(root);
-    const Real stiffness_t = c.stiffness_t[q] * root;
+    const Real stiffness_t = constants.stiffness_t(q) * root;
     const Real v_n = (u[0] * n[0] + u[1] * n[1]) + u[2] * n[2];
-    const Real f_n = c.stiffness_n[q] * root * overlap - c.damping_n[q] * quarter * v_n;
+    const Real f_n =
+        constants.stiffness_n(q) * root * overlap - constants.damping_n(q) * quarter * v_n;
     const Real t[3] = {u[0] - v_n * n[0], u[1] - v_n * n[1], u[2] - v_n * n[2]};
 
     // History rotated into the tangent plane (HertzMindlin::rotateIntoTangentPlane).
@@ -50,11 +71,11 @@ struct Tangential {
     // Tangential force and the Coulomb limit.
     const Real spring_squared =
         stiffness_t * stiffness_t * ((r[0] * r[0] + r[1] * r[1]) + r[2] * r[2]);
-    const Real limit = c.friction[q] * std::abs(f_n);
+    const Real limit = constants.friction(q) * std::abs(f_n);
     const bool sliding = spring_squared > limit * limit;
     const Real slip = limit / std::sqrt(spring_squared);
     const Real slip_stiffness = -(slip * stiffness_t);
-    const Real damping = c.damping_t[q] * quarter;
+    const Real damping = constants.damping_t(q) * quarter;
     Tangential out;
     for (int k = 0; k < 3; ++k) {
         out.force[k] = sliding ? slip_stiffness * r[k] : -stiffness_t * r[k] - damping * t[k];
@@ -64,32 +85,57 @@ struct Tangential {
     return out;
 }
 
-} // namespace
-
-TUBEBED_VECTOR_CLONES
-void hertzMindlinBlock(ContactBlock& b, std::size_t count, Real dt) {
+// The pair block's loop; the radii are the entries' own or one pair for the whole block.
+template <typename Constants, typename Radii>
+[[gnu::always_inline]] inline void pairBlock(ContactBlock& b, const Constants& constants,
+                                             const Radii& radii, std::size_t count, Real dt) {
     for (std::size_t p = 0; p < count; ++p) {
+        const Real radius_a = radii.a(p);
+        const Real radius_b = radii.b(p);
         // Kinematics, as the pair loop forms them.
         const Real distance = std::sqrt(b.distance_squared[p]);
         const Real inverse = 1 / distance;
         const Real n[3] = {b.separation[0][p] * inverse, b.separation[1][p] * inverse,
                            b.separation[2][p] * inverse};
-        const Real overlap = (b.radius_a[p] + b.radius_b[p]) - distance;
-        const Real arm_a = b.radius_a[p] - 0.5 * overlap;
-        const Real arm_b = b.radius_b[p] - 0.5 * overlap;
+        const Real overlap = (radius_a + radius_b) - distance;
+        const Real arm_a = radius_a - 0.5 * overlap;
+        const Real arm_b = radius_b - 0.5 * overlap;
         Real w[3];
         for (int k = 0; k < 3; ++k)
             w[k] = arm_a * b.omega_a[k][p] + arm_b * b.omega_b[k][p];
         const Real u[3] = {b.velocity_difference[0][p] - (w[1] * n[2] - w[2] * n[1]),
                            b.velocity_difference[1][p] - (w[2] * n[0] - w[0] * n[2]),
                            b.velocity_difference[2][p] - (w[0] * n[1] - w[1] * n[0])};
-        const Tangential tangential = law(b, p, n, overlap, u, dt);
+        const Tangential tangential = law(b, constants, p, n, overlap, u, dt);
         b.lever[0][p] = n[1] * tangential.force[2] - n[2] * tangential.force[1];
         b.lever[1][p] = n[2] * tangential.force[0] - n[0] * tangential.force[2];
         b.lever[2][p] = n[0] * tangential.force[1] - n[1] * tangential.force[0];
         b.overlap[p] = overlap;
-        b.overlap_ratio[p] = overlap / std::min(b.radius_a[p], b.radius_b[p]);
+        b.overlap_ratio[p] = overlap / std::min(radius_a, radius_b);
     }
+}
+
+} // namespace
+
+TUBEBED_VECTOR_CLONES
+void hertzMindlinBlock(ContactBlock& b, std::size_t count, Real dt) {
+    struct Radii {
+        const ContactBlock& block;
+        Real a(std::size_t p) const { return block.radius_a[p]; }
+        Real b(std::size_t p) const { return block.radius_b[p]; }
+    };
+    pairBlock(b, ColumnConstants{b}, Radii{b}, count, dt);
+}
+
+TUBEBED_VECTOR_CLONES
+void hertzMindlinBlock(ContactBlock& b, std::size_t count, Real dt, const PairConstants& constants,
+                       Real radius_a, Real radius_b) {
+    struct Radii {
+        Real radius_a, radius_b;
+        Real a(std::size_t) const { return radius_a; }
+        Real b(std::size_t) const { return radius_b; }
+    };
+    pairBlock(b, SharedConstants{constants}, Radii{radius_a, radius_b}, count, dt);
 }
 
 TUBEBED_VECTOR_CLONES
@@ -103,7 +149,7 @@ void hertzMindlinWallBlock(WallContactBlock& b, std::size_t count, Real dt) {
         const Real u[3] = {b.velocity[0][p] - arm * (o[1] * n[2] - o[2] * n[1]),
                            b.velocity[1][p] - arm * (o[2] * n[0] - o[0] * n[2]),
                            b.velocity[2][p] - arm * (o[0] * n[1] - o[1] * n[0])};
-        const Tangential tangential = law(b, p, n, overlap, u, dt);
+        const Tangential tangential = law(b, ColumnConstants{b}, p, n, overlap, u, dt);
         // −arm n × F_t, and |F| = √(F·F) as Eigen's norm() takes it.
         b.torque[0][p] = -arm * (n[1] * tangential.force[2] - n[2] * tangential.force[1]);
         b.torque[1][p] = -arm * (n[2] * tangential.force[0] - n[0] * tangential.force[2]);

@@ -69,6 +69,10 @@ struct WallContactBlock : LawColumns {
 
 // The first `count` entries of the block (count ≤ capacity); dt: the DEM step (s).
 void hertzMindlinBlock(ContactBlock& block, std::size_t count, Real dt);
+// The same where every entry has one pair of species of uniform radius: the constants and radii
+// are given once, and the block's columns for them are not read.
+void hertzMindlinBlock(ContactBlock& block, std::size_t count, Real dt,
+                       const PairConstants& constants, Real radius_a, Real radius_b);
 void hertzMindlinWallBlock(WallContactBlock& block, std::size_t count, Real dt);
 
 } // namespace tubebed::dem

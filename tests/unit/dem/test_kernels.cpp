@@ -14,6 +14,7 @@
 #include <cmath>
 #include <cstdio>
 #include <gtest/gtest.h>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -167,49 +168,76 @@ TEST(DemKernel, BlockKernelGivesEachPairTheScalarKernelsResultBitForBit) {
         c.constants = HertzMindlin::constants(m, reduced_radius, 1e-4);
     }
     dem::ContactBlock block;
+    const auto fill = [&](std::size_t q, const Case& c) {
+        for (int k = 0; k < 3; ++k) {
+            block.separation[k][q] = c.separation[k];
+            block.velocity_difference[k][q] = c.velocity_a[k] - c.velocity_b[k];
+            block.omega_a[k][q] = c.omega_a[k];
+            block.omega_b[k][q] = c.omega_b[k];
+        }
+        block.distance_squared[q] = c.separation.squaredNorm();
+        block.radius_a[q] = c.radius_a;
+        block.radius_b[q] = c.radius_b;
+        block.setLaw(q, c.constants, c.shear);
+    };
+    const auto expectScalarResult = [&](std::size_t q, const Case& c, std::size_t p) {
+        // The pair loop's scalar path (DemSystem::computeForcesWith before the blocks).
+        const Real distance = std::sqrt(c.separation.squaredNorm());
+        const Vec3 normal = c.separation * (1 / distance);
+        const Real overlap = c.radius_a + c.radius_b - distance;
+        const Real arm_a = c.radius_a - 0.5 * overlap;
+        const Real arm_b = c.radius_b - 0.5 * overlap;
+        PairKinematics k;
+        k.overlap = overlap;
+        k.normal = normal;
+        k.relative_velocity =
+            c.velocity_a - c.velocity_b - (arm_a * c.omega_a + arm_b * c.omega_b).cross(normal);
+        Vec3 shear = c.shear;
+        const dem::ContactForce f = HertzMindlin::force(k, c.constants, dt, shear);
+        const Vec3 force = f.normal + f.tangential;
+        const Vec3 lever = normal.cross(f.tangential);
+        (f.sliding ? sliding : sticking) += 1;
+        for (int d = 0; d < 3; ++d) {
+            EXPECT_EQ(block.force[d][q], force[d]) << "pair " << p << ", axis " << d;
+            EXPECT_EQ(block.lever[d][q], lever[d]) << "pair " << p << ", axis " << d;
+            EXPECT_EQ(block.shear[d][q], shear[d]) << "pair " << p << ", axis " << d;
+        }
+        EXPECT_EQ(block.overlap[q], overlap);
+        EXPECT_EQ(block.overlap_ratio[q], overlap / std::min(c.radius_a, c.radius_b));
+    };
+    // Each pair its own constants and radii, from the block's columns.
     for (std::size_t first = 0; first < count; first += dem::ContactBlock::capacity) {
         const std::size_t n = std::min(dem::ContactBlock::capacity, count - first);
-        for (std::size_t q = 0; q < n; ++q) {
-            const Case& c = cases[first + q];
-            for (int k = 0; k < 3; ++k) {
-                block.separation[k][q] = c.separation[k];
-                block.velocity_difference[k][q] = c.velocity_a[k] - c.velocity_b[k];
-                block.omega_a[k][q] = c.omega_a[k];
-                block.omega_b[k][q] = c.omega_b[k];
-            }
-            block.distance_squared[q] = c.separation.squaredNorm();
-            block.radius_a[q] = c.radius_a;
-            block.radius_b[q] = c.radius_b;
-            block.setLaw(q, c.constants, c.shear);
-        }
+        for (std::size_t q = 0; q < n; ++q)
+            fill(q, cases[first + q]);
         dem::hertzMindlinBlock(block, n, dt);
-        for (std::size_t q = 0; q < n; ++q) {
-            const Case& c = cases[first + q];
-            // The pair loop's scalar path (DemSystem::computeForcesWith before the blocks).
-            const Real distance = std::sqrt(c.separation.squaredNorm());
-            const Vec3 normal = c.separation * (1 / distance);
-            const Real overlap = c.radius_a + c.radius_b - distance;
-            const Real arm_a = c.radius_a - 0.5 * overlap;
-            const Real arm_b = c.radius_b - 0.5 * overlap;
-            PairKinematics k;
-            k.overlap = overlap;
-            k.normal = normal;
-            k.relative_velocity =
-                c.velocity_a - c.velocity_b - (arm_a * c.omega_a + arm_b * c.omega_b).cross(normal);
-            Vec3 shear = c.shear;
-            const dem::ContactForce f = HertzMindlin::force(k, c.constants, dt, shear);
-            const Vec3 force = f.normal + f.tangential;
-            const Vec3 lever = normal.cross(f.tangential);
-            (f.sliding ? sliding : sticking) += 1;
-            for (int d = 0; d < 3; ++d) {
-                EXPECT_EQ(block.force[d][q], force[d]) << "pair " << first + q << ", axis " << d;
-                EXPECT_EQ(block.lever[d][q], lever[d]) << "pair " << first + q << ", axis " << d;
-                EXPECT_EQ(block.shear[d][q], shear[d]) << "pair " << first + q << ", axis " << d;
-            }
-            EXPECT_EQ(block.overlap[q], overlap);
-            EXPECT_EQ(block.overlap_ratio[q], overlap / std::min(c.radius_a, c.radius_b));
-        }
+        for (std::size_t q = 0; q < n; ++q)
+            expectScalarResult(q, cases[first + q], first + q);
     }
+    // One pair of species a block, the constants and radii given once (the pair loop's path when
+    // every particle has its species' radius and mass): the cases of each pair of radii in turn,
+    // the block's own columns for them poisoned.
+    int shared_blocks = 0;
+    for (const Real radius_a : {2.4e-3, 3e-3})
+        for (const Real radius_b : {2.4e-3, 3e-3}) {
+            std::vector<std::size_t> of_this_pair;
+            for (std::size_t p = 0; p < count; ++p)
+                if (cases[p].radius_a == radius_a && cases[p].radius_b == radius_b)
+                    of_this_pair.push_back(p);
+            ASSERT_FALSE(of_this_pair.empty());
+            const dem::PairConstants constants = cases[of_this_pair.front()].constants;
+            const std::size_t n = std::min(dem::ContactBlock::capacity, of_this_pair.size());
+            for (std::size_t q = 0; q < n; ++q) {
+                fill(q, cases[of_this_pair[q]]);
+                block.radius_a[q] = block.radius_b[q] = std::numeric_limits<Real>::quiet_NaN();
+                block.setLaw(q, dem::PairConstants{}, cases[of_this_pair[q]].shear);
+            }
+            dem::hertzMindlinBlock(block, n, dt, constants, radius_a, radius_b);
+            for (std::size_t q = 0; q < n; ++q)
+                expectScalarResult(q, cases[of_this_pair[q]], of_this_pair[q]);
+            ++shared_blocks;
+        }
+    EXPECT_EQ(shared_blocks, 4);
     // Both branches of the Coulomb limit were taken.
     EXPECT_GT(sliding, 10);
     EXPECT_GT(sticking, 20);
