@@ -362,6 +362,22 @@ void DemSystem::rebuildNeighbours() {
     const auto num_touching = static_cast<std::size_t>(
         std::stable_partition(candidates.begin(), candidates.end(), touching_now) -
         candidates.begin());
+    // Within each group by the species of the pair (the lower id's, then the other's), so that
+    // the pair loop fills one block per species pair in turn, its constants given once.
+    const auto species_pair = [&s, this](const std::array<LocalIndex, 2>& c) {
+        auto ia = static_cast<std::size_t>(c[0]);
+        auto ib = static_cast<std::size_t>(c[1]);
+        if (s.id[ib] < s.id[ia])
+            std::swap(ia, ib);
+        return static_cast<std::size_t>(s.species[ia] - 1) * num_species_ +
+               static_cast<std::size_t>(s.species[ib] - 1);
+    };
+    const auto by_species = [&](const auto& x, const auto& y) {
+        return species_pair(x) < species_pair(y);
+    };
+    const auto touching_end = candidates.begin() + static_cast<std::ptrdiff_t>(num_touching);
+    std::stable_sort(candidates.begin(), touching_end, by_species);
+    std::stable_sort(touching_end, candidates.end(), by_species);
     pairs_.resize(candidates.size());
     shear_.assign(candidates.size(), Vec3::Zero());
     std::vector<std::uint8_t> keep(num_owned * particles::history_capacity, 0);
@@ -533,7 +549,7 @@ void DemSystem::pairsOneByOne(Real& largest_ratio) {
 
 void DemSystem::hertzMindlinPairsInBlocks(Real& largest_ratio) {
     if (uniform_species_)
-        hertzMindlinPairsInTypedBlocks(largest_ratio);
+        hertzMindlinPairsBySpecies(largest_ratio);
     else
         hertzMindlinPairsInOneBlock(largest_ratio);
 }
@@ -587,23 +603,18 @@ void DemSystem::hertzMindlinPairsInOneBlock(Real& largest_ratio) {
         flush();
 }
 
-void DemSystem::hertzMindlinPairsInTypedBlocks(Real& largest_ratio) {
+void DemSystem::hertzMindlinPairsBySpecies(Real& largest_ratio) {
     auto& s = store_;
-    const std::size_t num_types = num_species_ * num_species_;
-    if (typed_blocks_.size() != num_types) {
-        typed_blocks_.clear();
-        for (std::size_t t = 0; t < num_types; ++t)
-            typed_blocks_.push_back(std::make_unique<TypedBlock>());
-    }
-    const auto flush = [&](std::size_t type) {
-        TypedBlock& typed = *typed_blocks_[type];
-        ContactBlock& block = typed.block;
-        const std::size_t n = typed.count;
-        hertzMindlinBlock(block, n, settings_.time_step, pair_constants_[type],
-                          settings_.species[type / num_species_].radius(),
-                          settings_.species[type % num_species_].radius());
+    ContactBlock& block = *contact_block_;
+    std::array<std::size_t, ContactBlock::capacity> pair_of;
+    std::size_t n = 0;
+    std::uint32_t block_species = 0; // the species pair of the block's contacts
+    const auto flush = [&] {
+        hertzMindlinBlock(block, n, settings_.time_step, pair_constants_[block_species],
+                          settings_.species[block_species / num_species_].radius(),
+                          settings_.species[block_species % num_species_].radius());
         for (std::size_t q = 0; q < n; ++q) {
-            const std::size_t p = typed.pair_of[q];
+            const std::size_t p = pair_of[q];
             PairResult& out = results_[p];
             out.force = block.forceOf(q);
             out.lever = Vec3(block.lever[0][q], block.lever[1][q], block.lever[2][q]);
@@ -611,7 +622,7 @@ void DemSystem::hertzMindlinPairsInTypedBlocks(Real& largest_ratio) {
             shear_[p] = block.shearOf(q);
             largest_ratio = std::max(largest_ratio, block.overlap_ratio[q]);
         }
-        typed.count = 0;
+        n = 0;
     };
     for (std::size_t p = 0; p < pairs_.size(); ++p) {
         Pair& pair = pairs_[p];
@@ -624,9 +635,11 @@ void DemSystem::hertzMindlinPairsInTypedBlocks(Real& largest_ratio) {
             continue;
         if (pair.slot_i < 0 && pair.slot_j < 0)
             startPairContact(p, a, b, pairKinematics(a, b, d, distance_squared, touch), touch);
-        TypedBlock& typed = *typed_blocks_[pair.constants];
-        ContactBlock& block = typed.block;
-        const std::size_t n = typed.count;
+        if (pair.constants != block_species) [[unlikely]] { // the list is sorted by it
+            if (n > 0)
+                flush();
+            block_species = pair.constants;
+        }
         for (int k = 0; k < 3; ++k) {
             block.separation[k][n] = d[k];
             block.velocity_difference[k][n] = s.velocity[a][k] - s.velocity[b][k];
@@ -635,15 +648,14 @@ void DemSystem::hertzMindlinPairsInTypedBlocks(Real& largest_ratio) {
             block.shear[k][n] = shear_[p][k];
         }
         block.distance_squared[n] = distance_squared;
-        typed.pair_of[n] = p;
+        pair_of[n] = p;
         if (!active_[p]) [[unlikely]]
             setActive(p, true);
-        if (++typed.count == ContactBlock::capacity)
-            flush(pair.constants);
+        if (++n == ContactBlock::capacity)
+            flush();
     }
-    for (std::size_t t = 0; t < num_types; ++t)
-        if (typed_blocks_[t]->count > 0)
-            flush(t);
+    if (n > 0)
+        flush();
 }
 
 void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
@@ -692,12 +704,17 @@ void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
             }
             continue;
         }
-        Vec3 normal;
-        if (w == 0)
-            normal = rho > 0 ? Vec3(-x.x() / rho, -x.y() / rho, 0) : Vec3(1, 0, 0);
-        else
-            normal = w == 1 ? Vec3(0, 0, 1) : Vec3(0, 0, -1);
+        // The normal's division is the kernel's (normal_length): the same quotients, vectorized.
+        Vec3 unscaled_normal;
+        Real normal_length = 1;
+        if (w == 0) {
+            unscaled_normal = rho > 0 ? Vec3(-x.x(), -x.y(), 0) : Vec3(1, 0, 0);
+            normal_length = rho > 0 ? rho : 1;
+        } else {
+            unscaled_normal = w == 1 ? Vec3(0, 0, 1) : Vec3(0, 0, -1);
+        }
         if (slot < 0) {
+            const Vec3 normal = unscaled_normal / normal_length;
             const auto sp = static_cast<std::size_t>(s.species[i] - 1);
             slot = static_cast<std::int8_t>(s.insertHistory(i, -1 - w));
             wall_shear_[k] = Vec3::Zero();
@@ -712,10 +729,11 @@ void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
                 i, -1 - w);
         }
         for (int d = 0; d < 3; ++d) {
-            block.normal[d][n] = normal[d];
+            block.normal[d][n] = unscaled_normal[d];
             block.velocity[d][n] = s.velocity[i][d];
             block.omega[d][n] = s.omega[i][d];
         }
+        block.normal_length[n] = normal_length;
         block.overlap[n] = overlap;
         block.radius[n] = r;
         block.setLaw(n, wallConstants(i, static_cast<std::size_t>(w)), wall_shear_[k]);

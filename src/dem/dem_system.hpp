@@ -199,9 +199,10 @@ private:
     void pairsOneByOne(Real& largest_ratio);
     void hertzMindlinPairsInBlocks(Real& largest_ratio);
     void hertzMindlinPairsInOneBlock(Real& largest_ratio);
-    // Every particle of a species has its radius and mass: one block per species pair, whose
-    // constants and radii the kernel takes once instead of from 7 columns filled per contact.
-    void hertzMindlinPairsInTypedBlocks(Real& largest_ratio);
+    // Every particle of a species has its radius and mass: blocks of one species pair each (the
+    // list is sorted by it), whose constants and radii the kernel takes once instead of from 7
+    // columns filled per contact.
+    void hertzMindlinPairsBySpecies(Real& largest_ratio);
     // The walls' part of it, before the per-particle sums: each owned particle's force and
     // torque from its body forces and wall contacts, for the sums to add the pairs to.
     void hertzMindlinWallsInBlocks(Real& largest_ratio);
@@ -265,12 +266,6 @@ private:
     std::vector<Vec3> rolling_torque_; // per pair, on i; filled only with a rolling law
     std::vector<std::uint8_t> active_; // per pair: touching at the last force computation
     std::unique_ptr<ContactBlock> contact_block_ = std::make_unique<ContactBlock>();
-    struct TypedBlock {
-        ContactBlock block;
-        std::array<std::size_t, ContactBlock::capacity> pair_of;
-        std::size_t count = 0;
-    };
-    std::vector<std::unique_ptr<TypedBlock>> typed_blocks_; // per species pair (i's, j's)
     // Per owned particle, CSR: its pairs' entries, the live ones (the pairs touching at the last
     // force computation) first, up to live_end_, in ascending partner id, the others after.
     std::vector<std::size_t> accumulation_start_;

@@ -142,7 +142,8 @@ TUBEBED_VECTOR_CLONES
 void hertzMindlinWallBlock(WallContactBlock& b, std::size_t count, Real dt) {
     for (std::size_t p = 0; p < count; ++p) {
         // Kinematics, as the wall loop forms them.
-        const Real n[3] = {b.normal[0][p], b.normal[1][p], b.normal[2][p]};
+        const Real n[3] = {b.normal[0][p] / b.normal_length[p], b.normal[1][p] / b.normal_length[p],
+                           b.normal[2][p] / b.normal_length[p]};
         const Real overlap = b.overlap[p];
         const Real arm = b.radius[p] - 0.5 * overlap;
         const Real o[3] = {b.omega[0][p], b.omega[1][p], b.omega[2][p]};

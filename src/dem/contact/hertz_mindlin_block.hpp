@@ -57,8 +57,12 @@ struct ContactBlock : LawColumns {
 // Contacts of particles with a wall: the same law, with the wall loop's kinematics.
 struct WallContactBlock : LawColumns {
     // Inputs, per contact.
-    Real normal[3][capacity]; // unit, from the wall towards the particle
-    Real overlap[capacity];   // m
+    // The unit normal from the wall towards the particle is normal / normal_length, divided here
+    // (vectorized) rather than in the wall loop: (−x, −y, 0) over ρ for the tube, (0, 0, ±1)
+    // over 1 for the bottom and top.
+    Real normal[3][capacity];
+    Real normal_length[capacity];
+    Real overlap[capacity]; // m
     Real radius[capacity];
     Real velocity[3][capacity];
     Real omega[3][capacity];

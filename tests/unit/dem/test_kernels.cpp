@@ -277,11 +277,21 @@ TEST(DemKernel, WallBlockKernelGivesEachContactTheScalarKernelsResultBitForBit) 
             c.omega = randomVec(10);
             c.shear = p % 5 == 0 ? Vec3::Zero() : randomVec(p % 5 == 1 ? 1e-5 : 1e-8);
             c.constants = HertzMindlin::constants(m, c.radius, 1e-4);
+            // The tube's normal as the wall loop gives it: (−x, −y, 0) and ρ, at a centre
+            // x = ρ (cos, sin) of the angle; the bottom's and top's over 1.
+            const Real rho = 0.0127 - c.radius + c.overlap;
+            const Vec3 unscaled =
+                p % 3 == 0 ? Vec3(-rho * std::cos(angle), -rho * std::sin(angle), 0) : c.normal;
+            const Real length =
+                p % 3 == 0 ? std::sqrt(unscaled.x() * unscaled.x() + unscaled.y() * unscaled.y())
+                           : 1;
+            c.normal = unscaled / length;
             for (int k = 0; k < 3; ++k) {
-                block.normal[k][q] = c.normal[k];
+                block.normal[k][q] = unscaled[k];
                 block.velocity[k][q] = c.velocity[k];
                 block.omega[k][q] = c.omega[k];
             }
+            block.normal_length[q] = length;
             block.overlap[q] = c.overlap;
             block.radius[q] = c.radius;
             block.setLaw(q, c.constants, c.shear);
