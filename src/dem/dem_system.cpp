@@ -610,9 +610,11 @@ void DemSystem::hertzMindlinPairsBySpecies(Real& largest_ratio) {
     std::size_t n = 0;
     std::uint32_t block_species = 0; // the species pair of the block's contacts
     const auto flush = [&] {
-        hertzMindlinBlock(block, n, settings_.time_step, pair_constants_[block_species],
-                          settings_.species[block_species / num_species_].radius(),
-                          settings_.species[block_species % num_species_].radius());
+        const Real radius_a = settings_.species[block_species / num_species_].radius();
+        const Real radius_b = settings_.species[block_species % num_species_].radius();
+        hertzMindlinBlock(block, n, settings_.time_step, pair_constants_[block_species], radius_a,
+                          radius_b);
+        Real largest_overlap = 0;
         for (std::size_t q = 0; q < n; ++q) {
             const std::size_t p = pair_of[q];
             PairResult& out = results_[p];
@@ -620,8 +622,9 @@ void DemSystem::hertzMindlinPairsBySpecies(Real& largest_ratio) {
             out.lever = Vec3(block.lever[0][q], block.lever[1][q], block.lever[2][q]);
             out.overlap = block.overlap[q];
             shear_[p] = block.shearOf(q);
-            largest_ratio = std::max(largest_ratio, block.overlap_ratio[q]);
+            largest_overlap = std::max(largest_overlap, block.overlap[q]);
         }
+        largest_ratio = std::max(largest_ratio, largest_overlap / std::min(radius_a, radius_b));
         n = 0;
     };
     for (std::size_t p = 0; p < pairs_.size(); ++p) {
@@ -684,6 +687,7 @@ void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
         }
         n = 0;
     };
+    largest_wall_overlap_.assign(num_species_, 0);
     for (const std::uint32_t candidate : wall_candidates_) {
         const std::size_t k = candidate;
         const std::size_t i = k / 3;
@@ -738,12 +742,21 @@ void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
         block.radius[n] = r;
         block.setLaw(n, wallConstants(i, static_cast<std::size_t>(w)), wall_shear_[k]);
         contact_of[n] = k;
-        largest_ratio = std::max(largest_ratio, overlap / r);
+        if (uniform_species_) { // a division for each species, below
+            Real& largest = largest_wall_overlap_[static_cast<std::size_t>(s.species[i] - 1)];
+            largest = std::max(largest, overlap);
+        } else {
+            largest_ratio = std::max(largest_ratio, overlap / r);
+        }
         if (++n == WallContactBlock::capacity)
             flush();
     }
     if (n > 0)
         flush();
+    if (uniform_species_) // the largest ratio is the largest overlap's over the radius
+        for (std::size_t sp = 0; sp < num_species_; ++sp)
+            largest_ratio =
+                std::max(largest_ratio, largest_wall_overlap_[sp] / settings_.species[sp].radius());
 }
 
 void DemSystem::listWallCandidates() {

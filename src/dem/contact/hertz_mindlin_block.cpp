@@ -86,7 +86,7 @@ template <typename Constants>
 }
 
 // The pair block's loop; the radii are the entries' own or one pair for the whole block.
-template <typename Constants, typename Radii>
+template <bool with_ratio, typename Constants, typename Radii>
 [[gnu::always_inline]] inline void pairBlock(ContactBlock& b, const Constants& constants,
                                              const Radii& radii, std::size_t count, Real dt) {
     for (std::size_t p = 0; p < count; ++p) {
@@ -111,7 +111,8 @@ template <typename Constants, typename Radii>
         b.lever[1][p] = n[2] * tangential.force[0] - n[0] * tangential.force[2];
         b.lever[2][p] = n[0] * tangential.force[1] - n[1] * tangential.force[0];
         b.overlap[p] = overlap;
-        b.overlap_ratio[p] = overlap / std::min(radius_a, radius_b);
+        if constexpr (with_ratio)
+            b.overlap_ratio[p] = overlap / std::min(radius_a, radius_b);
     }
 }
 
@@ -124,7 +125,7 @@ void hertzMindlinBlock(ContactBlock& b, std::size_t count, Real dt) {
         Real a(std::size_t p) const { return block.radius_a[p]; }
         Real b(std::size_t p) const { return block.radius_b[p]; }
     };
-    pairBlock(b, ColumnConstants{b}, Radii{b}, count, dt);
+    pairBlock<true>(b, ColumnConstants{b}, Radii{b}, count, dt);
 }
 
 TUBEBED_VECTOR_CLONES
@@ -135,7 +136,7 @@ void hertzMindlinBlock(ContactBlock& b, std::size_t count, Real dt, const PairCo
         Real a(std::size_t) const { return radius_a; }
         Real b(std::size_t) const { return radius_b; }
     };
-    pairBlock(b, SharedConstants{constants}, Radii{radius_a, radius_b}, count, dt);
+    pairBlock<false>(b, SharedConstants{constants}, Radii{radius_a, radius_b}, count, dt);
 }
 
 TUBEBED_VECTOR_CLONES

@@ -74,7 +74,9 @@ struct WallContactBlock : LawColumns {
 // The first `count` entries of the block (count ≤ capacity); dt: the DEM step (s).
 void hertzMindlinBlock(ContactBlock& block, std::size_t count, Real dt);
 // The same where every entry has one pair of species of uniform radius: the constants and radii
-// are given once, and the block's columns for them are not read.
+// are given once, and the block's columns for them are not read. overlap_ratio is not written:
+// the largest δ over min(r_a, r_b) is the largest overlap's, one division for the block (a
+// correctly rounded quotient grows with its numerator).
 void hertzMindlinBlock(ContactBlock& block, std::size_t count, Real dt,
                        const PairConstants& constants, Real radius_a, Real radius_b);
 void hertzMindlinWallBlock(WallContactBlock& block, std::size_t count, Real dt);

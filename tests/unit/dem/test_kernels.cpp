@@ -180,7 +180,8 @@ TEST(DemKernel, BlockKernelGivesEachPairTheScalarKernelsResultBitForBit) {
         block.radius_b[q] = c.radius_b;
         block.setLaw(q, c.constants, c.shear);
     };
-    const auto expectScalarResult = [&](std::size_t q, const Case& c, std::size_t p) {
+    const auto expectScalarResult = [&](std::size_t q, const Case& c, std::size_t p,
+                                        bool with_ratio) {
         // The pair loop's scalar path (DemSystem::computeForcesWith before the blocks).
         const Real distance = std::sqrt(c.separation.squaredNorm());
         const Vec3 normal = c.separation * (1 / distance);
@@ -203,7 +204,9 @@ TEST(DemKernel, BlockKernelGivesEachPairTheScalarKernelsResultBitForBit) {
             EXPECT_EQ(block.shear[d][q], shear[d]) << "pair " << p << ", axis " << d;
         }
         EXPECT_EQ(block.overlap[q], overlap);
-        EXPECT_EQ(block.overlap_ratio[q], overlap / std::min(c.radius_a, c.radius_b));
+        if (with_ratio) {
+            EXPECT_EQ(block.overlap_ratio[q], overlap / std::min(c.radius_a, c.radius_b));
+        }
     };
     // Each pair its own constants and radii, from the block's columns.
     for (std::size_t first = 0; first < count; first += dem::ContactBlock::capacity) {
@@ -212,7 +215,7 @@ TEST(DemKernel, BlockKernelGivesEachPairTheScalarKernelsResultBitForBit) {
             fill(q, cases[first + q]);
         dem::hertzMindlinBlock(block, n, dt);
         for (std::size_t q = 0; q < n; ++q)
-            expectScalarResult(q, cases[first + q], first + q);
+            expectScalarResult(q, cases[first + q], first + q, true);
     }
     // One pair of species a block, the constants and radii given once (the pair loop's path when
     // every particle has its species' radius and mass): the cases of each pair of radii in turn,
@@ -234,7 +237,7 @@ TEST(DemKernel, BlockKernelGivesEachPairTheScalarKernelsResultBitForBit) {
             }
             dem::hertzMindlinBlock(block, n, dt, constants, radius_a, radius_b);
             for (std::size_t q = 0; q < n; ++q)
-                expectScalarResult(q, cases[of_this_pair[q]], of_this_pair[q]);
+                expectScalarResult(q, cases[of_this_pair[q]], of_this_pair[q], false);
             ++shared_blocks;
         }
     EXPECT_EQ(shared_blocks, 4);
