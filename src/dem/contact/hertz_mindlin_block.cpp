@@ -1,5 +1,6 @@
 // The block form of HertzMindlin::force (hertz_mindlin_block.hpp). Built with
-// -fno-math-errno (a square root needs no library call to set errno, so the loop vectorizes)
+// -fno-math-errno (a square root needs no library call to set errno, so the loop vectorizes),
+// -fno-trapping-math (below AVX-512 the selects evaluate both sides)
 // and -ffp-contract=off (no fused multiply-adds, which would round differently from the
 // scalar kernel); one clone per vector width, picked for the running CPU at load time.
 #include "dem/contact/hertz_mindlin_block.hpp"
