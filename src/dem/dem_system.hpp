@@ -258,7 +258,8 @@ private:
     std::vector<GlobalId> unresolved_impact_ids_; // its particles (one, at a wall)
 
     particles::VerletList verlet_;
-    std::vector<Pair> pairs_; // those touching at the last rebuild first (rebuildNeighbours)
+    // Those touching at the last rebuild first, each group by species pair (rebuildNeighbours).
+    std::vector<Pair> pairs_;
     // δ_t of each pair's live contact (the store's copy: storeHistory), apart from the pairs so
     // that the many candidates apart are read at 16 bytes each.
     std::vector<Vec3> shear_;
