@@ -210,6 +210,40 @@ TEST(DemPartition, DensePackFirst1000StepsAreIdenticalOnAnyPartition) {
     }
 }
 
+// The pair and wall loops take a path of their own when every particle has its species' radius
+// and mass (blocks of one species pair, the constants given once): one particle of another
+// radius, far above the bed, sends the same bed down the path with per-contact constants.
+// Tolerance: none, both paths must give the bed the same trajectories to the bit (each rank runs
+// this alone).
+TEST(DemPartition, PerSpeciesBlocksGiveTheTrajectoriesOfPerContactConstants) {
+    const particles::ParticleStore& settled = settledAlone();
+    dem::DemSettings real = pourSettings(1.0, 1);
+    real.time_step = 1e-6;
+    real.accept_long_time_step = true;
+    const auto run = [&](particles::ParticleStore store) {
+        dem::DemSystem dem(real, walls, store);
+        dem.initialize();
+        for (int n = 0; n < 1000; ++n)
+            dem.step();
+        return stateOf(store);
+    };
+    const State per_species = run(settled);
+
+    particles::ParticleStore with_odd_one = settled;
+    GlobalId last_id = 0;
+    for (std::size_t i = 0; i < settled.numOwned(); ++i)
+        last_id = std::max(last_id, settled.id[i]);
+    particles::NewParticle odd =
+        testing::particleOf(real, 1, last_id + 1, Vec3(0, 0, 0.3), Vec3::Zero());
+    odd.radius *= 1 + 1e-6;
+    with_odd_one.addOwned(odd);
+    State per_contact = run(with_odd_one);
+    ASSERT_EQ(per_contact.particles.erase(last_id + 1), 1U);
+
+    ASSERT_GT(countDifferent(stateOf(settled), per_species), 0) << "the pack must move";
+    EXPECT_EQ(countDifferent(per_species, per_contact), 0);
+}
+
 TEST(DemPartition, WholePourSettlesIdenticallyOnAnyPartition) {
     Communicator comm;
     const auto s = pourSettings(softening, 1);
