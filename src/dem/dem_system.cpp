@@ -549,71 +549,28 @@ void DemSystem::pairsOneByOne(Real& largest_ratio) {
 
 void DemSystem::hertzMindlinPairsInBlocks(Real& largest_ratio) {
     if (uniform_species_)
-        hertzMindlinPairsBySpecies(largest_ratio);
+        hertzMindlinPairsInBlocksWith<true>(largest_ratio);
     else
-        hertzMindlinPairsInOneBlock(largest_ratio);
+        hertzMindlinPairsInBlocksWith<false>(largest_ratio);
 }
 
-void DemSystem::hertzMindlinPairsInOneBlock(Real& largest_ratio) {
+template <bool by_species>
+void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio) {
     auto& s = store_;
     ContactBlock& block = *contact_block_;
     std::array<std::size_t, ContactBlock::capacity> pair_of;
     std::size_t n = 0;
+    std::uint32_t block_species = 0; // by species: the species pair of the block's contacts
     const auto flush = [&] {
-        hertzMindlinBlock(block, n, settings_.time_step);
-        for (std::size_t q = 0; q < n; ++q) {
-            const std::size_t p = pair_of[q];
-            PairResult& out = results_[p];
-            out.force = block.forceOf(q);
-            out.lever = Vec3(block.lever[0][q], block.lever[1][q], block.lever[2][q]);
-            out.overlap = block.overlap[q];
-            shear_[p] = block.shearOf(q);
-            largest_ratio = std::max(largest_ratio, block.overlap_ratio[q]);
+        Real radius_a = 0, radius_b = 0;
+        if constexpr (by_species) {
+            radius_a = settings_.species[block_species / num_species_].radius();
+            radius_b = settings_.species[block_species % num_species_].radius();
+            hertzMindlinBlock(block, n, settings_.time_step, pair_constants_[block_species],
+                              radius_a, radius_b);
+        } else {
+            hertzMindlinBlock(block, n, settings_.time_step);
         }
-        n = 0;
-    };
-    for (std::size_t p = 0; p < pairs_.size(); ++p) {
-        Pair& pair = pairs_[p];
-        const auto a = static_cast<std::size_t>(pair.i);
-        const auto b = static_cast<std::size_t>(pair.j);
-        const Vec3 d = s.position[a] - s.position[b];
-        const Real touch = s.radius[a] + s.radius[b];
-        const Real distance_squared = d.squaredNorm();
-        if (!stillTouching(p, distance_squared, touch))
-            continue;
-        if (pair.slot_i < 0 && pair.slot_j < 0)
-            startPairContact(p, a, b, pairKinematics(a, b, d, distance_squared, touch), touch);
-        for (int k = 0; k < 3; ++k) {
-            block.separation[k][n] = d[k];
-            block.velocity_difference[k][n] = s.velocity[a][k] - s.velocity[b][k];
-            block.omega_a[k][n] = s.omega[a][k];
-            block.omega_b[k][n] = s.omega[b][k];
-        }
-        block.distance_squared[n] = distance_squared;
-        block.radius_a[n] = s.radius[a];
-        block.radius_b[n] = s.radius[b];
-        block.setLaw(n, pair_constants_[pair.constants], shear_[p]);
-        pair_of[n] = p;
-        if (!active_[p]) [[unlikely]]
-            setActive(p, true);
-        if (++n == ContactBlock::capacity)
-            flush();
-    }
-    if (n > 0)
-        flush();
-}
-
-void DemSystem::hertzMindlinPairsBySpecies(Real& largest_ratio) {
-    auto& s = store_;
-    ContactBlock& block = *contact_block_;
-    std::array<std::size_t, ContactBlock::capacity> pair_of;
-    std::size_t n = 0;
-    std::uint32_t block_species = 0; // the species pair of the block's contacts
-    const auto flush = [&] {
-        const Real radius_a = settings_.species[block_species / num_species_].radius();
-        const Real radius_b = settings_.species[block_species % num_species_].radius();
-        hertzMindlinBlock(block, n, settings_.time_step, pair_constants_[block_species], radius_a,
-                          radius_b);
         Real largest_overlap = 0;
         for (std::size_t q = 0; q < n; ++q) {
             const std::size_t p = pair_of[q];
@@ -622,9 +579,13 @@ void DemSystem::hertzMindlinPairsBySpecies(Real& largest_ratio) {
             out.lever = Vec3(block.lever[0][q], block.lever[1][q], block.lever[2][q]);
             out.overlap = block.overlap[q];
             shear_[p] = block.shearOf(q);
-            largest_overlap = std::max(largest_overlap, block.overlap[q]);
+            if constexpr (by_species)
+                largest_overlap = std::max(largest_overlap, block.overlap[q]);
+            else
+                largest_ratio = std::max(largest_ratio, block.overlap_ratio[q]);
         }
-        largest_ratio = std::max(largest_ratio, largest_overlap / std::min(radius_a, radius_b));
+        if constexpr (by_species)
+            largest_ratio = std::max(largest_ratio, largest_overlap / std::min(radius_a, radius_b));
         n = 0;
     };
     for (std::size_t p = 0; p < pairs_.size(); ++p) {
@@ -638,11 +599,12 @@ void DemSystem::hertzMindlinPairsBySpecies(Real& largest_ratio) {
             continue;
         if (pair.slot_i < 0 && pair.slot_j < 0)
             startPairContact(p, a, b, pairKinematics(a, b, d, distance_squared, touch), touch);
-        if (pair.constants != block_species) [[unlikely]] { // the list is sorted by it
-            if (n > 0)
-                flush();
-            block_species = pair.constants;
-        }
+        if constexpr (by_species)
+            if (pair.constants != block_species) [[unlikely]] { // the list is sorted by it
+                if (n > 0)
+                    flush();
+                block_species = pair.constants;
+            }
         for (int k = 0; k < 3; ++k) {
             block.separation[k][n] = d[k];
             block.velocity_difference[k][n] = s.velocity[a][k] - s.velocity[b][k];
@@ -651,6 +613,11 @@ void DemSystem::hertzMindlinPairsBySpecies(Real& largest_ratio) {
             block.shear[k][n] = shear_[p][k];
         }
         block.distance_squared[n] = distance_squared;
+        if constexpr (!by_species) {
+            block.radius_a[n] = s.radius[a];
+            block.radius_b[n] = s.radius[b];
+            block.setConstants(n, pair_constants_[pair.constants]);
+        }
         pair_of[n] = p;
         if (!active_[p]) [[unlikely]]
             setActive(p, true);

@@ -198,11 +198,11 @@ private:
     template <typename Contact, typename Rolling>
     void pairsOneByOne(Real& largest_ratio);
     void hertzMindlinPairsInBlocks(Real& largest_ratio);
-    void hertzMindlinPairsInOneBlock(Real& largest_ratio);
-    // Every particle of a species has its radius and mass: blocks of one species pair each (the
-    // list is sorted by it), whose constants and radii the kernel takes once instead of from 7
-    // columns filled per contact.
-    void hertzMindlinPairsBySpecies(Real& largest_ratio);
+    // by_species: every particle has its species' radius and mass, and the blocks hold one
+    // species pair each (the list is sorted by it), whose constants and radii the kernel takes
+    // once instead of from 7 columns filled per contact.
+    template <bool by_species>
+    void hertzMindlinPairsInBlocksWith(Real& largest_ratio);
     // The walls' part of it, before the per-particle sums: each owned particle's force and
     // torque from its body forces and wall contacts, for the sums to add the pairs to.
     void hertzMindlinWallsInBlocks(Real& largest_ratio);

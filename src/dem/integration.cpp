@@ -3,18 +3,13 @@
 // must not depend on the CPU the loader finds.
 #include "dem/integration.hpp"
 
+#include "core/vector_clones.hpp"
+
 #include <algorithm>
 #include <bit>
 #include <cstdint>
 
 namespace tubebed::dem {
-
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define TUBEBED_VECTOR_CLONES                                                                      \
-    __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define TUBEBED_VECTOR_CLONES
-#endif
 
 namespace {
 

@@ -5,17 +5,12 @@
 // scalar kernel); one clone per vector width, picked for the running CPU at load time.
 #include "dem/contact/hertz_mindlin_block.hpp"
 
+#include "core/vector_clones.hpp"
+
 #include <algorithm>
 #include <cmath>
 
 namespace tubebed::dem {
-
-#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
-#define TUBEBED_VECTOR_CLONES                                                                      \
-    __attribute__((target_clones("arch=x86-64-v4", "arch=x86-64-v3", "default")))
-#else
-#define TUBEBED_VECTOR_CLONES
-#endif
 
 namespace {
 

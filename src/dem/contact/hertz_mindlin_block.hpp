@@ -26,12 +26,15 @@ struct LawColumns {
     Real shear[3][capacity]; // δ_t, updated in place
     Real force[3][capacity]; // output: on the particle (a), normal + tangential
 
-    void setLaw(std::size_t q, const PairConstants& c, const Vec3& shear_displacement) {
+    void setConstants(std::size_t q, const PairConstants& c) {
         stiffness_n[q] = c.stiffness_n;
         stiffness_t[q] = c.stiffness_t;
         damping_n[q] = c.damping_n;
         damping_t[q] = c.damping_t;
         friction[q] = c.friction;
+    }
+    void setLaw(std::size_t q, const PairConstants& c, const Vec3& shear_displacement) {
+        setConstants(q, c);
         for (int k = 0; k < 3; ++k)
             shear[k][q] = shear_displacement[k];
     }
