@@ -726,21 +726,23 @@ void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
                 std::max(largest_ratio, largest_wall_overlap_[sp] / settings_.species[sp].radius());
 }
 
+std::array<Real, 3> DemSystem::wallOverlaps(std::size_t i) const {
+    const Vec3& x = store_.position[i];
+    const Real r = store_.radius[i];
+    return {r - (walls_.radius - std::sqrt(x.x() * x.x() + x.y() * x.y())),
+            r - (x.z() - walls_.bottom), r - (walls_.top - x.z())};
+}
+
 void DemSystem::listWallCandidates() {
     // A wall within the skin now: the particle moves less than half the skin before the next
     // rebuild, so no other wall contact can start. The particles touching a wall now first, as
     // the pair list's touching pairs (the loop's test of touching goes one way for most of each
     // group; over the particles in turn it went at random), each particle's walls in order.
-    const auto& s = store_;
     const Real skin = settings_.skin;
     wall_candidates_.clear();
     std::vector<std::uint32_t> apart;
-    for (std::size_t i = 0; i < s.numOwned(); ++i) {
-        const Vec3& x = s.position[i];
-        const Real r = s.radius[i];
-        const Real rho = std::sqrt(x.x() * x.x() + x.y() * x.y());
-        const Real wall_overlaps[3] = {r - (walls_.radius - rho), r - (x.z() - walls_.bottom),
-                                       r - (walls_.top - x.z())};
+    for (std::size_t i = 0; i < store_.numOwned(); ++i) {
+        const std::array<Real, 3> wall_overlaps = wallOverlaps(i);
         const bool touching = wall_overlaps[0] > 0 || wall_overlaps[1] > 0 || wall_overlaps[2] > 0;
         for (std::size_t w = 0; w < 3; ++w)
             if (wall_overlaps[w] > -skin)
@@ -990,11 +992,8 @@ void DemSystem::reportOverlap() const {
         }
     }
     for (std::size_t i = 0; i < s.numOwned() && reported < 10; ++i) {
-        const Vec3& x = s.position[i];
         const Real r = s.radius[i];
-        const Real wall_overlaps[3] = {
-            r - (walls_.radius - std::sqrt(x.x() * x.x() + x.y() * x.y())),
-            r - (x.z() - walls_.bottom), r - (walls_.top - x.z())};
+        const std::array<Real, 3> wall_overlaps = wallOverlaps(i);
         const char* names[3] = {"tube wall", "bottom wall", "top wall"};
         for (int w = 0; w < 3; ++w)
             if (wall_overlaps[w] / r > limit) {
@@ -1030,15 +1029,10 @@ Real DemSystem::contactEnergy() const {
         e += share * HertzMindlin::normalEnergy(overlap, pair_constants_[pair.constants]);
     }
     for (std::size_t i = 0; i < num_owned; ++i) {
-        const Vec3& x = s.position[i];
-        const Real r = s.radius[i];
-        const Real wall_overlaps[3] = {
-            r - (walls_.radius - std::sqrt(x.x() * x.x() + x.y() * x.y())),
-            r - (x.z() - walls_.bottom), r - (walls_.top - x.z())};
-        for (int w = 0; w < 3; ++w)
+        const std::array<Real, 3> wall_overlaps = wallOverlaps(i);
+        for (std::size_t w = 0; w < 3; ++w)
             if (wall_overlaps[w] > 0)
-                e += HertzMindlin::normalEnergy(wall_overlaps[w],
-                                                wallConstants(i, static_cast<std::size_t>(w)));
+                e += HertzMindlin::normalEnergy(wall_overlaps[w], wallConstants(i, w));
     }
     return e;
 }

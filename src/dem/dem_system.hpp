@@ -207,6 +207,8 @@ private:
     // torque from its body forces and wall contacts, for the sums to add the pairs to.
     void hertzMindlinWallsInBlocks(Real& largest_ratio);
     void listWallCandidates(); // at a rebuild: wall_candidates_
+    // δ of owned particle i with the tube, the bottom and the top (negative: the gap).
+    std::array<Real, 3> wallOverlaps(std::size_t i) const;
     PairKinematics pairKinematics(std::size_t a, std::size_t b, const Vec3& separation,
                                   Real distance_squared, Real touch) const;
     // Whether candidate p touches (δ > 0); if not, ends its contact and marks it inactive.
