@@ -25,7 +25,11 @@ ranks (tests/app/CMakeLists.txt). Usage: check_partition.py REFERENCE_DIR OTHER_
   changes, and with it the order of the sums over particles (round-off, like a partition).
 - The whole run (monitor.csv, last 0.1 s): the mean z_top and z_int agree within 2 % (the
   issue's bound): by then the DEM's chaos has amplified those differences into a different
-  but statistically equal bed.
+  but statistically equal bed. Not for the run with the measured load balance: it moves its
+  cuts after wall-clock timings, 7 to 12 times in the run, so its late bed is a new draw each
+  time (eight runs: z_int −2.08 % to +0.88 %, z_top −0.06 % to 0.00 %). It would fail the
+  bound now and then whatever the code. Its heights are printed, and what it tests, a rebuild
+  that keeps the state, is the 60-step check above.
 """
 import sys
 
@@ -81,8 +85,9 @@ def main(reference, others):
         for key, value in ref_heights.items():
             mine = monitor[key][late].mean()
             print(f"{other}: mean {key} over the last 0.1 s {mine:.5f} m, reference "
-                  f"{value:.5f} m ({100 * (mine / value - 1):+.2f} %)")
-            if not abs(mine / value - 1) < 0.02:
+                  f"{value:.5f} m ({100 * (mine / value - 1):+.2f} %)"
+                  + (" (not checked: cuts after wall-clock timings)" if balanced else ""))
+            if not balanced and not abs(mine / value - 1) < 0.02:
                 failures.append(f"{other}: {key} differs by more than 2 %")
     for failure in failures:
         print("FAIL:", failure)
