@@ -289,12 +289,12 @@ private:
                    : wall_constants_[3 * particle + wall];
     }
     std::vector<std::int8_t> wall_slot_; // history slots of the 3 wall contacts, −1 none
+    std::vector<Vec3> wall_shear_;       // their δ_t (the store's copy: storeHistory)
+    std::vector<Real> wall_force_;       // |F| of the 3 wall contacts per owned particle
     // 3 × particle + wall of the wall contacts possible before the next rebuild (those of
     // particles touching a wall at the rebuild first), for hertzMindlinWallsInBlocks.
     std::vector<std::uint32_t> wall_candidates_;
     std::vector<Real> largest_wall_overlap_; // per species, in the wall pass
-    std::vector<Vec3> wall_shear_;           // their δ_t (the store's copy: storeHistory)
-    std::vector<Real> wall_force_;           // |F| of the 3 wall contacts per owned particle
     std::unique_ptr<WallContactBlock> wall_block_ = std::make_unique<WallContactBlock>();
     mutable bool history_stored_ = true;              // the store's history is the pair list's
     std::vector<std::array<GlobalId, 2>> kept_pairs_; // keepContacts()
