@@ -630,23 +630,43 @@ void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio) {
 
 void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
     auto& s = store_;
-    const std::size_t num_owned = s.numOwned();
-    WallContactBlock& block = *wall_block_;
-    std::array<std::size_t, WallContactBlock::capacity> contact_of; // 3 × particle + wall
-    std::size_t n = 0;
     // Each particle's force and torque start here, with the body forces, and take its wall
-    // contacts in the order tube, bottom, top (its candidates are listed, and the contacts
-    // flushed, in that order).
-    for (std::size_t i = 0; i < num_owned; ++i) {
+    // contacts in the order tube, bottom, top: one wall after the other.
+    for (std::size_t i = 0; i < s.numOwned(); ++i) {
         const auto sp = static_cast<std::size_t>(s.species[i] - 1);
         s.force[i] = s.mass[i] * species_gravity_[sp] - species_drag_[sp] * s.velocity[i];
         s.torque[i] = Vec3::Zero();
     }
+    largest_wall_overlap_.assign(num_species_, 0);
+    hertzMindlinWallInBlocks<0>(largest_ratio);
+    hertzMindlinWallInBlocks<1>(largest_ratio);
+    hertzMindlinWallInBlocks<2>(largest_ratio);
+    if (uniform_species_) // the largest ratio is the largest overlap's over the radius
+        for (std::size_t sp = 0; sp < num_species_; ++sp)
+            largest_ratio =
+                std::max(largest_ratio, largest_wall_overlap_[sp] / settings_.species[sp].radius());
+}
+
+template <int wall>
+void DemSystem::hertzMindlinWallInBlocks(Real& largest_ratio) {
+    auto& s = store_;
+    WallContactBlock& block = *wall_block_;
+    std::array<std::size_t, WallContactBlock::capacity> particle_of;
+    std::size_t n = 0;
+    // When every particle has its species' radius and mass, a block holds one species (the
+    // candidates are listed by it), whose constants and radius the kernel takes once.
+    const bool by_species = uniform_species_;
+    std::size_t block_species = 0;
     const auto flush = [&] {
-        hertzMindlinWallBlock(block, n, settings_.time_step);
+        if (by_species)
+            hertzMindlinWallBlock(block, n, settings_.time_step,
+                                  wall_constants_[wall * num_species_ + block_species],
+                                  settings_.species[block_species].radius());
+        else
+            hertzMindlinWallBlock(block, n, settings_.time_step);
         for (std::size_t q = 0; q < n; ++q) {
-            const std::size_t k = contact_of[q];
-            const std::size_t i = k / 3;
+            const std::size_t i = particle_of[q];
+            const std::size_t k = 3 * i + wall;
             wall_shear_[k] = block.shearOf(q);
             s.force[i] += block.forceOf(q);
             s.torque[i] += Vec3(block.torque[0][q], block.torque[1][q], block.torque[2][q]);
@@ -654,22 +674,25 @@ void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
         }
         n = 0;
     };
-    largest_wall_overlap_.assign(num_species_, 0);
-    for (const std::uint32_t candidate : wall_candidates_) {
-        const std::size_t k = candidate;
-        const std::size_t i = k / 3;
-        const int w = static_cast<int>(k % 3);
+    for (const std::uint32_t candidate : wall_candidates_[wall]) {
+        const std::size_t i = candidate;
+        const std::size_t k = 3 * i + wall;
         const Vec3& x = s.position[i];
         const Real r = s.radius[i];
-        const Real rho = w == 0 ? std::sqrt(x.x() * x.x() + x.y() * x.y()) : 0;
-        const Real overlap = w == 0   ? r - (walls_.radius - rho)
-                             : w == 1 ? r - (x.z() - walls_.bottom)
-                                      : r - (walls_.top - x.z());
+        Real rho = 0, overlap = 0;
+        if constexpr (wall == 0) {
+            rho = std::sqrt(x.x() * x.x() + x.y() * x.y());
+            overlap = r - (walls_.radius - rho);
+        } else if constexpr (wall == 1) {
+            overlap = r - (x.z() - walls_.bottom);
+        } else {
+            overlap = r - (walls_.top - x.z());
+        }
         std::int8_t& slot = wall_slot_[k];
         if (overlap <= 0) {
             wall_force_[k] = 0;
             if (slot >= 0) {
-                s.eraseHistory(i, -1 - w);
+                s.eraseHistory(i, -1 - wall);
                 slot = -1;
                 wall_shear_[k] = Vec3::Zero();
             }
@@ -678,41 +701,47 @@ void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
         // The normal's division is the kernel's (normal_length): the same quotients, vectorized.
         Vec3 unscaled_normal;
         Real normal_length = 1;
-        if (w == 0) {
+        if constexpr (wall == 0) {
             unscaled_normal = rho > 0 ? Vec3(-x.x(), -x.y(), 0) : Vec3(1, 0, 0);
             normal_length = rho > 0 ? rho : 1;
         } else {
-            unscaled_normal = w == 1 ? Vec3(0, 0, 1) : Vec3(0, 0, -1);
+            unscaled_normal = wall == 1 ? Vec3(0, 0, 1) : Vec3(0, 0, -1);
         }
+        const auto sp = static_cast<std::size_t>(s.species[i] - 1);
         if (slot < 0) {
             const Vec3 normal = unscaled_normal / normal_length;
-            const auto sp = static_cast<std::size_t>(s.species[i] - 1);
-            slot = static_cast<std::int8_t>(s.insertHistory(i, -1 - w));
+            slot = static_cast<std::int8_t>(s.insertHistory(i, -1 - wall));
             wall_shear_[k] = Vec3::Zero();
             ++statistics_.wall_contacts_started;
             const Real arm = r - 0.5 * overlap;
             const Vec3 relative_velocity = s.velocity[i] - arm * s.omega[i].cross(normal);
             const Real v_n = relative_velocity.dot(normal);
             statistics_.impact_energy += 0.5 * s.mass[i] * v_n * v_n;
-            checkImpact(
-                s.mass[i], r,
-                wall_table_[static_cast<std::size_t>(w) * num_species_ + sp].effective_youngs, v_n,
-                i, -1 - w);
+            checkImpact(s.mass[i], r,
+                        wall_table_[static_cast<std::size_t>(wall) * num_species_ + sp]
+                            .effective_youngs,
+                        v_n, i, -1 - wall);
+        }
+        if (by_species && sp != block_species) { // the candidates are listed by species
+            if (n > 0)
+                flush();
+            block_species = sp;
         }
         for (int d = 0; d < 3; ++d) {
             block.normal[d][n] = unscaled_normal[d];
             block.velocity[d][n] = s.velocity[i][d];
             block.omega[d][n] = s.omega[i][d];
+            block.shear[d][n] = wall_shear_[k][d];
         }
         block.normal_length[n] = normal_length;
         block.overlap[n] = overlap;
-        block.radius[n] = r;
-        block.setLaw(n, wallConstants(i, static_cast<std::size_t>(w)), wall_shear_[k]);
-        contact_of[n] = k;
-        if (uniform_species_) { // a division for each species, below
-            Real& largest = largest_wall_overlap_[static_cast<std::size_t>(s.species[i] - 1)];
+        particle_of[n] = i;
+        if (by_species) { // a division for each species, in hertzMindlinWallsInBlocks
+            Real& largest = largest_wall_overlap_[sp];
             largest = std::max(largest, overlap);
         } else {
+            block.radius[n] = r;
+            block.setConstants(n, wallConstants(i, static_cast<std::size_t>(wall)));
             largest_ratio = std::max(largest_ratio, overlap / r);
         }
         if (++n == WallContactBlock::capacity)
@@ -720,10 +749,6 @@ void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
     }
     if (n > 0)
         flush();
-    if (uniform_species_) // the largest ratio is the largest overlap's over the radius
-        for (std::size_t sp = 0; sp < num_species_; ++sp)
-            largest_ratio =
-                std::max(largest_ratio, largest_wall_overlap_[sp] / settings_.species[sp].radius());
 }
 
 std::array<Real, 3> DemSystem::wallOverlaps(std::size_t i) const {
@@ -735,21 +760,26 @@ std::array<Real, 3> DemSystem::wallOverlaps(std::size_t i) const {
 
 void DemSystem::listWallCandidates() {
     // A wall within the skin now: the particle moves less than half the skin before the next
-    // rebuild, so no other wall contact can start. The particles touching a wall now first, as
-    // the pair list's touching pairs (the loop's test of touching goes one way for most of each
-    // group; over the particles in turn it went at random), each particle's walls in order.
+    // rebuild, so no other wall contact can start. For each wall, the particles touching it now
+    // first, as the pair list's touching pairs (the loop's test of touching goes one way for most
+    // of each group; over the particles in turn it went at random), each group by species.
     const Real skin = settings_.skin;
-    wall_candidates_.clear();
-    std::vector<std::uint32_t> apart;
-    for (std::size_t i = 0; i < store_.numOwned(); ++i) {
-        const std::array<Real, 3> wall_overlaps = wallOverlaps(i);
-        const bool touching = wall_overlaps[0] > 0 || wall_overlaps[1] > 0 || wall_overlaps[2] > 0;
-        for (std::size_t w = 0; w < 3; ++w)
-            if (wall_overlaps[w] > -skin)
-                (touching ? wall_candidates_ : apart)
-                    .push_back(static_cast<std::uint32_t>(3 * i + w));
+    for (std::size_t w = 0; w < 3; ++w) {
+        std::vector<std::uint32_t>& candidates = wall_candidates_[w];
+        candidates.clear();
+        std::vector<std::uint32_t> apart;
+        for (std::size_t i = 0; i < store_.numOwned(); ++i) {
+            const Real overlap = wallOverlaps(i)[w];
+            if (overlap > -skin)
+                (overlap > 0 ? candidates : apart).push_back(static_cast<std::uint32_t>(i));
+        }
+        const auto by_species = [this](std::uint32_t a, std::uint32_t b) {
+            return store_.species[a] < store_.species[b];
+        };
+        std::stable_sort(candidates.begin(), candidates.end(), by_species);
+        std::stable_sort(apart.begin(), apart.end(), by_species);
+        candidates.insert(candidates.end(), apart.begin(), apart.end());
     }
-    wall_candidates_.insert(wall_candidates_.end(), apart.begin(), apart.end());
 }
 
 PairKinematics DemSystem::pairKinematics(std::size_t a, std::size_t b, const Vec3& d,

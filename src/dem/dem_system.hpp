@@ -206,6 +206,8 @@ private:
     // The walls' part of it, before the per-particle sums: each owned particle's force and
     // torque from its body forces and wall contacts, for the sums to add the pairs to.
     void hertzMindlinWallsInBlocks(Real& largest_ratio);
+    template <int wall> // 0 the tube, 1 the bottom, 2 the top
+    void hertzMindlinWallInBlocks(Real& largest_ratio);
     void listWallCandidates(); // at a rebuild: wall_candidates_
     // δ of owned particle i with the tube, the bottom and the top (negative: the gap).
     std::array<Real, 3> wallOverlaps(std::size_t i) const;
@@ -291,9 +293,10 @@ private:
     std::vector<std::int8_t> wall_slot_; // history slots of the 3 wall contacts, −1 none
     std::vector<Vec3> wall_shear_;       // their δ_t (the store's copy: storeHistory)
     std::vector<Real> wall_force_;       // |F| of the 3 wall contacts per owned particle
-    // 3 × particle + wall of the wall contacts possible before the next rebuild (those of
-    // particles touching a wall at the rebuild first), for hertzMindlinWallsInBlocks.
-    std::vector<std::uint32_t> wall_candidates_;
+    // Per wall (tube, bottom, top), the owned particles that may touch it before the next
+    // rebuild (those touching it at the rebuild first, each group by species), for
+    // hertzMindlinWallsInBlocks.
+    std::array<std::vector<std::uint32_t>, 3> wall_candidates_;
     std::vector<Real> largest_wall_overlap_; // per species, in the wall pass
     std::unique_ptr<WallContactBlock> wall_block_ = std::make_unique<WallContactBlock>();
     mutable bool history_stored_ = true;              // the store's history is the pair list's

@@ -135,19 +135,23 @@ void hertzMindlinBlock(ContactBlock& b, std::size_t count, Real dt, const PairCo
     pairBlock<false>(b, SharedConstants{constants}, Radii{radius_a, radius_b}, count, dt);
 }
 
-TUBEBED_VECTOR_CLONES
-void hertzMindlinWallBlock(WallContactBlock& b, std::size_t count, Real dt) {
+namespace {
+
+// The wall block's loop; the constants and radii are the entries' own or one set for the block.
+template <typename Constants, typename Radius>
+[[gnu::always_inline]] inline void wallBlock(WallContactBlock& b, const Constants& constants,
+                                             const Radius& radius, std::size_t count, Real dt) {
     for (std::size_t p = 0; p < count; ++p) {
         // Kinematics, as the wall loop forms them.
         const Real n[3] = {b.normal[0][p] / b.normal_length[p], b.normal[1][p] / b.normal_length[p],
                            b.normal[2][p] / b.normal_length[p]};
         const Real overlap = b.overlap[p];
-        const Real arm = b.radius[p] - 0.5 * overlap;
+        const Real arm = radius(p) - 0.5 * overlap;
         const Real o[3] = {b.omega[0][p], b.omega[1][p], b.omega[2][p]};
         const Real u[3] = {b.velocity[0][p] - arm * (o[1] * n[2] - o[2] * n[1]),
                            b.velocity[1][p] - arm * (o[2] * n[0] - o[0] * n[2]),
                            b.velocity[2][p] - arm * (o[0] * n[1] - o[1] * n[0])};
-        const Tangential tangential = law(b, ColumnConstants{b}, p, n, overlap, u, dt);
+        const Tangential tangential = law(b, constants, p, n, overlap, u, dt);
         // −arm n × F_t, and |F| = √(F·F) as Eigen's norm() takes it.
         b.torque[0][p] = -arm * (n[1] * tangential.force[2] - n[2] * tangential.force[1]);
         b.torque[1][p] = -arm * (n[2] * tangential.force[0] - n[0] * tangential.force[2]);
@@ -156,6 +160,21 @@ void hertzMindlinWallBlock(WallContactBlock& b, std::size_t count, Real dt) {
             std::sqrt((b.force[0][p] * b.force[0][p] + b.force[1][p] * b.force[1][p]) +
                       b.force[2][p] * b.force[2][p]);
     }
+}
+
+} // namespace
+
+TUBEBED_VECTOR_CLONES
+void hertzMindlinWallBlock(WallContactBlock& b, std::size_t count, Real dt) {
+    const auto radius = [&b](std::size_t p) { return b.radius[p]; };
+    wallBlock(b, ColumnConstants{b}, radius, count, dt);
+}
+
+TUBEBED_VECTOR_CLONES
+void hertzMindlinWallBlock(WallContactBlock& b, std::size_t count, Real dt,
+                           const PairConstants& constants, Real radius) {
+    const auto shared_radius = [radius](std::size_t) { return radius; };
+    wallBlock(b, SharedConstants{constants}, shared_radius, count, dt);
 }
 
 } // namespace tubebed::dem

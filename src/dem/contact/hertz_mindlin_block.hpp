@@ -83,5 +83,9 @@ void hertzMindlinBlock(ContactBlock& block, std::size_t count, Real dt);
 void hertzMindlinBlock(ContactBlock& block, std::size_t count, Real dt,
                        const PairConstants& constants, Real radius_a, Real radius_b);
 void hertzMindlinWallBlock(WallContactBlock& block, std::size_t count, Real dt);
+// The same where every entry has one species of uniform radius: its constants and radius are
+// given once, and the block's columns for them are not read.
+void hertzMindlinWallBlock(WallContactBlock& block, std::size_t count, Real dt,
+                           const PairConstants& constants, Real radius);
 
 } // namespace tubebed::dem
