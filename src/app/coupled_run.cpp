@@ -618,14 +618,7 @@ void CoupledLoop::demSubSteps() {
             ScopedTimer timer("dem.step");
             dem_->beginStep();
         }
-        bool rebuild = false;
-        if (schedule.checkDue()) {
-            const dem::MotionSinceRebuild local = dem_->motionSinceRebuild();
-            const Vec3 largest = comm_.max(Vec3(local.displacement, local.speed, 0));
-            rebuild = schedule.rebuildAfter({largest.x(), largest.y()}, dem_->settings().skin,
-                                            dem_->timeStep());
-        }
-        if (rebuild) {
+        if (demRebuildDue(schedule, *dem_, comm_)) {
             dem_->storeHistory();
             migrateToOwners(dem_owners);
             ScopedTimer timer("dem.ghosts");

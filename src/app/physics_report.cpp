@@ -97,11 +97,12 @@ double calibrateDem(const config::Case& c, const Domain& domain,
     dem.rebuildNeighbours();
     dem.initialize();
     double start = 0;
+    dem::RebuildSchedule schedule; // as the runs check
     for (int step = 0; step < warmup_steps + timed_dem_steps; ++step) {
         if (step == warmup_steps)
             start = wallSeconds();
         dem.beginStep();
-        if (comm.max(dem.needsRebuild() ? 1 : 0) != 0) {
+        if (demRebuildDue(schedule, dem, comm)) {
             dem.storeHistory();
             migrateToOwners(domain, comm, store);
             ghosts = parallel::GhostPlan::build(comm, store, regions, range);

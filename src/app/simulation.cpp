@@ -193,6 +193,15 @@ bool Simulation::run() {
 }
 
 // Hands every owned particle to the rank owning its cell; a particle outside the tube is a fault.
+bool demRebuildDue(dem::RebuildSchedule& schedule, const dem::DemSystem& dem,
+                   const parallel::Communicator& comm) {
+    if (!schedule.checkDue())
+        return false;
+    const dem::MotionSinceRebuild local = dem.motionSinceRebuild();
+    const Vec3 largest = comm.max(Vec3(local.displacement, local.speed, 0));
+    return schedule.rebuildAfter({largest.x(), largest.y()}, dem.settings().skin, dem.timeStep());
+}
+
 void migrateToOwners(const Domain& domain, const parallel::Communicator& comm,
                      particles::ParticleStore& store) {
     ScopedTimer timer("dem.migrate");
@@ -389,12 +398,13 @@ bool Simulation::runDem(const Domain& domain, const RunStart& run_start) {
     };
     const StopSignals stop_signals;
     ProgressReporter progress(dem.time(), t_end);
+    dem::RebuildSchedule schedule;
     for (std::int64_t step = first_step; step <= total_steps; ++step) {
         {
             ScopedTimer timer("dem.step");
             dem.beginStep();
         }
-        if (comm_.max(dem.needsRebuild() ? 1 : 0) != 0)
+        if (demRebuildDue(schedule, dem, comm_))
             rebuild();
         else {
             ScopedTimer timer("dem.ghosts");

@@ -9,6 +9,7 @@
 #include "app/domain.hpp"
 #include "config/case.hpp"
 #include "core/timer.hpp"
+#include "dem/dem_system.hpp"
 #include "dem/settings.hpp"
 #include "parallel/communicator.hpp"
 #include "particles/store.hpp"
@@ -34,6 +35,12 @@ config::Case withDemStepResolved(config::Case simulation_case, std::string* how 
 // Collective.
 void migrateToOwners(const Domain& domain, const parallel::Communicator& comm,
                      particles::ParticleStore& store);
+
+// The DEM's rebuild check for one sub-step, after beginStep(): whether any rank's particle may
+// cross half the skin, with an allreduce only when the schedule says a check is due (made
+// every sub-step, it cost more than the check). Collective when it communicates.
+bool demRebuildDue(dem::RebuildSchedule& schedule, const dem::DemSystem& dem,
+                   const parallel::Communicator& comm);
 
 // How often output falls due, in whole time steps (decided once, so the loop only compares
 // integers): a snapshot at step 0, every `every` steps and at the last step. An interval that

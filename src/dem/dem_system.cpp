@@ -717,10 +717,10 @@ void DemSystem::hertzMindlinWallInBlocks(Real& largest_ratio) {
             const Vec3 relative_velocity = s.velocity[i] - arm * s.omega[i].cross(normal);
             const Real v_n = relative_velocity.dot(normal);
             statistics_.impact_energy += 0.5 * s.mass[i] * v_n * v_n;
-            checkImpact(s.mass[i], r,
-                        wall_table_[static_cast<std::size_t>(wall) * num_species_ + sp]
-                            .effective_youngs,
-                        v_n, i, -1 - wall);
+            checkImpact(
+                s.mass[i], r,
+                wall_table_[static_cast<std::size_t>(wall) * num_species_ + sp].effective_youngs,
+                v_n, i, -1 - wall);
         }
         if (by_species && sp != block_species) { // the candidates are listed by species
             if (n > 0)
