@@ -276,6 +276,7 @@ void DemSystem::updatePairConstants() {
         uniform = s.radius[i] == species.radius() && s.mass[i] == species.mass();
     }
     pair_constants_.clear();
+    species_touch_.clear();
     if (uniform) {
         for (std::size_t a = 1; a <= num_species_; ++a)
             for (std::size_t b = 1; b <= num_species_; ++b) {
@@ -283,6 +284,8 @@ void DemSystem::updatePairConstants() {
                 const auto& sb = settings_.species[b - 1];
                 pair_constants_.push_back(
                     constantsOf(a, sa.radius(), sa.mass(), b, sb.radius(), sb.mass()));
+                const Real touch = sa.radius() + sb.radius();
+                species_touch_.push_back({touch, touch * touch});
             }
         for (Pair& pair : pairs_)
             pair.constants = static_cast<std::uint32_t>(
@@ -499,16 +502,20 @@ void DemSystem::computeForces() {
         contact_law_, rolling_law_);
 }
 
-// The candidate p apart (δ ≤ 0): its contact, if it had one, ends and it is inactive.
+// Candidate p touches (δ > 0), or markApart(p): its contact, if it had one, ends; it is inactive.
 inline bool DemSystem::stillTouching(std::size_t p, Real distance_squared, Real touch) {
     if (distance_squared < touch * touch)
         return true;
+    markApart(p);
+    return false;
+}
+
+inline void DemSystem::markApart(std::size_t p) {
     Pair& pair = pairs_[p];
     if (pair.slot_i >= 0 || pair.slot_j >= 0)
         endPairContact(p, static_cast<std::size_t>(pair.i), static_cast<std::size_t>(pair.j));
     if (active_[p])
         setActive(p, false);
-    return false;
 }
 
 template <typename Contact, typename Rolling>
@@ -593,10 +600,21 @@ void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio) {
         const auto a = static_cast<std::size_t>(pair.i);
         const auto b = static_cast<std::size_t>(pair.j);
         const Vec3 d = s.position[a] - s.position[b];
-        const Real touch = s.radius[a] + s.radius[b];
         const Real distance_squared = d.squaredNorm();
-        if (!stillTouching(p, distance_squared, touch))
-            continue;
+        // By species, r_a + r_b and its square are the species pair's: two loads, no arithmetic.
+        Real touch = 0;
+        if constexpr (by_species) {
+            const SpeciesTouch& species_touch = species_touch_[pair.constants];
+            if (!(distance_squared < species_touch.squared)) {
+                markApart(p);
+                continue;
+            }
+            touch = species_touch.distance;
+        } else {
+            touch = s.radius[a] + s.radius[b];
+            if (!stillTouching(p, distance_squared, touch))
+                continue;
+        }
         if (pair.slot_i < 0 && pair.slot_j < 0)
             startPairContact(p, a, b, pairKinematics(a, b, d, distance_squared, touch), touch);
         if constexpr (by_species)

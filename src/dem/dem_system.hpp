@@ -215,6 +215,13 @@ private:
                                   Real distance_squared, Real touch) const;
     // Whether candidate p touches (δ > 0); if not, ends its contact and marks it inactive.
     bool stillTouching(std::size_t p, Real distance_squared, Real touch);
+    void markApart(std::size_t p); // its second half
+    // r_a + r_b of a species pair, and its square (uniform species).
+    struct SpeciesTouch {
+        Real distance = 0;
+        Real squared = 0;
+    };
+    std::vector<SpeciesTouch> species_touch_;
     // A contact's end clears its history (the pair has one); its start opens one (in each owned
     // partner), counts it and checks that the step resolves its impact.
     void endPairContact(std::size_t p, std::size_t a, std::size_t b);
