@@ -328,9 +328,9 @@ void DemSystem::storeHistory() const {
         const auto a = static_cast<std::size_t>(pair.i);
         const auto b = static_cast<std::size_t>(pair.j);
         if (a < num_owned && pair.slot_i >= 0)
-            s.historyDisplacement(a, pair.slot_i) = shear_[p];
+            s.historyDisplacement(a, pair.slot_i) = shearOf(p);
         if (b < num_owned && pair.slot_j >= 0)
-            s.historyDisplacement(b, pair.slot_j) = shear_[p];
+            s.historyDisplacement(b, pair.slot_j) = shearOf(p);
     }
     for (std::size_t k = 0; k < wall_slot_.size() && k / 3 < num_owned; ++k)
         if (wall_slot_[k] >= 0)
@@ -382,7 +382,9 @@ void DemSystem::rebuildNeighbours() {
     std::stable_sort(candidates.begin(), touching_end, by_species);
     std::stable_sort(touching_end, candidates.end(), by_species);
     pairs_.resize(candidates.size());
-    shear_.assign(candidates.size(), Vec3::Zero());
+    for (auto& column : shear_)
+        column.assign(candidates.size(), 0.0);
+    touching_end_ = num_touching;
     std::vector<std::uint8_t> keep(num_owned * particles::history_capacity, 0);
     std::vector<std::size_t> count(num_owned + 1, 0);
     for (std::size_t p = 0; p < candidates.size(); ++p) {
@@ -405,9 +407,9 @@ void DemSystem::rebuildNeighbours() {
             ++count[ib + 1];
         }
         if (pair.slot_i >= 0)
-            shear_[p] = s.historyDisplacement(ia, pair.slot_i);
+            setShear(p, s.historyDisplacement(ia, pair.slot_i));
         else if (pair.slot_j >= 0)
-            shear_[p] = s.historyDisplacement(ib, pair.slot_j);
+            setShear(p, s.historyDisplacement(ib, pair.slot_j));
         pairs_[p] = pair;
     }
     // History with particles that are no longer candidates cannot be a live contact.
@@ -539,7 +541,9 @@ void DemSystem::pairsOneByOne(Real& largest_ratio) {
         if (pair.slot_i < 0 && pair.slot_j < 0)
             startPairContact(p, a, b, k, touch);
         const PairConstants& constants = pair_constants_[pair.constants];
-        const ContactForce f = Contact::force(k, constants, dt, shear_[p]);
+        Vec3 shear = shearOf(p);
+        const ContactForce f = Contact::force(k, constants, dt, shear);
+        setShear(p, shear);
         const Vec3 lever = k.normal.cross(f.tangential);
         const Vec3 rolling = Rolling::torque(k, constants, f.normal.dot(k.normal));
         PairResult& out = results_[p];
@@ -551,6 +555,60 @@ void DemSystem::pairsOneByOne(Real& largest_ratio) {
         if (!active_[p]) [[unlikely]]
             setActive(p, true);
         largest_ratio = std::max(largest_ratio, k.overlap / std::min(s.radius[a], s.radius[b]));
+    }
+}
+
+void DemSystem::hertzMindlinTouchingInPlace(Real& largest_ratio) {
+    auto& s = store_;
+    ContactBlock& block = *contact_block_;
+    // Runs of up to a block's capacity of one species pair, the block's entry q pair p0 + q.
+    for (std::size_t p0 = 0; p0 < touching_end_;) {
+        const std::uint32_t species = pairs_[p0].constants;
+        const SpeciesTouch& species_touch = species_touch_[species];
+        std::size_t n = 0;
+        for (; n < ContactBlock::capacity && p0 + n < touching_end_ &&
+               pairs_[p0 + n].constants == species;
+             ++n) {
+            const std::size_t p = p0 + n;
+            Pair& pair = pairs_[p];
+            const auto a = static_cast<std::size_t>(pair.i);
+            const auto b = static_cast<std::size_t>(pair.j);
+            const Vec3 d = s.position[a] - s.position[b];
+            const Real distance_squared = d.squaredNorm();
+            if (!(distance_squared < species_touch.squared)) [[unlikely]] {
+                markApart(p);
+                block.touching[n] = 0;
+                continue;
+            }
+            if (pair.slot_i < 0 && pair.slot_j < 0) [[unlikely]]
+                startPairContact(p, a, b,
+                                 pairKinematics(a, b, d, distance_squared, species_touch.distance),
+                                 species_touch.distance);
+            for (int k = 0; k < 3; ++k) {
+                block.separation[k][n] = d[k];
+                block.velocity_difference[k][n] = s.velocity[a][k] - s.velocity[b][k];
+                block.omega_a[k][n] = s.omega[a][k];
+                block.omega_b[k][n] = s.omega[b][k];
+            }
+            block.distance_squared[n] = distance_squared;
+            block.touching[n] = 1;
+            if (!active_[p]) [[unlikely]]
+                setActive(p, true);
+        }
+        const Real radius_a = settings_.species[species / num_species_].radius();
+        const Real radius_b = settings_.species[species % num_species_].radius();
+        Real* const shear[3] = {shear_[0].data() + p0, shear_[1].data() + p0,
+                                shear_[2].data() + p0};
+        const Real largest_overlap = hertzMindlinBlockInPlace(
+            block, n, settings_.time_step, pair_constants_[species], radius_a, radius_b, shear);
+        for (std::size_t q = 0; q < n; ++q) {
+            PairResult& out = results_[p0 + q];
+            out.force = block.forceOf(q);
+            out.lever = Vec3(block.lever[0][q], block.lever[1][q], block.lever[2][q]);
+            out.overlap = block.overlap[q];
+        }
+        largest_ratio = std::max(largest_ratio, largest_overlap / std::min(radius_a, radius_b));
+        p0 += n;
     }
 }
 
@@ -585,7 +643,8 @@ void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio) {
             out.force = block.forceOf(q);
             out.lever = Vec3(block.lever[0][q], block.lever[1][q], block.lever[2][q]);
             out.overlap = block.overlap[q];
-            shear_[p] = block.shearOf(q);
+            for (std::size_t k = 0; k < 3; ++k)
+                shear_[k][p] = block.shear[k][q];
             if constexpr (by_species)
                 largest_overlap = std::max(largest_overlap, block.overlap[q]);
             else
@@ -595,7 +654,12 @@ void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio) {
             largest_ratio = std::max(largest_ratio, largest_overlap / std::min(radius_a, radius_b));
         n = 0;
     };
-    for (std::size_t p = 0; p < pairs_.size(); ++p) {
+    std::size_t first = 0;
+    if constexpr (by_species) {
+        hertzMindlinTouchingInPlace(largest_ratio);
+        first = touching_end_;
+    }
+    for (std::size_t p = first; p < pairs_.size(); ++p) {
         Pair& pair = pairs_[p];
         const auto a = static_cast<std::size_t>(pair.i);
         const auto b = static_cast<std::size_t>(pair.j);
@@ -628,7 +692,7 @@ void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio) {
             block.velocity_difference[k][n] = s.velocity[a][k] - s.velocity[b][k];
             block.omega_a[k][n] = s.omega[a][k];
             block.omega_b[k][n] = s.omega[b][k];
-            block.shear[k][n] = shear_[p][k];
+            block.shear[k][n] = shear_[static_cast<std::size_t>(k)][p];
         }
         block.distance_squared[n] = distance_squared;
         if constexpr (!by_species) {
@@ -825,7 +889,7 @@ void DemSystem::endPairContact(std::size_t p, std::size_t a, std::size_t b) {
     if (b < num_owned && pair.slot_j >= 0)
         s.eraseHistory(b, s.id[a]);
     pair.slot_i = pair.slot_j = -1;
-    shear_[p] = Vec3::Zero();
+    setShear(p, Vec3::Zero());
 }
 
 void DemSystem::startPairContact(std::size_t p, std::size_t a, std::size_t b,
@@ -839,7 +903,7 @@ void DemSystem::startPairContact(std::size_t p, std::size_t a, std::size_t b,
         pair.slot_i = static_cast<std::int8_t>(s.insertHistory(a, s.id[b]));
     if (owned_b)
         pair.slot_j = static_cast<std::int8_t>(s.insertHistory(b, s.id[a]));
-    shear_[p] = Vec3::Zero();
+    setShear(p, Vec3::Zero());
     if (!owned_a)
         return;
     const Real v_n = k.relative_velocity.dot(k.normal);

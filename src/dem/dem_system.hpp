@@ -203,6 +203,10 @@ private:
     // once instead of from 7 columns filled per contact.
     template <bool by_species>
     void hertzMindlinPairsInBlocksWith(Real& largest_ratio);
+    // By species, the pairs touching at the last rebuild: blocks of consecutive pairs of one
+    // species pair, whose shear the kernel updates in place (hertzMindlinBlockInPlace); the
+    // contacts that open since are entries apart, the few that close go by the block path.
+    void hertzMindlinTouchingInPlace(Real& largest_ratio);
     // The walls' part of it, before the per-particle sums: each owned particle's force and
     // torque from its body forces and wall contacts, for the sums to add the pairs to.
     void hertzMindlinWallsInBlocks(Real& largest_ratio);
@@ -273,7 +277,13 @@ private:
     std::vector<Pair> pairs_;
     // δ_t of each pair's live contact (the store's copy: storeHistory), apart from the pairs so
     // that the many candidates apart are read at 16 bytes each.
-    std::vector<Vec3> shear_;
+    std::array<std::vector<Real>, 3> shear_; // x, y, z columns
+    Vec3 shearOf(std::size_t p) const { return Vec3(shear_[0][p], shear_[1][p], shear_[2][p]); }
+    void setShear(std::size_t p, const Vec3& shear) {
+        for (std::size_t k = 0; k < 3; ++k)
+            shear_[k][p] = shear[static_cast<Eigen::Index>(k)];
+    }
+    std::size_t touching_end_ = 0; // the pairs touching at the last rebuild: [0, touching_end_)
     std::vector<PairResult> results_;
     std::vector<Vec3> rolling_torque_; // per pair, on i; filled only with a rolling law
     std::vector<std::uint8_t> active_; // per pair: touching at the last force computation

@@ -8,7 +8,9 @@
 #include "core/vector_clones.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
+#include <cstdint>
 
 namespace tubebed::dem {
 
@@ -32,15 +34,17 @@ struct SharedConstants {
     Real friction(std::size_t) const { return c.friction; }
 };
 
-// HertzMindlin::force on entry p of the columns: the normal n, overlap δ and relative
-// velocity u of the contact; writes its force and updated shear, returns F_t.
-struct Tangential {
+// HertzMindlin::force on a contact of normal n, overlap δ and relative velocity u whose shear
+// displacement was s: its force (normal + tangential), F_t and the updated shear.
+struct LawResult {
     Real force[3];
+    Real tangential[3];
+    Real shear[3];
 };
 template <typename Constants>
-[[gnu::always_inline]] inline Tangential law(LawColumns& c, const Constants& constants,
-                                             std::size_t q, const Real n[3], Real overlap,
-                                             const Real u[3], Real dt) {
+[[gnu::always_inline]] inline LawResult lawOf(const Constants& constants, std::size_t q,
+                                              const Real n[3], Real overlap, const Real u[3],
+                                              const Real s[3], Real dt) {
     const Real root = std::sqrt(overlap);
     const Real quarter = std::sqrt(root);
     const Real stiffness_t = constants.stiffness_t(q) * root;
@@ -50,7 +54,6 @@ template <typename Constants>
     const Real t[3] = {u[0] - v_n * n[0], u[1] - v_n * n[1], u[2] - v_n * n[2]};
 
     // History rotated into the tangent plane (HertzMindlin::rotateIntoTangentPlane).
-    const Real s[3] = {c.shear[0][q], c.shear[1][q], c.shear[2][q]};
     const Real along = (s[0] * n[0] + s[1] * n[1]) + s[2] * n[2];
     const Real length_squared = (s[0] * s[0] + s[1] * s[1]) + s[2] * s[2];
     const Real p[3] = {s[0] - along * n[0], s[1] - along * n[1], s[2] - along * n[2]};
@@ -72,11 +75,30 @@ template <typename Constants>
     const Real slip = limit / std::sqrt(spring_squared);
     const Real slip_stiffness = -(slip * stiffness_t);
     const Real damping = constants.damping_t(q) * quarter;
+    LawResult out;
+    for (int k = 0; k < 3; ++k) {
+        out.tangential[k] = sliding ? slip_stiffness * r[k] : -stiffness_t * r[k] - damping * t[k];
+        out.shear[k] = sliding ? r[k] * slip : r[k];
+        out.force[k] = f_n * n[k] + out.tangential[k];
+    }
+    return out;
+}
+
+// The same on entry q of the columns: writes its force and updated shear, returns F_t.
+struct Tangential {
+    Real force[3];
+};
+template <typename Constants>
+[[gnu::always_inline]] inline Tangential law(LawColumns& c, const Constants& constants,
+                                             std::size_t q, const Real n[3], Real overlap,
+                                             const Real u[3], Real dt) {
+    const Real s[3] = {c.shear[0][q], c.shear[1][q], c.shear[2][q]};
+    const LawResult result = lawOf(constants, q, n, overlap, u, s, dt);
     Tangential out;
     for (int k = 0; k < 3; ++k) {
-        out.force[k] = sliding ? slip_stiffness * r[k] : -stiffness_t * r[k] - damping * t[k];
-        c.shear[k][q] = sliding ? r[k] * slip : r[k];
-        c.force[k][q] = f_n * n[k] + out.force[k];
+        out.force[k] = result.tangential[k];
+        c.shear[k][q] = result.shear[k];
+        c.force[k][q] = result.force[k];
     }
     return out;
 }
@@ -112,7 +134,64 @@ template <bool with_ratio, typename Constants, typename Radii>
     }
 }
 
+// hertzMindlinBlockInPlace on restrict-qualified columns, so that the loads and stores may be
+// reordered.
+[[gnu::always_inline]] inline Real inPlace(ContactBlock& __restrict b,
+                                           const PairConstants& __restrict constants, Real radius_a,
+                                           Real radius_b, Real* __restrict shear_x,
+                                           Real* __restrict shear_y, Real* __restrict shear_z,
+                                           std::size_t count, Real dt) {
+    const SharedConstants shared{constants};
+    // No column is another (the pair's state is the DEM's, the block the kernel's own).
+#pragma GCC ivdep
+    for (std::size_t q = 0; q < count; ++q) {
+        // Kinematics, as the pair loop forms them.
+        const Real distance = std::sqrt(b.distance_squared[q]);
+        const Real inverse = 1 / distance;
+        const Real n[3] = {b.separation[0][q] * inverse, b.separation[1][q] * inverse,
+                           b.separation[2][q] * inverse};
+        const Real overlap = (radius_a + radius_b) - distance;
+        const Real arm_a = radius_a - 0.5 * overlap;
+        const Real arm_b = radius_b - 0.5 * overlap;
+        Real w[3];
+        for (int k = 0; k < 3; ++k)
+            w[k] = arm_a * b.omega_a[k][q] + arm_b * b.omega_b[k][q];
+        const Real u[3] = {b.velocity_difference[0][q] - (w[1] * n[2] - w[2] * n[1]),
+                           b.velocity_difference[1][q] - (w[2] * n[0] - w[0] * n[2]),
+                           b.velocity_difference[2][q] - (w[0] * n[1] - w[1] * n[0])};
+        const Real s[3] = {shear_x[q], shear_y[q], shear_z[q]};
+        const LawResult f = lawOf(shared, q, n, overlap, u, s, dt);
+        const Real lever[3] = {n[1] * f.tangential[2] - n[2] * f.tangential[1],
+                               n[2] * f.tangential[0] - n[0] * f.tangential[2],
+                               n[0] * f.tangential[1] - n[1] * f.tangential[0]};
+        // An entry apart was not filled (its lanes hold anything): its shear stays, its result
+        // is zero.
+        const bool touching = b.touching[q] != 0;
+        shear_x[q] = touching ? f.shear[0] : s[0];
+        shear_y[q] = touching ? f.shear[1] : s[1];
+        shear_z[q] = touching ? f.shear[2] : s[2];
+        for (int k = 0; k < 3; ++k) {
+            b.force[k][q] = touching ? f.force[k] : 0;
+            b.lever[k][q] = touching ? lever[k] : 0;
+        }
+        b.overlap[q] = touching ? overlap : 0;
+    }
+    // Apart from the loop, whose floating maximum kept it scalar: the bits of non-negative
+    // doubles order as the numbers do.
+    std::uint64_t largest = 0;
+    for (std::size_t q = 0; q < count; ++q)
+        largest = std::max(largest, std::bit_cast<std::uint64_t>(b.overlap[q]));
+    return std::bit_cast<Real>(largest);
+}
+
 } // namespace
+
+TUBEBED_VECTOR_CLONES
+Real hertzMindlinBlockInPlace(ContactBlock& b, std::size_t count, Real dt,
+                              const PairConstants& constants, Real radius_a, Real radius_b,
+                              Real* const shear[3]) {
+    return inPlace(b, constants, radius_a, radius_b, shear[0], shear[1], shear[2], count, dt);
+}
 
 TUBEBED_VECTOR_CLONES
 void hertzMindlinBlock(ContactBlock& b, std::size_t count, Real dt) {

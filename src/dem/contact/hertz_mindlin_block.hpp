@@ -12,6 +12,7 @@
 #include "dem/contact/kinematics.hpp"
 
 #include <cstddef>
+#include <cstdint>
 
 namespace tubebed::dem {
 
@@ -55,6 +56,10 @@ struct ContactBlock : LawColumns {
     Real lever[3][capacity]; // n × F_t
     Real overlap[capacity];
     Real overlap_ratio[capacity]; // δ / min(r_a, r_b)
+    // hertzMindlinBlockInPlace's: 1 for an entry that touches, 0 for one apart (as wide as the
+    // other columns: the vectorizer takes as many entries a step as the narrowest type has
+    // lanes, and more spilled the registers).
+    std::int64_t touching[capacity];
 };
 
 // Contacts of particles with a wall: the same law, with the wall loop's kinematics.
@@ -82,6 +87,13 @@ void hertzMindlinBlock(ContactBlock& block, std::size_t count, Real dt);
 // correctly rounded quotient grows with its numerator).
 void hertzMindlinBlock(ContactBlock& block, std::size_t count, Real dt,
                        const PairConstants& constants, Real radius_a, Real radius_b);
+// The shared-constants form for consecutive pairs whose shear displacements stay where they are:
+// entry q's is shear[0..2][q], read and updated there (the block's shear columns are not used).
+// An entry apart (touching[q] == 0) keeps its shear and gets zero force, lever and overlap.
+// Returns the largest δ of those touching (0 if none).
+Real hertzMindlinBlockInPlace(ContactBlock& block, std::size_t count, Real dt,
+                              const PairConstants& constants, Real radius_a, Real radius_b,
+                              Real* const shear[3]);
 void hertzMindlinWallBlock(WallContactBlock& block, std::size_t count, Real dt);
 // The same where every entry has one species of uniform radius: its constants and radius are
 // given once, and the block's columns for them are not read.

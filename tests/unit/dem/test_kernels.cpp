@@ -241,6 +241,53 @@ TEST(DemKernel, BlockKernelGivesEachPairTheScalarKernelsResultBitForBit) {
             ++shared_blocks;
         }
     EXPECT_EQ(shared_blocks, 4);
+    // In place: the shear in columns of the caller's, one species pair a block, every third
+    // entry apart (not filled: its inputs NaN) and left alone, with a zero result.
+    for (const Real radius_a : {2.4e-3, 3e-3})
+        for (const Real radius_b : {2.4e-3, 3e-3}) {
+            std::vector<std::size_t> of_this_pair;
+            for (std::size_t p = 0; p < count; ++p)
+                if (cases[p].radius_a == radius_a && cases[p].radius_b == radius_b)
+                    of_this_pair.push_back(p);
+            const dem::PairConstants constants = cases[of_this_pair.front()].constants;
+            const std::size_t n = std::min(dem::ContactBlock::capacity, of_this_pair.size());
+            std::vector<Real> shear_columns[3];
+            for (std::size_t q = 0; q < n; ++q) {
+                fill(q, cases[of_this_pair[q]]);
+                block.touching[q] = q % 3 == 2 ? 0 : 1;
+                if (!block.touching[q]) {
+                    block.distance_squared[q] = std::numeric_limits<Real>::quiet_NaN();
+                    block.velocity_difference[0][q] = std::numeric_limits<Real>::quiet_NaN();
+                }
+                for (int k = 0; k < 3; ++k) {
+                    shear_columns[k].push_back(cases[of_this_pair[q]].shear[k]);
+                    block.shear[k][q] = std::numeric_limits<Real>::quiet_NaN();
+                }
+            }
+            Real* const shear[3] = {shear_columns[0].data(), shear_columns[1].data(),
+                                    shear_columns[2].data()};
+            const Real largest =
+                dem::hertzMindlinBlockInPlace(block, n, dt, constants, radius_a, radius_b, shear);
+            Real expected_largest = 0;
+            for (std::size_t q = 0; q < n; ++q) {
+                const Case& c = cases[of_this_pair[q]];
+                if (!block.touching[q]) {
+                    for (int d = 0; d < 3; ++d) {
+                        EXPECT_EQ(shear_columns[d][q], c.shear[d]) << "apart entry " << q;
+                        EXPECT_EQ(block.force[d][q], 0.0);
+                        EXPECT_EQ(block.lever[d][q], 0.0);
+                    }
+                    EXPECT_EQ(block.overlap[q], 0.0);
+                    continue;
+                }
+                for (int d = 0; d < 3; ++d)
+                    block.shear[d][q] = shear_columns[d][q]; // where expectScalarResult looks
+                expectScalarResult(q, c, of_this_pair[q], false);
+                expected_largest = std::max(expected_largest, block.overlap[q]);
+            }
+            EXPECT_GT(expected_largest, 0.0);
+            EXPECT_EQ(largest, expected_largest);
+        }
     // Both branches of the Coulomb limit were taken.
     EXPECT_GT(sliding, 10);
     EXPECT_GT(sticking, 20);
