@@ -275,9 +275,10 @@ private:
     particles::VerletList verlet_;
     // Those touching at the last rebuild first, each group by species pair (rebuildNeighbours).
     std::vector<Pair> pairs_;
-    // δ_t of each pair's live contact (the store's copy: storeHistory), apart from the pairs so
-    // that the many candidates apart are read at 16 bytes each.
-    std::array<std::vector<Real>, 3> shear_; // x, y, z columns
+    // δ_t of each pair's live contact (the store's copy: storeHistory; zero for a pair apart),
+    // apart from the pairs so that the many candidates apart are read at 16 bytes each, and as
+    // one column per component so that the kernel updates a run of pairs in place.
+    std::array<std::vector<Real>, 3> shear_;
     Vec3 shearOf(std::size_t p) const { return Vec3(shear_[0][p], shear_[1][p], shear_[2][p]); }
     void setShear(std::size_t p, const Vec3& shear) {
         for (std::size_t k = 0; k < 3; ++k)
