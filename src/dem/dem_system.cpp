@@ -558,6 +558,18 @@ void DemSystem::pairsOneByOne(Real& largest_ratio) {
     }
 }
 
+inline void DemSystem::fillPairEntry(ContactBlock& block, std::size_t n, std::size_t a,
+                                     std::size_t b, const Vec3& d, Real distance_squared) const {
+    const auto& s = store_;
+    for (int k = 0; k < 3; ++k) {
+        block.separation[k][n] = d[k];
+        block.velocity_difference[k][n] = s.velocity[a][k] - s.velocity[b][k];
+        block.omega_a[k][n] = s.omega[a][k];
+        block.omega_b[k][n] = s.omega[b][k];
+    }
+    block.distance_squared[n] = distance_squared;
+}
+
 void DemSystem::hertzMindlinTouchingInPlace(Real& largest_ratio) {
     auto& s = store_;
     ContactBlock& block = *contact_block_;
@@ -584,13 +596,7 @@ void DemSystem::hertzMindlinTouchingInPlace(Real& largest_ratio) {
                 startPairContact(p, a, b,
                                  pairKinematics(a, b, d, distance_squared, species_touch.distance),
                                  species_touch.distance);
-            for (int k = 0; k < 3; ++k) {
-                block.separation[k][n] = d[k];
-                block.velocity_difference[k][n] = s.velocity[a][k] - s.velocity[b][k];
-                block.omega_a[k][n] = s.omega[a][k];
-                block.omega_b[k][n] = s.omega[b][k];
-            }
-            block.distance_squared[n] = distance_squared;
+            fillPairEntry(block, n, a, b, d, distance_squared);
             block.touching[n] = 1;
             if (!active_[p]) [[unlikely]]
                 setActive(p, true);
@@ -687,14 +693,9 @@ void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio) {
                     flush();
                 block_species = pair.constants;
             }
-        for (int k = 0; k < 3; ++k) {
-            block.separation[k][n] = d[k];
-            block.velocity_difference[k][n] = s.velocity[a][k] - s.velocity[b][k];
-            block.omega_a[k][n] = s.omega[a][k];
-            block.omega_b[k][n] = s.omega[b][k];
-            block.shear[k][n] = shear_[static_cast<std::size_t>(k)][p];
-        }
-        block.distance_squared[n] = distance_squared;
+        fillPairEntry(block, n, a, b, d, distance_squared);
+        for (std::size_t k = 0; k < 3; ++k)
+            block.shear[k][n] = shear_[k][p];
         if constexpr (!by_species) {
             block.radius_a[n] = s.radius[a];
             block.radius_b[n] = s.radius[b];

@@ -207,6 +207,9 @@ private:
     // species pair, whose shear the kernel updates in place (hertzMindlinBlockInPlace); the
     // contacts that open since are entries apart, the few that close go by the block path.
     void hertzMindlinTouchingInPlace(Real& largest_ratio);
+    // Entry n of the block: the kinematic inputs of pair (a, b), d = x_a − x_b.
+    void fillPairEntry(ContactBlock& block, std::size_t n, std::size_t a, std::size_t b,
+                       const Vec3& d, Real distance_squared) const;
     // The walls' part of it, before the per-particle sums: each owned particle's force and
     // torque from its body forces and wall contacts, for the sums to add the pairs to.
     void hertzMindlinWallsInBlocks(Real& largest_ratio);

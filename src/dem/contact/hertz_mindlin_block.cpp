@@ -103,6 +103,39 @@ template <typename Constants>
     return out;
 }
 
+// Entry p's normal n, overlap δ and relative velocity u at the contact, as the pair loop forms
+// them.
+struct Kinematics {
+    Real n[3];
+    Real overlap;
+    Real u[3];
+};
+[[gnu::always_inline]] inline Kinematics kinematicsOf(const ContactBlock& b, std::size_t p,
+                                                      Real radius_a, Real radius_b) {
+    Kinematics k;
+    const Real distance = std::sqrt(b.distance_squared[p]);
+    const Real inverse = 1 / distance;
+    for (int c = 0; c < 3; ++c)
+        k.n[c] = b.separation[c][p] * inverse;
+    k.overlap = (radius_a + radius_b) - distance;
+    const Real arm_a = radius_a - 0.5 * k.overlap;
+    const Real arm_b = radius_b - 0.5 * k.overlap;
+    Real w[3];
+    for (int c = 0; c < 3; ++c)
+        w[c] = arm_a * b.omega_a[c][p] + arm_b * b.omega_b[c][p];
+    k.u[0] = b.velocity_difference[0][p] - (w[1] * k.n[2] - w[2] * k.n[1]);
+    k.u[1] = b.velocity_difference[1][p] - (w[2] * k.n[0] - w[0] * k.n[2]);
+    k.u[2] = b.velocity_difference[2][p] - (w[0] * k.n[1] - w[1] * k.n[0]);
+    return k;
+}
+
+// The lever n × F_t.
+[[gnu::always_inline]] inline void leverOf(const Real n[3], const Real t[3], Real lever[3]) {
+    lever[0] = n[1] * t[2] - n[2] * t[1];
+    lever[1] = n[2] * t[0] - n[0] * t[2];
+    lever[2] = n[0] * t[1] - n[1] * t[0];
+}
+
 // The pair block's loop; the radii are the entries' own or one pair for the whole block.
 template <bool with_ratio, typename Constants, typename Radii>
 [[gnu::always_inline]] inline void pairBlock(ContactBlock& b, const Constants& constants,
@@ -110,24 +143,13 @@ template <bool with_ratio, typename Constants, typename Radii>
     for (std::size_t p = 0; p < count; ++p) {
         const Real radius_a = radii.a(p);
         const Real radius_b = radii.b(p);
-        // Kinematics, as the pair loop forms them.
-        const Real distance = std::sqrt(b.distance_squared[p]);
-        const Real inverse = 1 / distance;
-        const Real n[3] = {b.separation[0][p] * inverse, b.separation[1][p] * inverse,
-                           b.separation[2][p] * inverse};
-        const Real overlap = (radius_a + radius_b) - distance;
-        const Real arm_a = radius_a - 0.5 * overlap;
-        const Real arm_b = radius_b - 0.5 * overlap;
-        Real w[3];
-        for (int k = 0; k < 3; ++k)
-            w[k] = arm_a * b.omega_a[k][p] + arm_b * b.omega_b[k][p];
-        const Real u[3] = {b.velocity_difference[0][p] - (w[1] * n[2] - w[2] * n[1]),
-                           b.velocity_difference[1][p] - (w[2] * n[0] - w[0] * n[2]),
-                           b.velocity_difference[2][p] - (w[0] * n[1] - w[1] * n[0])};
-        const Tangential tangential = law(b, constants, p, n, overlap, u, dt);
-        b.lever[0][p] = n[1] * tangential.force[2] - n[2] * tangential.force[1];
-        b.lever[1][p] = n[2] * tangential.force[0] - n[0] * tangential.force[2];
-        b.lever[2][p] = n[0] * tangential.force[1] - n[1] * tangential.force[0];
+        const Kinematics k = kinematicsOf(b, p, radius_a, radius_b);
+        const Real overlap = k.overlap;
+        const Tangential tangential = law(b, constants, p, k.n, overlap, k.u, dt);
+        Real lever[3];
+        leverOf(k.n, tangential.force, lever);
+        for (int c = 0; c < 3; ++c)
+            b.lever[c][p] = lever[c];
         b.overlap[p] = overlap;
         if constexpr (with_ratio)
             b.overlap_ratio[p] = overlap / std::min(radius_a, radius_b);
@@ -145,25 +167,12 @@ template <bool with_ratio, typename Constants, typename Radii>
     // No column is another (the pair's state is the DEM's, the block the kernel's own).
 #pragma GCC ivdep
     for (std::size_t q = 0; q < count; ++q) {
-        // Kinematics, as the pair loop forms them.
-        const Real distance = std::sqrt(b.distance_squared[q]);
-        const Real inverse = 1 / distance;
-        const Real n[3] = {b.separation[0][q] * inverse, b.separation[1][q] * inverse,
-                           b.separation[2][q] * inverse};
-        const Real overlap = (radius_a + radius_b) - distance;
-        const Real arm_a = radius_a - 0.5 * overlap;
-        const Real arm_b = radius_b - 0.5 * overlap;
-        Real w[3];
-        for (int k = 0; k < 3; ++k)
-            w[k] = arm_a * b.omega_a[k][q] + arm_b * b.omega_b[k][q];
-        const Real u[3] = {b.velocity_difference[0][q] - (w[1] * n[2] - w[2] * n[1]),
-                           b.velocity_difference[1][q] - (w[2] * n[0] - w[0] * n[2]),
-                           b.velocity_difference[2][q] - (w[0] * n[1] - w[1] * n[0])};
+        const Kinematics kinematics = kinematicsOf(b, q, radius_a, radius_b);
+        const Real overlap = kinematics.overlap;
         const Real s[3] = {shear_x[q], shear_y[q], shear_z[q]};
-        const LawResult f = lawOf(shared, q, n, overlap, u, s, dt);
-        const Real lever[3] = {n[1] * f.tangential[2] - n[2] * f.tangential[1],
-                               n[2] * f.tangential[0] - n[0] * f.tangential[2],
-                               n[0] * f.tangential[1] - n[1] * f.tangential[0]};
+        const LawResult f = lawOf(shared, q, kinematics.n, overlap, kinematics.u, s, dt);
+        Real lever[3];
+        leverOf(kinematics.n, f.tangential, lever);
         // An entry apart was not filled (its lanes hold anything): its shear stays, its result
         // is zero.
         const bool touching = b.touching[q] != 0;

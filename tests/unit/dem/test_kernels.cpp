@@ -220,13 +220,17 @@ TEST(DemKernel, BlockKernelGivesEachPairTheScalarKernelsResultBitForBit) {
     // One pair of species a block, the constants and radii given once (the pair loop's path when
     // every particle has its species' radius and mass): the cases of each pair of radii in turn,
     // the block's own columns for them poisoned.
+    const auto casesOf = [&cases](Real radius_a, Real radius_b) {
+        std::vector<std::size_t> of_this_pair;
+        for (std::size_t p = 0; p < cases.size(); ++p)
+            if (cases[p].radius_a == radius_a && cases[p].radius_b == radius_b)
+                of_this_pair.push_back(p);
+        return of_this_pair;
+    };
     int shared_blocks = 0;
     for (const Real radius_a : {2.4e-3, 3e-3})
         for (const Real radius_b : {2.4e-3, 3e-3}) {
-            std::vector<std::size_t> of_this_pair;
-            for (std::size_t p = 0; p < count; ++p)
-                if (cases[p].radius_a == radius_a && cases[p].radius_b == radius_b)
-                    of_this_pair.push_back(p);
+            const std::vector<std::size_t> of_this_pair = casesOf(radius_a, radius_b);
             ASSERT_FALSE(of_this_pair.empty());
             const dem::PairConstants constants = cases[of_this_pair.front()].constants;
             const std::size_t n = std::min(dem::ContactBlock::capacity, of_this_pair.size());
@@ -245,10 +249,7 @@ TEST(DemKernel, BlockKernelGivesEachPairTheScalarKernelsResultBitForBit) {
     // entry apart (not filled: its inputs NaN) and left alone, with a zero result.
     for (const Real radius_a : {2.4e-3, 3e-3})
         for (const Real radius_b : {2.4e-3, 3e-3}) {
-            std::vector<std::size_t> of_this_pair;
-            for (std::size_t p = 0; p < count; ++p)
-                if (cases[p].radius_a == radius_a && cases[p].radius_b == radius_b)
-                    of_this_pair.push_back(p);
+            const std::vector<std::size_t> of_this_pair = casesOf(radius_a, radius_b);
             const dem::PairConstants constants = cases[of_this_pair.front()].constants;
             const std::size_t n = std::min(dem::ContactBlock::capacity, of_this_pair.size());
             std::vector<Real> shear_columns[3];
