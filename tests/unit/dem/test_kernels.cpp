@@ -347,10 +347,10 @@ TEST(DemKernel, WallBlockKernelGivesEachContactTheScalarKernelsResultBitForBit) 
             block.radius[q] = c.radius;
             block.setLaw(q, c.constants, c.shear);
         }
-        dem::hertzMindlinWallBlock(block, n, dt);
-        for (std::size_t q = 0; q < n; ++q) {
-            const Contact& c = contacts[q];
-            // The wall loop's scalar path (DemSystem::computeForcesWith with a rolling law).
+        // The wall loop's scalar path (DemSystem::computeForcesWith with a rolling law) for
+        // contact c in entry q of b.
+        const auto expectScalarResult = [&](const dem::WallContactBlock& b, std::size_t q,
+                                            const Contact& c, std::size_t p) {
             const Real arm = c.radius - 0.5 * c.overlap;
             PairKinematics k;
             k.overlap = c.overlap;
@@ -362,12 +362,43 @@ TEST(DemKernel, WallBlockKernelGivesEachContactTheScalarKernelsResultBitForBit) 
             const Vec3 torque = -arm * c.normal.cross(f.tangential);
             (f.sliding ? sliding : sticking) += 1;
             for (int d = 0; d < 3; ++d) {
-                EXPECT_EQ(block.force[d][q], force[d]) << "contact " << first + q << ", axis " << d;
-                EXPECT_EQ(block.torque[d][q], torque[d])
-                    << "contact " << first + q << ", axis " << d;
-                EXPECT_EQ(block.shear[d][q], shear[d]) << "contact " << first + q << ", axis " << d;
+                EXPECT_EQ(b.force[d][q], force[d]) << "contact " << p << ", axis " << d;
+                EXPECT_EQ(b.torque[d][q], torque[d]) << "contact " << p << ", axis " << d;
+                EXPECT_EQ(b.shear[d][q], shear[d]) << "contact " << p << ", axis " << d;
             }
-            EXPECT_EQ(block.force_magnitude[q], force.norm());
+            EXPECT_EQ(b.force_magnitude[q], force.norm());
+        };
+        // One species a block, its constants and radius given once (the wall pass's path when
+        // every particle has its species' radius and mass), the block's own columns for them
+        // poisoned; filled before the block above runs, from its inputs.
+        dem::WallContactBlock by_radius[2];
+        std::vector<std::size_t> of_radius[2];
+        const Real radii[2] = {2.4e-3, 3e-3};
+        for (std::size_t q = 0; q < n; ++q) {
+            const int r = contacts[q].radius == radii[0] ? 0 : 1;
+            dem::WallContactBlock& b = by_radius[r];
+            const std::size_t e = of_radius[r].size();
+            for (int k = 0; k < 3; ++k) {
+                b.normal[k][e] = block.normal[k][q];
+                b.velocity[k][e] = block.velocity[k][q];
+                b.omega[k][e] = block.omega[k][q];
+            }
+            b.normal_length[e] = block.normal_length[q];
+            b.overlap[e] = block.overlap[q];
+            b.radius[e] = std::numeric_limits<Real>::quiet_NaN();
+            b.setLaw(e, dem::PairConstants{}, contacts[q].shear);
+            of_radius[r].push_back(q);
+        }
+        dem::hertzMindlinWallBlock(block, n, dt);
+        for (std::size_t q = 0; q < n; ++q)
+            expectScalarResult(block, q, contacts[q], first + q);
+        for (int r = 0; r < 2; ++r) {
+            ASSERT_FALSE(of_radius[r].empty());
+            dem::hertzMindlinWallBlock(by_radius[r], of_radius[r].size(), dt,
+                                       contacts[of_radius[r].front()].constants, radii[r]);
+            for (std::size_t e = 0; e < of_radius[r].size(); ++e)
+                expectScalarResult(by_radius[r], e, contacts[of_radius[r][e]],
+                                   first + of_radius[r][e]);
         }
     }
     EXPECT_GT(sliding, 10);
