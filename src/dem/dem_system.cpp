@@ -352,7 +352,8 @@ void DemSystem::rebuildNeighbours() {
     // order. Most stay as they are until the next rebuild, so the pair loop's test of touching
     // goes the same way for nearly all of a group and the branch predictor follows it. In list
     // order it went at random; in a large bed, a pattern too long to learn, it missed for half
-    // the candidates (the wide bed of jobs/bench/dem.sh: jobs/bench/README.md).
+    // the candidates (the wide bed of jobs/bench/dem.sh: jobs/bench/README.md). The touching
+    // group is also the head whose shear the kernel updates in place (touching_end_).
     const auto listed = verlet_.pairs();
     statistics_.candidate_pairs = listed.size();
     std::vector<std::array<LocalIndex, 2>> candidates(listed.begin(), listed.end());
