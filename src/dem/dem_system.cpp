@@ -381,7 +381,42 @@ void DemSystem::rebuildNeighbours() {
     };
     const auto touching_end = candidates.begin() + static_cast<std::ptrdiff_t>(num_touching);
     std::stable_sort(candidates.begin(), touching_end, by_species);
-    std::stable_sort(touching_end, candidates.end(), by_species);
+    // Those apart: within each species pair by the gap, those with a contact history (a
+    // contact that ended at these positions, which the loop must close) first.
+    struct ApartCandidate {
+        std::size_t species_pair = 0;
+        Real gap = 0;
+        std::array<LocalIndex, 2> pair{};
+    };
+    std::vector<ApartCandidate> apart;
+    apart.reserve(candidates.size() - num_touching);
+    for (auto c = touching_end; c != candidates.end(); ++c) {
+        const auto ia = static_cast<std::size_t>((*c)[0]);
+        const auto ib = static_cast<std::size_t>((*c)[1]);
+        const bool history = (ia < num_owned && s.findHistory(ia, s.id[ib]) >= 0) ||
+                             (ib < num_owned && s.findHistory(ib, s.id[ia]) >= 0);
+        const Real gap =
+            history ? -std::numeric_limits<Real>::infinity()
+                    : (s.position[ia] - s.position[ib]).norm() - (s.radius[ia] + s.radius[ib]);
+        apart.push_back({species_pair(*c), gap, *c});
+    }
+    std::stable_sort(apart.begin(), apart.end(), [](const auto& x, const auto& y) {
+        return x.species_pair != y.species_pair ? x.species_pair < y.species_pair : x.gap < y.gap;
+    });
+    apart_gap_.resize(apart.size());
+    apart_runs_.clear();
+    for (std::size_t k = 0; k < apart.size(); ++k) {
+        candidates[num_touching + k] = apart[k].pair;
+        apart_gap_[k] = apart[k].gap;
+        if (k == 0 || apart[k].species_pair != apart[k - 1].species_pair)
+            apart_runs_.push_back({num_touching + k, num_touching + k});
+        ++apart_runs_.back().end;
+    }
+    rebuild_position_.resize(3 * s.size());
+    for (std::size_t i = 0; i < s.size(); ++i)
+        for (std::size_t k = 0; k < 3; ++k)
+            rebuild_position_[3 * i + k] = s.position[i][static_cast<Eigen::Index>(k)];
+    largest_shift_ = 0;
     pairs_.resize(candidates.size());
     for (auto& column : shear_)
         column.assign(candidates.size(), 0.0);
@@ -661,12 +696,7 @@ void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio) {
             largest_ratio = std::max(largest_ratio, largest_overlap / std::min(radius_a, radius_b));
         n = 0;
     };
-    std::size_t first = 0;
-    if constexpr (by_species) {
-        hertzMindlinTouchingInPlace(largest_ratio);
-        first = touching_end_;
-    }
-    for (std::size_t p = first; p < pairs_.size(); ++p) {
+    const auto take = [&](std::size_t p) {
         Pair& pair = pairs_[p];
         const auto a = static_cast<std::size_t>(pair.i);
         const auto b = static_cast<std::size_t>(pair.j);
@@ -678,13 +708,13 @@ void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio) {
             const SpeciesTouch& species_touch = species_touch_[pair.constants];
             if (!(distance_squared < species_touch.squared)) {
                 markApart(p);
-                continue;
+                return;
             }
             touch = species_touch.distance;
         } else {
             touch = s.radius[a] + s.radius[b];
             if (!stillTouching(p, distance_squared, touch))
-                continue;
+                return;
         }
         if (pair.slot_i < 0 && pair.slot_j < 0)
             startPairContact(p, a, b, pairKinematics(a, b, d, distance_squared, touch), touch);
@@ -707,9 +737,38 @@ void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio) {
             setActive(p, true);
         if (++n == ContactBlock::capacity)
             flush();
+    };
+    if constexpr (by_species)
+        hertzMindlinTouchingInPlace(largest_ratio);
+    else
+        for (std::size_t p = 0; p < touching_end_; ++p)
+            take(p);
+    const Real closable = closableGap();
+    for (const ApartRun& run : apart_runs_) {
+        const auto gaps =
+            apart_gap_.begin() + static_cast<std::ptrdiff_t>(run.begin - touching_end_);
+        const auto head =
+            std::upper_bound(gaps, gaps + static_cast<std::ptrdiff_t>(run.end - run.begin),
+                             closable) -
+            gaps;
+        for (std::size_t p = run.begin; p < run.begin + static_cast<std::size_t>(head); ++p)
+            take(p);
     }
     if (n > 0)
         flush();
+}
+
+Real DemSystem::closableGap() {
+    const auto& s = store_;
+    if (rebuild_position_.size() != 3 * s.size())
+        return std::numeric_limits<Real>::infinity(); // the store changed: every pair is taken
+    largest_shift_ = std::max(largest_shift_,
+                              largestDifference(s.position.data()->data(), rebuild_position_.data(),
+                                                rebuild_position_.size()));
+    // Each partner has moved at most √3 times its largest coordinate change; the factor above
+    // √3 and the femtometre cover the rounding of the gaps and the shifts.
+    constexpr Real two_root_three = 3.4641016151377553;
+    return two_root_three * largest_shift_ * (1 + 1e-9) + 1e-15;
 }
 
 void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {

@@ -288,6 +288,21 @@ private:
             shear_[k][p] = shear[static_cast<Eigen::Index>(k)];
     }
     std::size_t touching_end_ = 0; // the pairs touching at the last rebuild: [0, touching_end_)
+    // The pairs apart at the last rebuild, in runs of one species pair, each run by its gap then
+    // (|x_a − x_b| − r_a − r_b, −∞ for a pair with a contact history, whose end the loop must
+    // record). Two particles that have each moved less than u since then are still apart if
+    // their gap exceeds 2u: the pair loop takes only the head of each run that could have closed.
+    struct ApartRun {
+        std::size_t begin = 0, end = 0; // pairs [begin, end)
+    };
+    std::vector<ApartRun> apart_runs_;
+    std::vector<Real> apart_gap_;        // of pair touching_end_ + k
+    std::vector<Real> rebuild_position_; // every particle's x (owned, then ghosts) at the rebuild
+    // ≥ the largest coordinate change of any of them since: it only grows until the next
+    // rebuild, so that a pair the loop has taken (and may have made a contact) stays taken.
+    Real largest_shift_ = 0;
+    // The gap below which a pair apart at the rebuild may touch now (its run's head).
+    Real closableGap();
     std::vector<PairResult> results_;
     std::vector<Vec3> rolling_torque_; // per pair, on i; filled only with a rolling law
     std::vector<std::uint8_t> active_; // per pair: touching at the last force computation

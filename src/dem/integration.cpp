@@ -16,6 +16,8 @@ namespace {
 // An infinity or a NaN has every exponent bit set; an integer "or" of the test vectorizes,
 // where a floating sum must keep its order.
 constexpr std::uint64_t exponent_bits = 0x7ff0000000000000ULL;
+constexpr std::uint64_t infinity_bits = exponent_bits;
+constexpr std::uint64_t sign_bit = 0x8000000000000000ULL;
 inline std::uint64_t notFinite(Real value) {
     return (std::bit_cast<std::uint64_t>(value) & exponent_bits) == exponent_bits ? 1 : 0;
 }
@@ -80,6 +82,19 @@ void drift(Real* position, const Real* velocity, std::size_t count, Real dt) {
     const Real* __restrict v = velocity;
     for (std::size_t k = 0; k < count; ++k)
         x[k] += dt * v[k];
+}
+
+TUBEBED_VECTOR_CLONES
+Real largestDifference(const Real* a, const Real* b, std::size_t count) {
+    // The bits of non-negative doubles order as the numbers do, and an integer maximum
+    // vectorizes where a floating one must keep its order; a NaN's bits exceed +∞'s.
+    const Real* __restrict x = a;
+    const Real* __restrict y = b;
+    std::uint64_t largest = 0;
+    for (std::size_t k = 0; k < count; ++k)
+        largest = std::max(largest, std::bit_cast<std::uint64_t>(x[k] - y[k]) & ~sign_bit);
+    return largest > infinity_bits ? std::bit_cast<Real>(infinity_bits)
+                                   : std::bit_cast<Real>(largest);
 }
 
 } // namespace tubebed::dem

@@ -29,5 +29,7 @@ bool halfKick(const KickColumns& c, std::size_t n, Real half_dt);
 void halfKickUnchecked(const KickColumns& c, std::size_t n, Real half_dt);
 // x ← x + Δt v over `count` coordinates.
 void drift(Real* position, const Real* velocity, std::size_t count, Real dt);
+// The largest |a[k] − b[k]| over `count` coordinates (+∞ if one is not finite), 0 if count is 0.
+Real largestDifference(const Real* a, const Real* b, std::size_t count);
 
 } // namespace tubebed::dem

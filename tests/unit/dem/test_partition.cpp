@@ -22,6 +22,7 @@
 #include <cstdio>
 #include <gtest/gtest.h>
 #include <map>
+#include <random>
 
 namespace tubebed {
 namespace {
@@ -242,6 +243,42 @@ TEST(DemPartition, PerSpeciesBlocksGiveTheTrajectoriesOfPerContactConstants) {
 
     ASSERT_GT(countDifferent(stateOf(settled), per_species), 0) << "the pack must move";
     EXPECT_EQ(countDifferent(per_species, per_contact), 0);
+}
+
+// The block path takes, of the pairs apart at a rebuild, only those whose gap the particles'
+// motion since could have closed (DemSystem::closableGap). The one-pair-at-a-time path takes
+// every candidate; with a rolling law of zero coefficient it adds exact zeros to the same
+// forces. The settled bed is shaken so that contacts open and close between rebuilds: the
+// trajectories must be the same to the bit (tolerance: none), and pairs apart at a rebuild
+// must have closed, or the test would not test the skip.
+TEST(DemPartition, PairsSkippedAsTooFarToCloseGiveTheTrajectoriesOfTakingEveryPair) {
+    const particles::ParticleStore& settled = settledAlone();
+    particles::ParticleStore shaken = settled;
+    std::mt19937_64 rng(7);
+    std::uniform_real_distribution<Real> unit(-1, 1);
+    for (std::size_t i = 0; i < shaken.numOwned(); ++i) // 0.1 m/s: contacts open and close
+        shaken.velocity[i] = 0.1 * Vec3(unit(rng), unit(rng), unit(rng));
+    const auto run = [&](const std::string& rolling_model, std::int64_t* contacts_started,
+                         std::int64_t* rebuilds) {
+        dem::DemSettings s = pourSettings(softening, 1);
+        s.rolling_model = rolling_model; // every species' rolling friction is 0
+        s.skin = 5e-4;                   // several rebuilds, each with pairs apart to skip
+        particles::ParticleStore store = shaken;
+        dem::DemSystem dem(s, walls, store);
+        dem.initialize();
+        for (int n = 0; n < 3000; ++n)
+            dem.step();
+        *contacts_started = dem.statistics().contacts_started;
+        *rebuilds = dem.statistics().rebuilds;
+        return stateOf(store);
+    };
+    std::int64_t started = 0, rebuilds = 0, started_every = 0, rebuilds_every = 0;
+    const State skipping = run("none", &started, &rebuilds);
+    const State every_pair = run("constant_torque", &started_every, &rebuilds_every);
+    EXPECT_GT(started, 100) << "contacts must start between rebuilds";
+    EXPECT_GT(rebuilds, 3);
+    EXPECT_EQ(started, started_every);
+    EXPECT_EQ(countDifferent(skipping, every_pair), 0);
 }
 
 TEST(DemPartition, WholePourSettlesIdenticallyOnAnyPartition) {
