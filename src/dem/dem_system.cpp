@@ -775,11 +775,9 @@ void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
     auto& s = store_;
     // Each particle's force and torque start here, with the body forces, and take its wall
     // contacts in the order tube, bottom, top: one wall after the other.
-    for (std::size_t i = 0; i < s.numOwned(); ++i) {
-        const auto sp = static_cast<std::size_t>(s.species[i] - 1);
-        s.force[i] = s.mass[i] * species_gravity_[sp] - species_drag_[sp] * s.velocity[i];
-        s.torque[i] = Vec3::Zero();
-    }
+    bodyForces(s.force.data()->data(), s.torque.data()->data(), s.mass.data(), s.species.data(),
+               species_gravity_.data()->data(), species_drag_.data(), s.velocity.data()->data(),
+               s.numOwned());
     largest_wall_overlap_.assign(num_species_, 0);
     hertzMindlinWallInBlocks<0>(largest_ratio);
     hertzMindlinWallInBlocks<1>(largest_ratio);
