@@ -608,33 +608,64 @@ inline void DemSystem::fillPairEntry(ContactBlock& block, std::size_t n, std::si
 
 void DemSystem::hertzMindlinTouchingInPlace(Real& largest_ratio) {
     auto& s = store_;
-    ContactBlock& block = *contact_block_;
+    ContactBlock& __restrict block = *contact_block_;
+    // The loop over a run has no call: the rare events (a contact that opened, one that starts
+    // or becomes live again) are listed, then taken in the same order after it. Through local
+    // pointers, which the calls made the loop reload after every store.
+    const Pair* __restrict const pairs = pairs_.data();
+    const std::uint8_t* __restrict const active = active_.data();
+    const Real* __restrict const position = s.position.data()->data();
+    const Real* __restrict const velocity = s.velocity.data()->data();
+    const Real* __restrict const omega = s.omega.data()->data();
+    std::array<std::uint8_t, ContactBlock::capacity> rare;
     // Runs of up to a block's capacity of one species pair, the block's entry q pair p0 + q.
     for (std::size_t p0 = 0; p0 < touching_end_;) {
-        const std::uint32_t species = pairs_[p0].constants;
-        const SpeciesTouch& species_touch = species_touch_[species];
-        std::size_t n = 0;
-        for (; n < ContactBlock::capacity && p0 + n < touching_end_ &&
-               pairs_[p0 + n].constants == species;
-             ++n) {
-            const std::size_t p = p0 + n;
-            Pair& pair = pairs_[p];
-            const auto a = static_cast<std::size_t>(pair.i);
-            const auto b = static_cast<std::size_t>(pair.j);
-            const Vec3 d = s.position[a] - s.position[b];
-            const Real distance_squared = d.squaredNorm();
-            if (!(distance_squared < species_touch.squared)) [[unlikely]] {
+        const std::uint32_t species = pairs[p0].constants;
+        const SpeciesTouch species_touch = species_touch_[species];
+        std::size_t n = 1;
+        while (n < ContactBlock::capacity && p0 + n < touching_end_ &&
+               pairs[p0 + n].constants == species)
+            ++n;
+        std::size_t num_rare = 0;
+        for (std::size_t q = 0; q < n; ++q) {
+            const Pair& pair = pairs[p0 + q];
+            const std::size_t a = 3 * static_cast<std::size_t>(pair.i);
+            const std::size_t b = 3 * static_cast<std::size_t>(pair.j);
+            Real distance_squared = 0;
+            for (std::size_t k = 0; k < 3; ++k) {
+                const Real d = position[a + k] - position[b + k];
+                block.separation[k][q] = d;
+                block.velocity_difference[k][q] = velocity[a + k] - velocity[b + k];
+                block.omega_a[k][q] = omega[a + k];
+                block.omega_b[k][q] = omega[b + k];
+            }
+            // As Eigen's squaredNorm sums them.
+            distance_squared = block.separation[0][q] * block.separation[0][q] +
+                               block.separation[1][q] * block.separation[1][q];
+            distance_squared += block.separation[2][q] * block.separation[2][q];
+            block.distance_squared[q] = distance_squared;
+            const bool touching = distance_squared < species_touch.squared;
+            block.touching[q] = touching ? 1 : 0;
+            const bool unopened = pair.slot_i < 0 && pair.slot_j < 0;
+            rare[num_rare] = static_cast<std::uint8_t>(q);
+            num_rare += (!touching || unopened || !active[p0 + q]) ? 1 : 0;
+        }
+        for (std::size_t k = 0; k < num_rare; ++k) {
+            const std::size_t p = p0 + rare[k];
+            if (block.touching[rare[k]] == 0) { // an entry apart: its inputs are not read
                 markApart(p);
-                block.touching[n] = 0;
                 continue;
             }
-            if (pair.slot_i < 0 && pair.slot_j < 0) [[unlikely]]
+            const Pair& pair = pairs_[p];
+            const auto a = static_cast<std::size_t>(pair.i);
+            const auto b = static_cast<std::size_t>(pair.j);
+            if (pair.slot_i < 0 && pair.slot_j < 0)
                 startPairContact(p, a, b,
-                                 pairKinematics(a, b, d, distance_squared, species_touch.distance),
+                                 pairKinematics(a, b, s.position[a] - s.position[b],
+                                                block.distance_squared[rare[k]],
+                                                species_touch.distance),
                                  species_touch.distance);
-            fillPairEntry(block, n, a, b, d, distance_squared);
-            block.touching[n] = 1;
-            if (!active_[p]) [[unlikely]]
+            if (!active_[p])
                 setActive(p, true);
         }
         const Real radius_a = settings_.species[species / num_species_].radius();
