@@ -258,6 +258,15 @@ void DemSystem::updateInverseMasses() {
         inverse_mass_[i] = held ? 0 : 1 / (store_.mass[i] * species_mass_factor_[sp]);
         inverse_inertia_[i] = held ? 0 : 1 / store_.inertia[i];
     }
+    body_weight_.resize(3 * n);
+    body_drag_.resize(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const auto sp = static_cast<std::size_t>(store_.species[i] - 1);
+        const Vec3 weight = store_.mass[i] * species_gravity_[sp];
+        for (std::size_t k = 0; k < 3; ++k)
+            body_weight_[3 * i + k] = weight[static_cast<Eigen::Index>(k)];
+        body_drag_[i] = species_drag_[sp];
+    }
 }
 
 template <typename Contact>
@@ -806,9 +815,9 @@ void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
     auto& s = store_;
     // Each particle's force and torque start here, with the body forces, and take its wall
     // contacts in the order tube, bottom, top: one wall after the other.
-    bodyForces(s.force.data()->data(), s.torque.data()->data(), s.mass.data(), s.species.data(),
-               species_gravity_.data()->data(), species_drag_.data(), s.velocity.data()->data(),
-               s.numOwned());
+    TUBEBED_ASSERT(body_drag_.size() == s.numOwned());
+    bodyForces(s.force.data()->data(), s.torque.data()->data(), body_weight_.data(),
+               body_drag_.data(), s.velocity.data()->data(), s.numOwned());
     largest_wall_overlap_.assign(num_species_, 0);
     hertzMindlinWallInBlocks<0>(largest_ratio);
     hertzMindlinWallInBlocks<1>(largest_ratio);

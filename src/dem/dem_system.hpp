@@ -314,6 +314,10 @@ private:
     std::vector<std::size_t> live_end_;
     std::vector<Real> inverse_mass_; // 1/(m + m_added) of the owned particles
     std::vector<Real> inverse_inertia_;
+    // Per owned particle, m g_eff of its species (3 a particle) and its stand-in drag β, so
+    // that the body forces are one loop without a lookup (bodyForces).
+    std::vector<Real> body_weight_;
+    std::vector<Real> body_drag_;
     // The law's constants of the pairs: one per species pair when every particle of a species
     // has its radius and mass (a small table the loop keeps in cache), else one per pair.
     std::vector<PairConstants> pair_constants_;

@@ -85,24 +85,18 @@ void drift(Real* position, const Real* velocity, std::size_t count, Real dt) {
 }
 
 TUBEBED_VECTOR_CLONES
-void bodyForces(Real* force, Real* torque, const Real* mass, const std::int32_t* species,
-                const Real* gravity, const Real* drag, const Real* velocity, std::size_t n) {
-    // Through restrict-qualified pointers: the loop over the store's vectors reloaded their
-    // data pointers after every store.
+void bodyForces(Real* force, Real* torque, const Real* weight, const Real* drag,
+                const Real* velocity, std::size_t n) {
     Real* __restrict f = force;
     Real* __restrict t = torque;
-    const Real* __restrict m = mass;
-    const std::int32_t* __restrict sp = species;
-    const Real* __restrict g = gravity;
+    const Real* __restrict w = weight;
     const Real* __restrict b = drag;
     const Real* __restrict v = velocity;
-    for (std::size_t i = 0; i < n; ++i) {
-        const auto s = static_cast<std::size_t>(sp[i] - 1);
+    for (std::size_t i = 0; i < n; ++i)
         for (std::size_t k = 0; k < 3; ++k) {
-            f[3 * i + k] = m[i] * g[3 * s + k] - b[s] * v[3 * i + k];
+            f[3 * i + k] = w[3 * i + k] - b[i] * v[3 * i + k];
             t[3 * i + k] = 0;
         }
-    }
 }
 
 TUBEBED_VECTOR_CLONES

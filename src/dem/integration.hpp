@@ -6,7 +6,6 @@
 #include "core/types.hpp"
 
 #include <cstddef>
-#include <cstdint>
 
 namespace tubebed::dem {
 
@@ -30,10 +29,10 @@ bool halfKick(const KickColumns& c, std::size_t n, Real half_dt);
 void halfKickUnchecked(const KickColumns& c, std::size_t n, Real half_dt);
 // x ← x + Δt v over `count` coordinates.
 void drift(Real* position, const Real* velocity, std::size_t count, Real dt);
-// The body forces of n particles: force ← m g_s − β_s v and torque ← 0, with g_s (3 a species)
-// and β_s of the particle's species s (1-based, as in the store).
-void bodyForces(Real* force, Real* torque, const Real* mass, const std::int32_t* species,
-                const Real* gravity, const Real* drag, const Real* velocity, std::size_t n);
+// The body forces of n particles: force ← W − β v and torque ← 0, with W (3 a particle) the
+// particle's weight m g_eff and β (1 a particle) its stand-in drag.
+void bodyForces(Real* force, Real* torque, const Real* weight, const Real* drag,
+                const Real* velocity, std::size_t n);
 // The largest |a[k] − b[k]| over `count` coordinates (+∞ if one is not finite), 0 if count is 0.
 Real largestDifference(const Real* a, const Real* b, std::size_t count);
 
