@@ -2,9 +2,10 @@
 // validation call it).
 //   pack  CASE SEED OUT.dump [youngs_scale=1] [dt=1e-6] [settle_time=case's]
 //         pours a bed of the paper on one rank and writes the settled bed (LIGGGHTS dump layout)
-//   bench DUMP STEPS [dt=1e-6]
+//   bench DUMP STEPS [dt=1e-6] [windows=1]
 //         runs STEPS steps of a settled bed in a tube ending 11 mm above it on the MPI ranks
-//         (axial slabs weighted by particles), from rest, and prints the time per step.
+//         (axial slabs weighted by particles), from rest, and prints the time per step, over
+//         all the steps and in the fastest of `windows` equal windows of them.
 //   pour DIAMETER ALUMINA ALUMINUM SEED OUT.dump [settle_time=1.1] [dt=1e-6]
 //         pours a bed as pack does, with these counts into a tube of this diameter (m), on the
 //         MPI ranks, and writes it: the first stage of jobs/bench/dem.sh's large bed (50 000
@@ -34,6 +35,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <limits>
 #include <memory>
 #include <span>
 #include <sstream>
@@ -177,7 +179,7 @@ private:
 
 int bench(int argc, char** argv) {
     if (argc < 4)
-        throw InputError("bench DUMP STEPS [dt]");
+        throw InputError("bench DUMP STEPS [dt] [windows]");
     parallel::Communicator comm;
     const long steps = std::stol(argv[3]);
     const Real dt = argc > 4 ? std::stod(argv[4]) : 1e-6;
@@ -188,11 +190,22 @@ int bench(int argc, char** argv) {
     const long warmup = std::min<long>(steps / 10, 2000);
     for (long n = 0; n < warmup; ++n)
         run.step();
+    // The timed steps in `windows` windows, each timed on its own (the slowest rank's), so that
+    // the fastest can be taken on a host whose speed varies from second to second.
+    const long windows =
+        std::max<long>(1, std::min<long>(argc > 5 ? std::stol(argv[5]) : 1, steps));
+    const long per_window = steps / windows;
+    double best_window = std::numeric_limits<double>::infinity();
     comm.barrier();
     const double t0 = seconds();
     const double c0 = cpuSeconds();
-    for (long n = 0; n < steps; ++n)
-        run.step();
+    for (long w = 0; w < windows; ++w) {
+        const double start = seconds();
+        for (long n = 0; n < (w + 1 == windows ? steps - w * per_window : per_window); ++n)
+            run.step();
+        const double took = comm.max(seconds() - start);
+        best_window = std::min(best_window, took / static_cast<double>(per_window));
+    }
     const double cpu = comm.max(cpuSeconds() - c0);
     comm.barrier();
     const double wall = comm.max(seconds() - t0);
@@ -200,11 +213,13 @@ int bench(int argc, char** argv) {
     const auto rebuilds = comm.max(static_cast<std::int64_t>(run.dem().statistics().rebuilds));
     if (comm.isRoot())
         std::printf("tubebed bench particles=%zu ranks=%d dt=%.3g steps=%ld us_per_step=%.3f "
-                    "ns_per_particle_step=%.2f cpu_us_per_step=%.3f rebuilds=%lld\n",
+                    "ns_per_particle_step=%.2f cpu_us_per_step=%.3f rebuilds=%lld "
+                    "windows=%ld best_window_us_per_step=%.3f\n",
                     bed.particles(), comm.size(), dt, steps,
                     1e6 * wall / static_cast<double>(steps),
                     1e9 * wall / (static_cast<double>(steps) * n_total),
-                    1e6 * cpu / static_cast<double>(steps), static_cast<long long>(rebuilds));
+                    1e6 * cpu / static_cast<double>(steps), static_cast<long long>(rebuilds),
+                    windows, 1e6 * best_window);
     return 0;
 }
 
@@ -357,7 +372,7 @@ int main(int argc, char** argv) {
             stderr,
             "error: bad argument (%s); usage:\n"
             "  tubebed-dem-tool pack CASE SEED OUT.dump [youngs_scale] [dt] [settle_time]\n"
-            "  tubebed-dem-tool bench DUMP STEPS [dt]\n"
+            "  tubebed-dem-tool bench DUMP STEPS [dt] [windows]\n"
             "  tubebed-dem-tool stack STEPS OUT.dump DUMP[*COPIES]... [dt=1e-6]\n"
             "  tubebed-dem-tool pour DIAMETER ALUMINA ALUMINUM SEED OUT.dump [settle_time] "
             "[dt]\n",
