@@ -603,29 +603,45 @@ void DemSystem::pairsOneByOne(Real& largest_ratio) {
     }
 }
 
-inline void DemSystem::fillPairEntry(ContactBlock& block, std::size_t n, std::size_t a,
-                                     std::size_t b, const Vec3& d, Real distance_squared) const {
-    const auto& s = store_;
-    for (int k = 0; k < 3; ++k) {
-        block.separation[k][n] = d[k];
-        block.velocity_difference[k][n] = s.velocity[a][k] - s.velocity[b][k];
-        block.omega_a[k][n] = s.omega[a][k];
-        block.omega_b[k][n] = s.omega[b][k];
-    }
-    block.distance_squared[n] = distance_squared;
+namespace {
+
+// The particles' columns a pair's block entry reads, taken once per loop: through the store's
+// vectors the loops reloaded their data pointers after each store.
+struct PairColumns {
+    const Real* __restrict position;
+    const Real* __restrict velocity;
+    const Real* __restrict omega;
+};
+PairColumns pairColumnsOf(const particles::ParticleStore& s) {
+    return {s.position.data()->data(), s.velocity.data()->data(), s.omega.data()->data()};
 }
 
+// Entry n of the block: the kinematic inputs of pair (a, b), d = x_a − x_b; returns |d|².
+inline Real fillPairEntry(ContactBlock& __restrict block, std::size_t n, std::size_t a,
+                          std::size_t b, const PairColumns& c) {
+    for (std::size_t k = 0; k < 3; ++k) {
+        block.separation[k][n] = c.position[3 * a + k] - c.position[3 * b + k];
+        block.velocity_difference[k][n] = c.velocity[3 * a + k] - c.velocity[3 * b + k];
+        block.omega_a[k][n] = c.omega[3 * a + k];
+        block.omega_b[k][n] = c.omega[3 * b + k];
+    }
+    // As Eigen's squaredNorm sums them.
+    const Real distance_squared = (block.separation[0][n] * block.separation[0][n] +
+                                   block.separation[1][n] * block.separation[1][n]) +
+                                  block.separation[2][n] * block.separation[2][n];
+    block.distance_squared[n] = distance_squared;
+    return distance_squared;
+}
+
+} // namespace
+
 void DemSystem::hertzMindlinTouchingInPlace(Real& largest_ratio) {
-    auto& s = store_;
     ContactBlock& __restrict block = *contact_block_;
     // The loop over a run has no call: the rare events (a contact that opened, one that starts
-    // or becomes live again) are listed, then taken in the same order after it. Through local
-    // pointers, which the calls made the loop reload after every store.
+    // or becomes live again) are listed, then taken in the same order after it.
     const Pair* __restrict const pairs = pairs_.data();
     const std::uint8_t* __restrict const active = active_.data();
-    const Real* __restrict const position = s.position.data()->data();
-    const Real* __restrict const velocity = s.velocity.data()->data();
-    const Real* __restrict const omega = s.omega.data()->data();
+    const PairColumns columns = pairColumnsOf(store_);
     std::array<std::uint8_t, ContactBlock::capacity> rare;
     // Runs of up to a block's capacity of one species pair, the block's entry q pair p0 + q.
     for (std::size_t p0 = 0; p0 < touching_end_;) {
@@ -638,21 +654,8 @@ void DemSystem::hertzMindlinTouchingInPlace(Real& largest_ratio) {
         std::size_t num_rare = 0;
         for (std::size_t q = 0; q < n; ++q) {
             const Pair& pair = pairs[p0 + q];
-            const std::size_t a = 3 * static_cast<std::size_t>(pair.i);
-            const std::size_t b = 3 * static_cast<std::size_t>(pair.j);
-            Real distance_squared = 0;
-            for (std::size_t k = 0; k < 3; ++k) {
-                const Real d = position[a + k] - position[b + k];
-                block.separation[k][q] = d;
-                block.velocity_difference[k][q] = velocity[a + k] - velocity[b + k];
-                block.omega_a[k][q] = omega[a + k];
-                block.omega_b[k][q] = omega[b + k];
-            }
-            // As Eigen's squaredNorm sums them.
-            distance_squared = block.separation[0][q] * block.separation[0][q] +
-                               block.separation[1][q] * block.separation[1][q];
-            distance_squared += block.separation[2][q] * block.separation[2][q];
-            block.distance_squared[q] = distance_squared;
+            const Real distance_squared = fillPairEntry(block, q, static_cast<std::size_t>(pair.i),
+                                                        static_cast<std::size_t>(pair.j), columns);
             const bool touching = distance_squared < species_touch.squared;
             block.touching[q] = touching ? 1 : 0;
             const bool unopened = pair.slot_i < 0 && pair.slot_j < 0;
@@ -670,7 +673,7 @@ void DemSystem::hertzMindlinTouchingInPlace(Real& largest_ratio) {
             const auto b = static_cast<std::size_t>(pair.j);
             if (pair.slot_i < 0 && pair.slot_j < 0)
                 startPairContact(p, a, b,
-                                 pairKinematics(a, b, s.position[a] - s.position[b],
+                                 pairKinematics(a, b, block.separationOf(rare[k]),
                                                 block.distance_squared[rare[k]],
                                                 species_touch.distance),
                                  species_touch.distance);
@@ -736,12 +739,18 @@ void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio) {
             largest_ratio = std::max(largest_ratio, largest_overlap / std::min(radius_a, radius_b));
         n = 0;
     };
+    const PairColumns columns = pairColumnsOf(store_);
     const auto take = [&](std::size_t p) {
         Pair& pair = pairs_[p];
         const auto a = static_cast<std::size_t>(pair.i);
         const auto b = static_cast<std::size_t>(pair.j);
-        const Vec3 d = s.position[a] - s.position[b];
-        const Real distance_squared = d.squaredNorm();
+        if constexpr (by_species)
+            if (pair.constants != block_species) [[unlikely]] { // the list is sorted by it
+                if (n > 0)
+                    flush();
+                block_species = pair.constants;
+            }
+        const Real distance_squared = fillPairEntry(block, n, a, b, columns); // kept if touching
         // By species, r_a + r_b and its square are the species pair's: two loads, no arithmetic.
         Real touch = 0;
         if constexpr (by_species) {
@@ -757,14 +766,9 @@ void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio) {
                 return;
         }
         if (pair.slot_i < 0 && pair.slot_j < 0)
-            startPairContact(p, a, b, pairKinematics(a, b, d, distance_squared, touch), touch);
-        if constexpr (by_species)
-            if (pair.constants != block_species) [[unlikely]] { // the list is sorted by it
-                if (n > 0)
-                    flush();
-                block_species = pair.constants;
-            }
-        fillPairEntry(block, n, a, b, d, distance_squared);
+            startPairContact(p, a, b,
+                             pairKinematics(a, b, block.separationOf(n), distance_squared, touch),
+                             touch);
         for (std::size_t k = 0; k < 3; ++k)
             block.shear[k][n] = shear_[k][p];
         if constexpr (!by_species) {

@@ -207,9 +207,6 @@ private:
     // species pair, whose shear the kernel updates in place (hertzMindlinBlockInPlace); the
     // contacts that open since are entries apart, the few that close go by the block path.
     void hertzMindlinTouchingInPlace(Real& largest_ratio);
-    // Entry n of the block: the kinematic inputs of pair (a, b), d = x_a − x_b.
-    void fillPairEntry(ContactBlock& block, std::size_t n, std::size_t a, std::size_t b,
-                       const Vec3& d, Real distance_squared) const;
     // The walls' part of it, before the per-particle sums: each owned particle's force and
     // torque from its body forces and wall contacts, for the sums to add the pairs to.
     void hertzMindlinWallsInBlocks(Real& largest_ratio);
@@ -288,10 +285,11 @@ private:
             shear_[k][p] = shear[static_cast<Eigen::Index>(k)];
     }
     std::size_t touching_end_ = 0; // the pairs touching at the last rebuild: [0, touching_end_)
-    // The pairs apart at the last rebuild, in runs of one species pair, each run by its gap then
-    // (|x_a − x_b| − r_a − r_b, −∞ for a pair with a contact history, whose end the loop must
-    // record). Two particles that have each moved less than u since then are still apart if
-    // their gap exceeds 2u: the pair loop takes only the head of each run that could have closed.
+    // The pairs apart at the last rebuild, in runs of one species pair, each run in ascending
+    // order of the pair's gap at the rebuild (|x_a − x_b| − r_a − r_b; −∞ for a pair with a
+    // contact history, whose end the loop must record). Two particles that have each moved less
+    // than u since are still apart if their gap was more than 2u: the pair loop takes only the
+    // head of each run that could have closed (closableGap).
     struct ApartRun {
         std::size_t begin = 0, end = 0; // pairs [begin, end)
     };

@@ -52,6 +52,9 @@ struct ContactBlock : LawColumns {
     Real velocity_difference[3][capacity]; // v_a − v_b
     Real omega_a[3][capacity];
     Real omega_b[3][capacity];
+    Vec3 separationOf(std::size_t q) const {
+        return Vec3(separation[0][q], separation[1][q], separation[2][q]);
+    }
     // Outputs.
     Real lever[3][capacity]; // n × F_t
     Real overlap[capacity];
