@@ -37,29 +37,46 @@ template <bool check>
         const Real* __restrict beta = c.drag + first;
         const Real* __restrict im = c.inverse_mass + first;
         const Real* __restrict ii = c.inverse_inertia + first;
+        // Without a drag in the chunk (every DEM-only run) the factor is 1 and its division and
+        // product are left out: x · 1 is x, so the velocities are the same to the bit.
+        std::uint64_t any_drag = 0;
+        for (std::size_t i = 0; i < m; ++i)
+            any_drag |= std::bit_cast<std::uint64_t>(beta[i]) & ~sign_bit;
         for (std::size_t i = 0; i < m; ++i) {
             const Real a = half_dt * im[i];
             const Real b = half_dt * ii[i];
-            // A semi-implicit drag −β v taken at the end of the half kick: stable for any
-            // β dt/m (the explicit, held drag needs β Δt_f/m < 2); β = 0 leaves it as it was.
-            const Real damping = 1 / (1 + a * beta[i]);
             for (std::size_t d = 0; d < 3; ++d) {
                 linear[3 * i + d] = a;
                 angular[3 * i + d] = b;
-                drag[3 * i + d] = damping;
             }
         }
+        if (any_drag != 0)
+            for (std::size_t i = 0; i < m; ++i) {
+                // A semi-implicit drag −β v taken at the end of the half kick: stable for any
+                // β dt/m (the explicit, held drag needs β Δt_f/m < 2).
+                const Real damping = 1 / (1 + (half_dt * im[i]) * beta[i]);
+                for (std::size_t d = 0; d < 3; ++d)
+                    drag[3 * i + d] = damping;
+            }
         Real* __restrict v = c.velocity + 3 * first;
         Real* __restrict w = c.omega + 3 * first;
         const Real* __restrict f = c.force + 3 * first;
         const Real* __restrict fe = c.external_force + 3 * first;
         const Real* __restrict t = c.torque + 3 * first;
-        for (std::size_t k = 0; k < 3 * m; ++k) {
-            v[k] = (v[k] + linear[k] * (f[k] + fe[k])) * drag[k];
-            w[k] += angular[k] * t[k];
-            if constexpr (check)
-                bad |= notFinite(v[k]) | notFinite(w[k]);
-        }
+        if (any_drag != 0)
+            for (std::size_t k = 0; k < 3 * m; ++k) {
+                v[k] = (v[k] + linear[k] * (f[k] + fe[k])) * drag[k];
+                w[k] += angular[k] * t[k];
+                if constexpr (check)
+                    bad |= notFinite(v[k]) | notFinite(w[k]);
+            }
+        else
+            for (std::size_t k = 0; k < 3 * m; ++k) {
+                v[k] = v[k] + linear[k] * (f[k] + fe[k]);
+                w[k] += angular[k] * t[k];
+                if constexpr (check)
+                    bad |= notFinite(v[k]) | notFinite(w[k]);
+            }
     }
     return bad;
 }
