@@ -806,6 +806,8 @@ Real DemSystem::closableGap() {
     const auto& s = store_;
     if (rebuild_position_.size() != 3 * s.size())
         return std::numeric_limits<Real>::infinity(); // the store changed: every pair is taken
+    if (rebuild_position_.empty())
+        return 0; // no particle, no pair
     largest_shift_ = std::max(largest_shift_,
                               largestDifference(s.position.data()->data(), rebuild_position_.data(),
                                                 rebuild_position_.size()));
