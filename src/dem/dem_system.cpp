@@ -421,10 +421,6 @@ void DemSystem::rebuildNeighbours() {
             apart_runs_.push_back({num_touching + k, num_touching + k});
         ++apart_runs_.back().end;
     }
-    rebuild_position_.resize(3 * s.size());
-    for (std::size_t i = 0; i < s.size(); ++i)
-        for (std::size_t k = 0; k < 3; ++k)
-            rebuild_position_[3 * i + k] = s.position[i][static_cast<Eigen::Index>(k)];
     largest_shift_ = 0;
     pairs_.resize(candidates.size());
     for (auto& column : shear_)
@@ -635,6 +631,13 @@ inline Real fillPairEntry(ContactBlock& __restrict block, std::size_t n, std::si
 
 } // namespace
 
+inline void DemSystem::keepResult(std::size_t p, const ContactBlock& block, std::size_t q) {
+    PairResult& out = results_[p];
+    out.force = block.forceOf(q);
+    out.lever = Vec3(block.lever[0][q], block.lever[1][q], block.lever[2][q]);
+    out.overlap = block.overlap[q];
+}
+
 void DemSystem::hertzMindlinTouchingInPlace(Real& largest_ratio) {
     ContactBlock& __restrict block = *contact_block_;
     // The loop over a run has no call: the rare events (a contact that opened, one that starts
@@ -686,12 +689,8 @@ void DemSystem::hertzMindlinTouchingInPlace(Real& largest_ratio) {
                                 shear_[2].data() + p0};
         const Real largest_overlap = hertzMindlinBlockInPlace(
             block, n, settings_.time_step, pair_constants_[species], radius_a, radius_b, shear);
-        for (std::size_t q = 0; q < n; ++q) {
-            PairResult& out = results_[p0 + q];
-            out.force = block.forceOf(q);
-            out.lever = Vec3(block.lever[0][q], block.lever[1][q], block.lever[2][q]);
-            out.overlap = block.overlap[q];
-        }
+        for (std::size_t q = 0; q < n; ++q)
+            keepResult(p0 + q, block, q);
         largest_ratio = std::max(largest_ratio, largest_overlap / std::min(radius_a, radius_b));
         p0 += n;
     }
@@ -724,10 +723,7 @@ void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio) {
         Real largest_overlap = 0;
         for (std::size_t q = 0; q < n; ++q) {
             const std::size_t p = pair_of[q];
-            PairResult& out = results_[p];
-            out.force = block.forceOf(q);
-            out.lever = Vec3(block.lever[0][q], block.lever[1][q], block.lever[2][q]);
-            out.overlap = block.overlap[q];
+            keepResult(p, block, q);
             for (std::size_t k = 0; k < 3; ++k)
                 shear_[k][p] = block.shear[k][q];
             if constexpr (by_species)
@@ -804,13 +800,14 @@ void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio) {
 
 Real DemSystem::closableGap() {
     const auto& s = store_;
-    if (rebuild_position_.size() != 3 * s.size())
+    const std::span<const Vec3> at_rebuild = verlet_.positionsAtBuild();
+    if (at_rebuild.size() != s.size())
         return std::numeric_limits<Real>::infinity(); // the store changed: every pair is taken
-    if (rebuild_position_.empty())
+    if (at_rebuild.empty())
         return 0; // no particle, no pair
-    largest_shift_ = std::max(largest_shift_,
-                              largestDifference(s.position.data()->data(), rebuild_position_.data(),
-                                                rebuild_position_.size()));
+    largest_shift_ =
+        std::max(largest_shift_, largestDifference(s.position.data()->data(),
+                                                   at_rebuild.data()->data(), 3 * s.size()));
     // Each partner has moved at most √3 times its largest coordinate change; the factor above
     // √3 and the femtometre cover the rounding of the gaps and the shifts.
     constexpr Real two_root_three = 3.4641016151377553;
@@ -1050,7 +1047,8 @@ void DemSystem::computeForcesWith() {
             force = s.force[i]; // the body forces and walls (hertzMindlinWallsInBlocks)
             torque = s.torque[i];
         } else {
-            force = s.mass[i] * species_gravity_[sp] - species_drag_[sp] * s.velocity[i];
+            force = Vec3(body_weight_[3 * i], body_weight_[3 * i + 1], body_weight_[3 * i + 2]) -
+                    body_drag_[i] * s.velocity[i]; // as bodyForces forms it
             const Real rho = std::sqrt(x.x() * x.x() + x.y() * x.y());
             const Real wall_overlaps[3] = {r - (walls_.radius - rho), r - (x.z() - walls_.bottom),
                                            r - (walls_.top - x.z())};

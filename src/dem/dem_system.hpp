@@ -207,6 +207,7 @@ private:
     // species pair, whose shear the kernel updates in place (hertzMindlinBlockInPlace); the
     // contacts that open since are entries apart, the few that close go by the block path.
     void hertzMindlinTouchingInPlace(Real& largest_ratio);
+    void keepResult(std::size_t p, const ContactBlock& block, std::size_t q); // entry q → pair p
     // The walls' part of it, before the per-particle sums: each owned particle's force and
     // torque from its body forces and wall contacts, for the sums to add the pairs to.
     void hertzMindlinWallsInBlocks(Real& largest_ratio);
@@ -294,10 +295,10 @@ private:
         std::size_t begin = 0, end = 0; // pairs [begin, end)
     };
     std::vector<ApartRun> apart_runs_;
-    std::vector<Real> apart_gap_;        // of pair touching_end_ + k
-    std::vector<Real> rebuild_position_; // every particle's x (owned, then ghosts) at the rebuild
-    // ≥ the largest coordinate change of any of them since: it only grows until the next
-    // rebuild, so that a pair the loop has taken (and may have made a contact) stays taken.
+    std::vector<Real> apart_gap_; // of pair touching_end_ + k
+    // ≥ the largest coordinate change of any particle (owned or ghost) since the rebuild: it only
+    // grows until the next rebuild, so that a pair the loop has taken (and may have made a
+    // contact) stays taken.
     Real largest_shift_ = 0;
     // The gap below which a pair apart at the rebuild may touch now (its run's head).
     Real closableGap();

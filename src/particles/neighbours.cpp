@@ -68,8 +68,8 @@ void VerletList::build(const ParticleStore& store, Real skin) {
     pairs_.clear();
     const std::size_t n = store.size();
     const std::size_t num_owned = store.numOwned();
-    reference_positions_.assign(store.position.begin(),
-                                store.position.begin() + static_cast<std::ptrdiff_t>(num_owned));
+    reference_positions_.assign(store.position.begin(), store.position.end());
+    num_owned_at_build_ = num_owned;
     if (n == 0)
         return;
     const Real largest_radius = *std::max_element(store.radius.begin(), store.radius.end());
@@ -97,11 +97,11 @@ void VerletList::build(const ParticleStore& store, Real skin) {
 }
 
 Real VerletList::maxDisplacement(const ParticleStore& store) const {
-    TUBEBED_ASSERT(store.numOwned() == reference_positions_.size());
+    TUBEBED_ASSERT(store.numOwned() == num_owned_at_build_);
     const Real* __restrict x = store.position.data()->data();
     const Real* __restrict x0 = reference_positions_.data()->data();
     Real largest_squared = 0;
-    for (std::size_t i = 0; i < reference_positions_.size(); ++i) {
+    for (std::size_t i = 0; i < num_owned_at_build_; ++i) {
         const Real dx = x[3 * i] - x0[3 * i];
         const Real dy = x[3 * i + 1] - x0[3 * i + 1];
         const Real dz = x[3 * i + 2] - x0[3 * i + 2];

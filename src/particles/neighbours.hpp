@@ -50,6 +50,8 @@ public:
     Real skin() const { return skin_; }
     // Largest displacement of an owned particle since the build (owned order must not change).
     Real maxDisplacement(const ParticleStore& store) const;
+    // Every entry's position at the build, owned then ghosts.
+    std::span<const Vec3> positionsAtBuild() const { return reference_positions_; }
     bool needsRebuild(const ParticleStore& store) const {
         return 2 * maxDisplacement(store) > skin_;
     }
@@ -57,7 +59,8 @@ public:
 private:
     Real skin_ = 0;
     std::vector<std::array<LocalIndex, 2>> pairs_;
-    std::vector<Vec3> reference_positions_; // owned particles at the build
+    std::vector<Vec3> reference_positions_; // every entry at the build, owned then ghosts
+    std::size_t num_owned_at_build_ = 0;
     LinkedCells cells_;
 };
 
