@@ -625,8 +625,7 @@ void CoupledLoop::demSubSteps() {
             *ghosts_ = parallel::GhostPlan::build(comm_, store_, *dem_regions, range);
             dem_->rebuildNeighbours();
         } else {
-            ScopedTimer timer("dem.ghosts");
-            ghosts_->gather(store_);
+            refreshGhostsWithOwnedForces(*ghosts_, *dem_, store_);
         }
         ScopedTimer timer("dem.step");
         dem_->finishStep();

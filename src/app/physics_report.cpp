@@ -108,7 +108,7 @@ double calibrateDem(const config::Case& c, const Domain& domain,
             ghosts = parallel::GhostPlan::build(comm, store, regions, range);
             dem.rebuildNeighbours();
         } else
-            ghosts.gather(store);
+            refreshGhostsWithOwnedForces(ghosts, dem, store);
         dem.finishStep();
     }
     return comm.max(wallSeconds() - start) * 1e3 / timed_dem_steps;

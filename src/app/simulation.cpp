@@ -202,6 +202,20 @@ bool demRebuildDue(dem::RebuildSchedule& schedule, const dem::DemSystem& dem,
     return schedule.rebuildAfter({largest.x(), largest.y()}, dem.settings().skin, dem.timeStep());
 }
 
+void refreshGhostsWithOwnedForces(parallel::GhostPlan& ghosts, dem::DemSystem& dem,
+                                  particles::ParticleStore& store) {
+    {
+        ScopedTimer timer("dem.ghosts");
+        ghosts.startGather(store);
+    }
+    {
+        ScopedTimer timer("dem.step");
+        dem.computeOwnedForces();
+    }
+    ScopedTimer timer("dem.ghosts");
+    ghosts.finishGather(store);
+}
+
 void migrateToOwners(const Domain& domain, const parallel::Communicator& comm,
                      particles::ParticleStore& store) {
     ScopedTimer timer("dem.migrate");
@@ -406,10 +420,8 @@ bool Simulation::runDem(const Domain& domain, const RunStart& run_start) {
         }
         if (demRebuildDue(schedule, dem, comm_))
             rebuild();
-        else {
-            ScopedTimer timer("dem.ghosts");
-            ghosts.gather(particles_);
-        }
+        else
+            refreshGhostsWithOwnedForces(ghosts, dem, particles_);
         {
             ScopedTimer timer("dem.step");
             dem.finishStep();

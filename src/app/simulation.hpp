@@ -12,6 +12,7 @@
 #include "dem/dem_system.hpp"
 #include "dem/settings.hpp"
 #include "parallel/communicator.hpp"
+#include "parallel/ghosts.hpp"
 #include "particles/store.hpp"
 
 #include <cstdint>
@@ -41,6 +42,12 @@ void migrateToOwners(const Domain& domain, const parallel::Communicator& comm,
 // every sub-step, it cost more than the check). Collective when it communicates.
 bool demRebuildDue(dem::RebuildSchedule& schedule, const dem::DemSystem& dem,
                    const parallel::Communicator& comm);
+
+// A sub-step without a rebuild: the ghosts' refresh started, the forces that read no ghost
+// computed meanwhile (dem.computeOwnedForces()), the refresh finished; dem.finishStep() does the
+// rest. The message's latency is then hidden behind that work. Collective over the neighbours.
+void refreshGhostsWithOwnedForces(parallel::GhostPlan& ghosts, dem::DemSystem& dem,
+                                  particles::ParticleStore& store);
 
 // How often output falls due, in whole time steps (decided once, so the loop only compares
 // integers): a snapshot at step 0, every `every` steps and at the last step. An interval that

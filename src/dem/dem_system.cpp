@@ -8,6 +8,7 @@
 #include <bit>
 #include <cmath>
 #include <limits>
+#include <span>
 #include <sstream>
 #include <type_traits>
 
@@ -196,6 +197,10 @@ int subStepsWithoutRebuildCheck(const MotionSinceRebuild& motion, Real skin, Rea
     return steps >= most ? most : static_cast<int>(steps);
 }
 
+void DemSystem::computeOwnedForces() {
+    computeForces(true);
+}
+
 void DemSystem::finishStep() {
     computeForces();
     const bool finite = halfKick(kickColumns(), store_.numOwned(), 0.5 * settings_.time_step);
@@ -349,6 +354,9 @@ void DemSystem::storeHistory() const {
 
 void DemSystem::rebuildNeighbours() {
     auto& s = store_;
+    if (owned_forces_done_)
+        throw InternalError("DemSystem::rebuildNeighbours: computeOwnedForces() has taken part of "
+                            "this step's forces on the old lists (call finishStep() first)");
     if (!history_stored_)
         throw InternalError("DemSystem::rebuildNeighbours: the contact history of the last step "
                             "is still in the pair list (call storeHistory() before migrating)");
@@ -385,14 +393,21 @@ void DemSystem::rebuildNeighbours() {
         return static_cast<std::size_t>(s.species[ia] - 1) * num_species_ +
                static_cast<std::size_t>(s.species[ib] - 1);
     };
-    const auto by_species = [&](const auto& x, const auto& y) {
-        return species_pair(x) < species_pair(y);
+    // The pairs of two owned particles first (computeOwnedForces), those with a ghost after.
+    const auto with_ghost = [num_owned](const std::array<LocalIndex, 2>& c) {
+        return static_cast<std::size_t>(std::max(c[0], c[1])) >= num_owned;
+    };
+    const auto by_ghost_and_species = [&](const auto& x, const auto& y) {
+        return with_ghost(x) != with_ghost(y) ? with_ghost(y) : species_pair(x) < species_pair(y);
     };
     const auto touching_end = candidates.begin() + static_cast<std::ptrdiff_t>(num_touching);
-    std::stable_sort(candidates.begin(), touching_end, by_species);
+    std::stable_sort(candidates.begin(), touching_end, by_ghost_and_species);
+    touching_owned_end_ = static_cast<std::size_t>(
+        std::find_if(candidates.begin(), touching_end, with_ghost) - candidates.begin());
     // Those apart: within each species pair by the gap, those with a contact history (a
     // contact that ended at these positions, which the loop must close) first.
     struct ApartCandidate {
+        bool with_ghost = false;
         std::size_t species_pair = 0;
         Real gap = 0;
         std::array<LocalIndex, 2> pair{};
@@ -407,21 +422,29 @@ void DemSystem::rebuildNeighbours() {
         const Real gap =
             history ? -std::numeric_limits<Real>::infinity()
                     : (s.position[ia] - s.position[ib]).norm() - (s.radius[ia] + s.radius[ib]);
-        apart.push_back({species_pair(*c), gap, *c});
+        apart.push_back({with_ghost(*c), species_pair(*c), gap, *c});
     }
     std::stable_sort(apart.begin(), apart.end(), [](const auto& x, const auto& y) {
+        if (x.with_ghost != y.with_ghost)
+            return y.with_ghost;
         return x.species_pair != y.species_pair ? x.species_pair < y.species_pair : x.gap < y.gap;
     });
     apart_gap_.resize(apart.size());
     apart_runs_.clear();
+    apart_runs_owned_end_ = 0;
     for (std::size_t k = 0; k < apart.size(); ++k) {
         candidates[num_touching + k] = apart[k].pair;
         apart_gap_[k] = apart[k].gap;
-        if (k == 0 || apart[k].species_pair != apart[k - 1].species_pair)
+        if (k == 0 || apart[k].with_ghost != apart[k - 1].with_ghost ||
+            apart[k].species_pair != apart[k - 1].species_pair) {
             apart_runs_.push_back({num_touching + k, num_touching + k});
+            if (!apart[k].with_ghost)
+                apart_runs_owned_end_ = apart_runs_.size();
+        }
         ++apart_runs_.back().end;
     }
-    largest_shift_ = 0;
+    largest_owned_shift_ = 0;
+    largest_ghost_shift_ = 0;
     pairs_.resize(candidates.size());
     for (auto& column : shear_)
         column.assign(candidates.size(), 0.0);
@@ -537,10 +560,11 @@ void DemSystem::setActive(std::size_t p, bool active) {
     }
 }
 
-void DemSystem::computeForces() {
+void DemSystem::computeForces(bool owned_only) {
     std::visit(
-        [this](const auto& contact, const auto& rolling) {
-            computeForcesWith<std::decay_t<decltype(contact)>, std::decay_t<decltype(rolling)>>();
+        [this, owned_only](const auto& contact, const auto& rolling) {
+            computeForcesWith<std::decay_t<decltype(contact)>, std::decay_t<decltype(rolling)>>(
+                owned_only);
         },
         contact_law_, rolling_law_);
 }
@@ -638,7 +662,8 @@ inline void DemSystem::keepResult(std::size_t p, const ContactBlock& block, std:
     out.overlap = block.overlap[q];
 }
 
-void DemSystem::hertzMindlinTouchingInPlace(Real& largest_ratio) {
+void DemSystem::hertzMindlinTouchingInPlace(Real& largest_ratio, std::size_t begin,
+                                            std::size_t end) {
     ContactBlock& __restrict block = *contact_block_;
     // The loop over a run has no call: the rare events (a contact that opened, one that starts
     // or becomes live again) are listed, then taken in the same order after it.
@@ -647,12 +672,11 @@ void DemSystem::hertzMindlinTouchingInPlace(Real& largest_ratio) {
     const PairColumns columns = pairColumnsOf(store_);
     std::array<std::uint8_t, ContactBlock::capacity> rare;
     // Runs of up to a block's capacity of one species pair, the block's entry q pair p0 + q.
-    for (std::size_t p0 = 0; p0 < touching_end_;) {
+    for (std::size_t p0 = begin; p0 < end;) {
         const std::uint32_t species = pairs[p0].constants;
         const SpeciesTouch species_touch = species_touch_[species];
         std::size_t n = 1;
-        while (n < ContactBlock::capacity && p0 + n < touching_end_ &&
-               pairs[p0 + n].constants == species)
+        while (n < ContactBlock::capacity && p0 + n < end && pairs[p0 + n].constants == species)
             ++n;
         std::size_t num_rare = 0;
         for (std::size_t q = 0; q < n; ++q) {
@@ -696,15 +720,15 @@ void DemSystem::hertzMindlinTouchingInPlace(Real& largest_ratio) {
     }
 }
 
-void DemSystem::hertzMindlinPairsInBlocks(Real& largest_ratio) {
+void DemSystem::hertzMindlinPairsInBlocks(Real& largest_ratio, bool ghost_pairs) {
     if (uniform_species_)
-        hertzMindlinPairsInBlocksWith<true>(largest_ratio);
+        hertzMindlinPairsInBlocksWith<true>(largest_ratio, ghost_pairs);
     else
-        hertzMindlinPairsInBlocksWith<false>(largest_ratio);
+        hertzMindlinPairsInBlocksWith<false>(largest_ratio, ghost_pairs);
 }
 
 template <bool by_species>
-void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio) {
+void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio, bool ghost_pairs) {
     auto& s = store_;
     ContactBlock& block = *contact_block_;
     std::array<std::size_t, ContactBlock::capacity> pair_of;
@@ -778,13 +802,17 @@ void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio) {
         if (++n == ContactBlock::capacity)
             flush();
     };
+    const std::size_t head_begin = ghost_pairs ? touching_owned_end_ : 0;
+    const std::size_t head_end = ghost_pairs ? touching_end_ : touching_owned_end_;
     if constexpr (by_species)
-        hertzMindlinTouchingInPlace(largest_ratio);
+        hertzMindlinTouchingInPlace(largest_ratio, head_begin, head_end);
     else
-        for (std::size_t p = 0; p < touching_end_; ++p)
+        for (std::size_t p = head_begin; p < head_end; ++p)
             take(p);
-    const Real closable = closableGap();
-    for (const ApartRun& run : apart_runs_) {
+    const Real closable = closableGap(ghost_pairs);
+    const auto runs = std::span<const ApartRun>(apart_runs_);
+    for (const ApartRun& run :
+         ghost_pairs ? runs.subspan(apart_runs_owned_end_) : runs.first(apart_runs_owned_end_)) {
         const auto gaps =
             apart_gap_.begin() + static_cast<std::ptrdiff_t>(run.begin - touching_end_);
         const auto head =
@@ -798,20 +826,24 @@ void DemSystem::hertzMindlinPairsInBlocksWith(Real& largest_ratio) {
         flush();
 }
 
-Real DemSystem::closableGap() {
+Real DemSystem::closableGap(bool ghost_pairs) {
     const auto& s = store_;
     const std::span<const Vec3> at_rebuild = verlet_.positionsAtBuild();
     if (at_rebuild.size() != s.size())
         return std::numeric_limits<Real>::infinity(); // the store changed: every pair is taken
-    if (at_rebuild.empty())
-        return 0; // no particle, no pair
-    largest_shift_ =
-        std::max(largest_shift_, largestDifference(s.position.data()->data(),
-                                                   at_rebuild.data()->data(), 3 * s.size()));
+    // Owned entries first, then ghosts, in the store as at the rebuild.
+    const std::size_t first = ghost_pairs ? s.numOwned() : 0;
+    const std::size_t end = ghost_pairs ? s.size() : s.numOwned();
+    Real& largest = ghost_pairs ? largest_ghost_shift_ : largest_owned_shift_;
+    if (end > first)
+        largest = std::max(largest, largestDifference(s.position[first].data(),
+                                                      at_rebuild[first].data(), 3 * (end - first)));
+    const Real shift =
+        ghost_pairs ? std::max(largest_owned_shift_, largest_ghost_shift_) : largest_owned_shift_;
     // Each partner has moved at most √3 times its largest coordinate change; the factor above
     // √3 and the femtometre cover the rounding of the gaps and the shifts.
     constexpr Real two_root_three = 3.4641016151377553;
-    return two_root_three * largest_shift_ * (1 + 1e-9) + 1e-15;
+    return two_root_three * shift * (1 + 1e-9) + 1e-15;
 }
 
 void DemSystem::hertzMindlinWallsInBlocks(Real& largest_ratio) {
@@ -1018,7 +1050,7 @@ void DemSystem::startPairContact(std::size_t p, std::size_t a, std::size_t b,
 }
 
 template <typename Contact, typename Rolling>
-void DemSystem::computeForcesWith() {
+void DemSystem::computeForcesWith(bool owned_only) {
     auto& s = store_;
     const Real dt = settings_.time_step;
     const Real skin = settings_.skin;
@@ -1029,9 +1061,20 @@ void DemSystem::computeForcesWith() {
     constexpr bool in_blocks =
         std::is_same_v<Contact, HertzMindlin> && std::is_same_v<Rolling, NoRolling>;
     if constexpr (in_blocks) {
-        hertzMindlinPairsInBlocks(largest_ratio);
-        hertzMindlinWallsInBlocks(largest_ratio);
+        if (!owned_forces_done_) { // what reads no ghost: computeOwnedForces()
+            owned_largest_ratio_ = 0;
+            hertzMindlinWallsInBlocks(owned_largest_ratio_);
+            hertzMindlinPairsInBlocks(owned_largest_ratio_, false);
+            owned_forces_done_ = true;
+        }
+        if (owned_only)
+            return;
+        owned_forces_done_ = false;
+        largest_ratio = owned_largest_ratio_;
+        hertzMindlinPairsInBlocks(largest_ratio, true);
     } else {
+        if (owned_only)
+            return; // any other law: all of it in finishStep()
         pairsOneByOne<Contact, Rolling>(largest_ratio);
     }
 

@@ -11,7 +11,9 @@
 //         migrate; [dem.sortOwned();] build ghosts (distance interactionRange());
 //         dem.rebuildNeighbours();
 //     } else {
-//         gather ghost positions, velocities, spins;
+//         start the gather of ghost positions, velocities, spins;
+//         [dem.computeOwnedForces();]       // optional: what needs no ghost, meanwhile
+//         finish the gather;
 //     }
 //     dem.finishStep();                     // forces at the new positions + half kick + guards
 //
@@ -131,6 +133,11 @@ public:
     // refuses to run without it after a step. Idempotent.
     void storeHistory() const;
     void rebuildNeighbours();
+    // Optional, between beginStep() and finishStep() when the lists were not rebuilt: the part of
+    // the force computation that reads no ghost (body forces, walls, the pairs of two owned
+    // particles), so that it can run while the ghosts are refreshed; finishStep() then does the
+    // rest. The same numbers either way. No rebuild may come between it and finishStep().
+    void computeOwnedForces();
     void finishStep();
     // One whole step for a single rank without ghosts (sorts the particles at each rebuild).
     void step();
@@ -191,22 +198,23 @@ private:
     };
 
     template <typename Contact, typename Rolling>
-    void computeForcesWith();
+    void computeForcesWith(bool owned_only);
     // The pair half of computeForcesWith, which writes results_, active_ and the pairs' shear:
     // any law, one pair at a time, or Hertz–Mindlin without rolling resistance (the paper's
     // contact) through the block kernel; the same numbers either way.
     template <typename Contact, typename Rolling>
     void pairsOneByOne(Real& largest_ratio);
-    void hertzMindlinPairsInBlocks(Real& largest_ratio);
+    // The pairs of two owned particles (ghost_pairs false), or those with a ghost.
+    void hertzMindlinPairsInBlocks(Real& largest_ratio, bool ghost_pairs);
     // by_species: every particle has its species' radius and mass, and the blocks hold one
     // species pair each (the list is sorted by it), whose constants and radii the kernel takes
     // once instead of from 7 columns filled per contact.
     template <bool by_species>
-    void hertzMindlinPairsInBlocksWith(Real& largest_ratio);
+    void hertzMindlinPairsInBlocksWith(Real& largest_ratio, bool ghost_pairs);
     // By species, the pairs touching at the last rebuild: blocks of consecutive pairs of one
     // species pair, whose shear the kernel updates in place (hertzMindlinBlockInPlace); the
     // contacts that open since are entries apart, the few that close go by the block path.
-    void hertzMindlinTouchingInPlace(Real& largest_ratio);
+    void hertzMindlinTouchingInPlace(Real& largest_ratio, std::size_t begin, std::size_t end);
     void keepResult(std::size_t p, const ContactBlock& block, std::size_t q); // entry q → pair p
     // The walls' part of it, before the per-particle sums: each owned particle's force and
     // torque from its body forces and wall contacts, for the sums to add the pairs to.
@@ -236,10 +244,13 @@ private:
     GlobalId partnerOf(const Accumulation& entry) const;
     void startPairContact(std::size_t p, std::size_t a, std::size_t b, const PairKinematics& k,
                           Real touch);
-    void computeForces();
-    KickColumns kickColumns();      // the owned particles' columns for halfKick (integration.hpp)
-    void updateParticleConstants(); // per owned particle, after every reordering
-    void updateInverseMasses();     // zero for a species not yet released
+    // All of the force computation, or (owned_only) the part computeOwnedForces() takes.
+    void computeForces(bool owned_only = false);
+    bool owned_forces_done_ = false; // computeOwnedForces() ran for this step
+    Real owned_largest_ratio_ = 0;   // its largest overlap ratio
+    KickColumns kickColumns();       // the owned particles' columns for halfKick (integration.hpp)
+    void updateParticleConstants();  // per owned particle, after every reordering
+    void updateInverseMasses();      // zero for a species not yet released
     template <typename Contact>
     void updatePairConstants();
     void checkGuards() const; // throws Fault naming what went wrong
@@ -286,6 +297,11 @@ private:
             shear_[k][p] = shear[static_cast<Eigen::Index>(k)];
     }
     std::size_t touching_end_ = 0; // the pairs touching at the last rebuild: [0, touching_end_)
+    // Both the touching and the apart group list the pairs of two owned particles first, those
+    // with a ghost after: the first touching ones are [0, touching_owned_end_), the first runs
+    // apart [0, apart_runs_owned_end_).
+    std::size_t touching_owned_end_ = 0;
+    std::size_t apart_runs_owned_end_ = 0;
     // The pairs apart at the last rebuild, in runs of one species pair, each run in ascending
     // order of the pair's gap at the rebuild (|x_a − x_b| − r_a − r_b; −∞ for a pair with a
     // contact history, whose end the loop must record). Two particles that have each moved less
@@ -296,12 +312,15 @@ private:
     };
     std::vector<ApartRun> apart_runs_;
     std::vector<Real> apart_gap_; // of pair touching_end_ + k
-    // ≥ the largest coordinate change of any particle (owned or ghost) since the rebuild: it only
-    // grows until the next rebuild, so that a pair the loop has taken (and may have made a
-    // contact) stays taken.
-    Real largest_shift_ = 0;
-    // The gap below which a pair apart at the rebuild may touch now (its run's head).
-    Real closableGap();
+    // ≥ the largest coordinate change of any owned particle, and of any ghost, since the rebuild:
+    // each only grows until the next rebuild, so that a pair the loop has taken (and may have
+    // made a contact) stays taken. A pair of two owned particles is bounded by the first alone,
+    // which computeOwnedForces() can take before the ghosts are refreshed.
+    Real largest_owned_shift_ = 0;
+    Real largest_ghost_shift_ = 0;
+    // The gap below which a pair apart at the rebuild may touch now (its run's head): of two
+    // owned particles, or (ghost_pairs) of an owned particle and a ghost.
+    Real closableGap(bool ghost_pairs);
     std::vector<PairResult> results_;
     std::vector<Vec3> rolling_torque_; // per pair, on i; filled only with a rolling law
     std::vector<std::uint8_t> active_; // per pair: touching at the last force computation

@@ -325,7 +325,14 @@ void GhostPlan::checkStore(const ParticleStore& store) const {
 }
 
 void GhostPlan::gather(ParticleStore& store) {
+    startGather(store);
+    finishGather(store);
+}
+
+void GhostPlan::startGather(ParticleStore& store) {
     checkStore(store);
+    if (gather_started_)
+        throw InternalError("GhostPlan::startGather: the last gather was not finished");
     const std::size_t record = particles::bytesPerParticle(particles::ghost_refresh_columns);
     std::size_t send_offset = 0;
     const std::size_t n = neighbours_.size();
@@ -342,7 +349,17 @@ void GhostPlan::gather(ParticleStore& store) {
                  "MPI_Isend");
         send_offset += bytes;
     }
-    checkMpi(MPI_Waitall(static_cast<int>(2 * n), requests_.data(), MPI_STATUSES_IGNORE),
+    gather_started_ = true;
+}
+
+void GhostPlan::finishGather(ParticleStore& store) {
+    checkStore(store);
+    if (!gather_started_)
+        throw InternalError("GhostPlan::finishGather: no gather was started");
+    gather_started_ = false;
+    const std::size_t record = particles::bytesPerParticle(particles::ghost_refresh_columns);
+    checkMpi(MPI_Waitall(static_cast<int>(2 * neighbours_.size()), requests_.data(),
+                         MPI_STATUSES_IGNORE),
              "MPI_Waitall");
     for (const Neighbour& nb : neighbours_)
         detail::unpackColumns(store, particles::ghost_refresh_columns, num_owned_ + nb.recv_first,
@@ -351,6 +368,8 @@ void GhostPlan::gather(ParticleStore& store) {
 
 void GhostPlan::scatterAdd(ParticleStore& store) {
     checkStore(store);
+    if (gather_started_)
+        throw InternalError("GhostPlan::scatterAdd: a gather is under way");
     static_assert(particles::ghost_reverse_columns.size() == 2 &&
                   particles::ghost_reverse_columns[0] == particles::Column::force &&
                   particles::ghost_reverse_columns[1] == particles::Column::torque);

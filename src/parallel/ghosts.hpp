@@ -98,6 +98,11 @@ public:
 
     // Copies the owners' position, velocity and omega into the ghosts.
     void gather(particles::ParticleStore& store);
+    // The same in two halves, so that work reading no ghost can run between them: the first
+    // sends the owned particles' columns (as they are now) and posts the receives, the second
+    // waits and writes the ghosts. The ghosts must not be read, nor the store resized, between.
+    void startGather(particles::ParticleStore& store);
+    void finishGather(particles::ParticleStore& store);
     // Adds the ghosts' force and torque into their owners' and zeroes the ghosts'.
     void scatterAdd(particles::ParticleStore& store);
 
@@ -116,6 +121,7 @@ private:
     std::vector<std::byte> send_buffer_;
     std::vector<std::byte> recv_buffer_;
     std::vector<MPI_Request> requests_;
+    bool gather_started_ = false;
 };
 
 } // namespace tubebed::parallel

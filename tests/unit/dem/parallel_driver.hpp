@@ -3,7 +3,8 @@
 // to the rank owning the mesh cell of their centre; at every neighbour rebuild (any rank's
 // particle moved more than half the skin) they migrate, are sorted by bin, get their ghosts
 // through GhostPlan, and the DEM rebuilds its pair list; otherwise only the ghosts' positions,
-// velocities and spins are refreshed.
+// velocities and spins are refreshed, the forces that read no ghost computed meanwhile as the
+// application does (or, overlap false, after the refresh).
 
 #include "dem/dem_system.hpp"
 #include "mesh/mesh.hpp"
@@ -34,6 +35,8 @@ public:
         dem_.initialize();
     }
 
+    void setOverlap(bool overlap) { overlap_ = overlap; }
+
     // The application's sub-step loop (src/app/coupled_run.cpp), with its rebuild schedule.
     void step() {
         dem_.beginStep();
@@ -48,6 +51,10 @@ public:
             dem_.storeHistory();
             redistribute();
             dem_.rebuildNeighbours();
+        } else if (overlap_) {
+            plan_.startGather(store_);
+            dem_.computeOwnedForces();
+            plan_.finishGather(store_);
         } else {
             plan_.gather(store_);
         }
@@ -78,6 +85,7 @@ private:
     std::unique_ptr<parallel::GhostRegions> regions_;
     parallel::GhostPlan plan_;
     dem::RebuildSchedule schedule_;
+    bool overlap_ = true;
 };
 
 } // namespace tubebed::testing

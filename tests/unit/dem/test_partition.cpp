@@ -10,6 +10,7 @@
 // issue's "round-off for 1000 steps, heights within the seed scatter" (the scatter over three
 // seeds is printed for the record).
 
+#include "core/error.hpp"
 #include "dem/bed_metrics.hpp"
 #include "dem/dem_system.hpp"
 #include "dem_test_setup.hpp"
@@ -209,6 +210,55 @@ TEST(DemPartition, DensePackFirst1000StepsAreIdenticalOnAnyPartition) {
         EXPECT_GT(std::min(owned[0], owned[1]), 50) << "the partition must cut the bed";
         EXPECT_EQ(different, 0) << (metis ? "METIS" : "slabs");
     }
+}
+
+// The application refreshes the ghosts while it computes the forces that read none
+// (DemSystem::computeOwnedForces: walls and the pairs of two owned particles), then the pairs
+// with a ghost. On 2 slabs through the dense pack, that must give the trajectories of the
+// refresh first and all the forces after, to the bit (tolerance: none), with ghosts on both
+// sides of the cut.
+TEST(DemPartition, OwnedForcesDuringTheGhostRefreshGiveTheTrajectoriesOfTheRefreshFirst) {
+    Communicator comm;
+    dem::DemSettings real = pourSettings(1.0, 1);
+    real.time_step = 1e-6;
+    real.accept_long_time_step = true;
+    const particles::ParticleStore& settled = settledAlone();
+    const auto partition = partitionThrough(false, stateOf(settled));
+    const auto run = [&](bool overlap, std::size_t* ghosts) {
+        particles::ParticleStore store;
+        if (comm.isRoot())
+            store = settled;
+        testing::ParallelDem dem(comm, tube4k(), partition, real, walls, store);
+        dem.setOverlap(overlap);
+        for (int n = 0; n < 1000; ++n)
+            dem.step();
+        *ghosts = store.numGhosts();
+        return gatherState(comm, store);
+    };
+    std::size_t ghosts = 0;
+    const State overlapped = run(true, &ghosts);
+    const State plain = run(false, &ghosts);
+    EXPECT_GT(comm.sum(static_cast<int>(ghosts)), 20) << "the cut must have ghosts";
+    ASSERT_GT(countDifferent(stateOf(settled), plain), 0) << "the pack must move";
+    EXPECT_EQ(countDifferent(overlapped, plain), 0);
+}
+
+// Part of a step's forces taken on the old lists cannot be finished on new ones: a rebuild
+// between computeOwnedForces() and finishStep() is refused.
+TEST(DemPartition, RebuildAfterOwnedForcesIsRefused) {
+    particles::ParticleStore store = settledAlone();
+    dem::DemSettings real = pourSettings(1.0, 1);
+    real.time_step = 1e-6;
+    real.accept_long_time_step = true;
+    dem::DemSystem dem(real, walls, store);
+    dem.initialize();
+    dem.beginStep();
+    dem.computeOwnedForces();
+    dem.storeHistory();
+    EXPECT_THROW(dem.rebuildNeighbours(), InternalError);
+    dem.finishStep(); // and the step still finishes
+    dem.storeHistory();
+    EXPECT_NO_THROW(dem.rebuildNeighbours());
 }
 
 // The pair and wall loops take a path of their own when every particle has its species' radius
