@@ -157,6 +157,9 @@ void DemSystem::keepContacts() {
 }
 
 void DemSystem::beginStep() {
+    if (owned_forces_done_)
+        throw InternalError("DemSystem::beginStep: computeOwnedForces() has taken part of the last "
+                            "step's forces (call finishStep() first)");
     // v(t+½Δt) = v + ½Δt a(t); x(t+Δt) = x + Δt v(t+½Δt). The forces then see v(t+½Δt),
     // as in LIGGGHTS: the shear displacement grows by v_t Δt with the mid-step velocity, which
     // keeps it second order like the positions.
@@ -1063,7 +1066,6 @@ void DemSystem::computeForcesWith(bool owned_only) {
     if constexpr (in_blocks) {
         if (!owned_forces_done_) { // what reads no ghost: computeOwnedForces()
             owned_largest_ratio_ = 0;
-            hertzMindlinWallsInBlocks(owned_largest_ratio_);
             hertzMindlinPairsInBlocks(owned_largest_ratio_, false);
             owned_forces_done_ = true;
         }
@@ -1072,6 +1074,9 @@ void DemSystem::computeForcesWith(bool owned_only) {
         owned_forces_done_ = false;
         largest_ratio = owned_largest_ratio_;
         hertzMindlinPairsInBlocks(largest_ratio, true);
+        // The walls after the pairs, as on one rank before the split: their rare events (history
+        // slots, the first unresolved impact) come in the same order.
+        hertzMindlinWallsInBlocks(largest_ratio);
     } else {
         if (owned_only)
             return; // any other law: all of it in finishStep()

@@ -134,9 +134,10 @@ public:
     void storeHistory() const;
     void rebuildNeighbours();
     // Optional, between beginStep() and finishStep() when the lists were not rebuilt: the part of
-    // the force computation that reads no ghost (body forces, walls, the pairs of two owned
-    // particles), so that it can run while the ghosts are refreshed; finishStep() then does the
-    // rest. The same numbers either way. No rebuild may come between it and finishStep().
+    // the force computation that reads no ghost (the pairs of two owned particles), so that it
+    // can run while the ghosts are refreshed; finishStep() then does the rest (the pairs with a
+    // ghost, the walls and body forces, the sums). The same numbers either way. No rebuild or
+    // new step may come between it and finishStep().
     void computeOwnedForces();
     void finishStep();
     // One whole step for a single rank without ghosts (sorts the particles at each rebuild).

@@ -213,8 +213,8 @@ TEST(DemPartition, DensePackFirst1000StepsAreIdenticalOnAnyPartition) {
 }
 
 // The application refreshes the ghosts while it computes the forces that read none
-// (DemSystem::computeOwnedForces: walls and the pairs of two owned particles), then the pairs
-// with a ghost. On 2 slabs through the dense pack, that must give the trajectories of the
+// (DemSystem::computeOwnedForces: the pairs of two owned particles), then the pairs with a
+// ghost and the walls. On 2 slabs through the dense pack, that must give the trajectories of the
 // refresh first and all the forces after, to the bit (tolerance: none), with ghosts on both
 // sides of the cut.
 TEST(DemPartition, OwnedForcesDuringTheGhostRefreshGiveTheTrajectoriesOfTheRefreshFirst) {
@@ -243,8 +243,8 @@ TEST(DemPartition, OwnedForcesDuringTheGhostRefreshGiveTheTrajectoriesOfTheRefre
     EXPECT_EQ(countDifferent(overlapped, plain), 0);
 }
 
-// Part of a step's forces taken on the old lists cannot be finished on new ones: a rebuild
-// between computeOwnedForces() and finishStep() is refused.
+// Part of a step's forces taken on the old lists cannot be finished on new ones, nor left
+// unfinished: a rebuild or a new step between computeOwnedForces() and finishStep() is refused.
 TEST(DemPartition, RebuildAfterOwnedForcesIsRefused) {
     particles::ParticleStore store = settledAlone();
     dem::DemSettings real = pourSettings(1.0, 1);
@@ -254,6 +254,7 @@ TEST(DemPartition, RebuildAfterOwnedForcesIsRefused) {
     dem.initialize();
     dem.beginStep();
     dem.computeOwnedForces();
+    EXPECT_THROW(dem.beginStep(), InternalError); // nor may a new step start
     dem.storeHistory();
     EXPECT_THROW(dem.rebuildNeighbours(), InternalError);
     dem.finishStep(); // and the step still finishes
