@@ -1073,7 +1073,8 @@ void DemSystem::computeForcesWith(bool owned_only) {
             return;
         owned_forces_done_ = false;
         largest_ratio = owned_largest_ratio_;
-        hertzMindlinPairsInBlocks(largest_ratio, true);
+        if (s.numGhosts() > 0) // on one rank nothing is left of the pairs
+            hertzMindlinPairsInBlocks(largest_ratio, true);
         // The walls after the pairs, as on one rank before the split: their rare events (history
         // slots, the first unresolved impact) come in the same order.
         hertzMindlinWallsInBlocks(largest_ratio);
