@@ -407,8 +407,9 @@ void DemSystem::rebuildNeighbours() {
     std::stable_sort(candidates.begin(), touching_end, by_ghost_and_species);
     touching_owned_end_ = static_cast<std::size_t>(
         std::find_if(candidates.begin(), touching_end, with_ghost) - candidates.begin());
-    // Those apart: within each species pair by the gap, those with a contact history (a
-    // contact that ended at these positions, which the loop must close) first.
+    // Those apart: the owned pairs first as above, then within each species pair by the gap,
+    // those with a contact history (a contact that ended at these positions, which the loop
+    // must close) first.
     struct ApartCandidate {
         bool with_ghost = false;
         std::size_t species_pair = 0;

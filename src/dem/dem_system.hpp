@@ -303,7 +303,8 @@ private:
     // apart [0, apart_runs_owned_end_).
     std::size_t touching_owned_end_ = 0;
     std::size_t apart_runs_owned_end_ = 0;
-    // The pairs apart at the last rebuild, in runs of one species pair, each run in ascending
+    // The pairs apart at the last rebuild, in runs of one species pair (the runs of two owned
+    // particles first, then those with a ghost), each run in ascending
     // order of the pair's gap at the rebuild (|x_a − x_b| − r_a − r_b; −∞ for a pair with a
     // contact history, whose end the loop must record). Two particles that have each moved less
     // than u since are still apart if their gap was more than 2u: the pair loop takes only the
