@@ -1,8 +1,8 @@
 #!/usr/bin/env bash
 # The first command of the README: installs what is missing, builds tubebed, meshes the
 # paper's 32 000-cell tube, checks every communication path of cases/demo.yaml on 2 ranks with
-# both partitioners, runs the demo (a short coupled layer inversion, a few minutes) on 2 ranks
-# and post-processes it into a report with plots. The summary goes to
+# both partitioners, runs the demo (a short coupled layer inversion, about half a minute on 2
+# cores) on 2 ranks and post-processes it into a report with plots. The summary goes to
 # runs/quickstart/summary.txt. Environment: BUILD_DIR, JOBS, RANKS.
 set -euo pipefail
 root=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
