@@ -241,7 +241,8 @@ Key<Case> demStepKey() {
     key.default_text = formatReal(1.0e-6);
     key.allowed = "> 0, or auto";
     key.unit = "s";
-    key.description = "DEM time step; at most time.fluid_dt. auto: the longest step that divides "
+    key.description = "DEM time step; at most time.fluid_dt, which in a coupled run must be a "
+                      "whole multiple of it. auto: the longest step that divides "
                       "time.fluid_dt into whole sub-steps and passes the start-up check "
                       "(dem.time_step_fraction of the shortest Hertz time); a run's case.yaml "
                       "and `tubebed check` show the step chosen.";
@@ -530,8 +531,9 @@ const Schema<Case>& caseSchema() {
                   "cells", "Layers of halo cells copied from neighbouring ranks.");
         s.real("parallel.ghost_distance", TUBEBED_MEMBER(parallel.ghost_distance), 0.0, atLeast(0),
                "m",
-               "Reach of ghost particles beyond a rank's cells; 0: the largest particle "
-               "diameter.");
+               "Reach of ghost particles beyond a rank's cells in `tubebed selftest`; 0: the "
+               "largest particle diameter. Runs ghost as far as the contacts reach (the "
+               "largest particle diameter plus dem.skin).");
         s.text("parallel.balance", TUBEBED_MEMBER(parallel.balance), "cells",
                "Slab cuts (partitioner slab, coupled runs): cells, equal numbers of cells "
                "(deterministic); measured, equal measured cost (fluid cells and particles, timed "

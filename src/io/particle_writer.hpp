@@ -37,9 +37,9 @@ struct ParticleColumns {
 };
 
 // The owned particles of a store: force_fluid is store.external_force (the fluid force held over
-// the DEM sub-steps) and force_contact is store.force (the contact accumulator), each as last
-// computed. A semi-implicit drag's −β v is not in external_force; ParticleWriter::write of a
-// store adds it back.
+// the DEM sub-steps) and force_contact is store.force (the DEM's own sum: contacts and body
+// forces), each as last computed. A semi-implicit drag's −β v is not in external_force;
+// ParticleWriter::write of a store adds it back.
 ParticleColumns ownedColumns(const particles::ParticleStore& store);
 
 // The contacts this rank reports (each contact once over all ranks): the two particle ids (a
