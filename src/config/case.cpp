@@ -435,10 +435,11 @@ const Schema<Case>& caseSchema() {
                "Largest impact speed expected; sets the Hertz contact time of the step check.");
         s.real("dem.time_step_fraction", TUBEBED_MEMBER(dem.time_step_fraction), 0.1,
                openBelow(0, 1), "-",
-               "Largest DEM step as a fraction of the shortest Hertz contact time. Measured: 0.02 "
-               "keeps the restitution within 1 %; 0.1 within 2.5 % for the paper's pairs, up to "
-               "5 % for a contact resolved at 0.1 of its own time (tests/stability); contact "
-               "time and peak force within 1 % at both.");
+               "Largest DEM step as a fraction of the shortest Hertz contact time. Measured for "
+               "the paper's pairs: 0.02 keeps the restitution within 1 % of the damping law's; "
+               "0.1 within 5 % (4.8 % at 1 m/s, 3.0 % at 0.2 m/s, 2.4 % at 0.05 m/s: "
+               "tests/unit/dem/test_restitution.cpp); contact time and peak force within 1 % "
+               "at both.");
         s.boolean("dem.accept_long_time_step", TUBEBED_MEMBER(dem.accept_long_time_step), false,
                   "Run even when time.dem_dt exceeds the step check's limit (stability studies).");
         s.real("dem.stiffness_scale", TUBEBED_MEMBER(dem.stiffness_scale), 1.0, openBelow(0, 1),

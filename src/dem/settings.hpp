@@ -35,9 +35,10 @@
 //
 // time_step_fraction = 0.02: the fraction that holds the restitution within 1 % of the input
 // for every pair at 0.05–1 m/s and any phase of contact entry (measured worst 0.87 %; at 0.1,
-// LIGGGHTS's usual 10 %, the worst is 2.5 %, while contact duration and peak force stay within
-// 0.9 %: tests/unit/dem/test_restitution.cpp). The error comes from the δ^{1/4} damping, whose
-// onset and end no fixed step resolves; it falls only as about Δt^{1.25}.
+// LIGGGHTS's usual 10 % and the case files' default, the worst is 4.8 % at 1 m/s, 3.0 % at
+// 0.2 m/s and 2.4 % at 0.05 m/s, while contact duration and peak force stay within 0.9 %:
+// tests/unit/dem/test_restitution.cpp). The error comes from the δ^{1/4} damping, whose onset
+// and end no fixed step resolves; it falls only as about Δt^{1.25}.
 //
 // Mixed pairs (two species, or a particle and a wall with its own material) take the
 // arithmetic mean of the two restitution, friction and rolling-friction coefficients; the

@@ -9,6 +9,7 @@ set_tests_properties(test_dem_kernels test_dem_restitution PROPERTIES TIMEOUT 12
 tubebed_test(test_dem_oblique SOURCES test_oblique.cpp DEPENDS dem particles core)
 set_tests_properties(test_dem_oblique PROPERTIES TIMEOUT 120)
 tubebed_test(test_dem_release SOURCES test_release.cpp DEPENDS dem particles core)
+tubebed_test(test_dem_rolling SOURCES test_rolling.cpp DEPENDS dem particles core)
 tubebed_test(test_dem_energy SOURCES test_energy.cpp DEPENDS dem particles core)
 set_tests_properties(test_dem_energy PROPERTIES TIMEOUT 300)
 tubebed_test(test_dem_partition SOURCES test_partition.cpp DEPENDS dem particles parallel mesh core

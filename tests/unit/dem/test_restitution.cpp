@@ -90,6 +90,45 @@ TEST(DemRestitution, ElasticImpactsMatchHertzDurationAndPeakForce) {
             }
 }
 
+// At the case files' default step, 0.1 of the shortest Hertz time (dem.time_step_fraction, as
+// LIGGGHTS users take it; the paper's 1e-6 s is 0.085 of it): the errors the schema documents
+// for it. The restitution's error comes from the δ^{1/4} damping's onset and end, which a step of
+// a tenth of the contact cannot resolve, and it swings with the phase at which the contact
+// starts. The schema gives the worst of these 60 impacts rounded up, 5 % (4.8 % measured, for
+// the shortest contact: alumina on alumina at 1 m/s, 10 steps), and 1 % for the elastic
+// contact time and peak force, as at the 0.02 that holds the restitution within 1 %.
+TEST(DemRestitution, AtTheCaseFilesDefaultStepTheErrorsStayAsDocumented) {
+    dem::DemSettings s = testing::paperSettings(0.5, 0.5);
+    s.time_step_fraction = 0.1;
+    s.time_step = s.time_step_fraction * dem::timeStepReport(s).min_hertz_time;
+    const Real e_law = testing::exactLawRestitution(dem::restitutionBeta(0.5));
+    dem::DemSettings elastic = testing::paperSettings(1.0, 0.5);
+    elastic.time_step = s.time_step;
+    Real worst_t = 0, worst_f = 0;
+    for (Real v : impact_speeds) {
+        Real worst_e = 0;
+        for (const auto& c : pair_cases)
+            for (Real phase : entry_phases) {
+                const testing::CollisionSpec spec{c.a, c.b, v, 0, s.time_step, 2 + phase};
+                const auto damped = testing::collide(s, spec);
+                const auto hertz = testing::collide(elastic, spec);
+                Real m, rad, y;
+                effective(elastic, c, m, rad, y);
+                const auto h = testing::hertzImpact(m, rad, y, v);
+                worst_e = std::max(worst_e, std::abs(damped.restitution / e_law - 1));
+                worst_t = std::max(worst_t, std::abs(hertz.duration / h.duration - 1));
+                worst_f = std::max(worst_f, std::abs(hertz.peak_force / h.peak_force - 1));
+            }
+        std::printf("at 0.1 T_H (dt = %.3g s), %.2f m/s: worst restitution error %.2f %%\n",
+                    s.time_step, v, 100 * worst_e);
+        EXPECT_LE(worst_e, 0.05) << v << " m/s";
+    }
+    std::printf("at 0.1 T_H: worst contact time error %.2f %%, peak force %.2f %%\n", 100 * worst_t,
+                100 * worst_f);
+    EXPECT_LE(worst_t, 0.01);
+    EXPECT_LE(worst_f, 0.01);
+}
+
 // A wall of its own material (glass-like: softer and more elastic than alumina): the impact
 // takes the mixed pair's constants, e = the mean of the two (0.5 and 0.9: the law's exact value
 // for 0.7) and E* of the two materials in series, so the Hertz duration at zero damping
