@@ -154,11 +154,21 @@ TEST(Drag, TerminalVelocityOfTheSceneSpecies) {
         EXPECT_NEAR(terminalVelocity(capped, diameter[s], density[s], rho_f, mu_f, g), newton,
                     1e-10);
     }
-    // Di Felice's law at ε = 1 is Dallavalle's C_d: 0.651 and 0.454 m/s by hand at ρ_f = 998
-    // (1000 here moves v by ~0.1 %); 1 % covers the density difference and the three-digit
-    // rounding.
-    EXPECT_NEAR(terminalVelocity(DiFeliceDrag{}, d1, rho1, rho_f, mu_f, g), 0.651, 0.01 * 0.651);
-    EXPECT_NEAR(terminalVelocity(DiFeliceDrag{}, d2, rho2, rho_f, mu_f, g), 0.454, 0.01 * 0.454);
+    // Di Felice's law at ε = 1 is Dallavalle's C_d = (0.63 + 4.8/√Re)²: its terminal velocity
+    // solved here on its own, by iterating v = √(4 g d Δρ / (3 ρ C_d(Re(v)))) (C_d changes
+    // slowly with Re up here, so 200 rounds converge to round-off), against the code's
+    // bisection to 1e-12 in v. About 0.65 and 0.45 m/s.
+    for (int s = 0; s < 2; ++s) {
+        Real v = 0.5;
+        for (int k = 0; k < 200; ++k) {
+            const Real re = rho_f * v * diameter[s] / mu_f;
+            const Real cd = (0.63 + 4.8 / std::sqrt(re)) * (0.63 + 4.8 / std::sqrt(re));
+            v = std::sqrt(4 * g * diameter[s] * (density[s] - rho_f) / (3 * rho_f * cd));
+        }
+        std::printf("Dallavalle terminal velocity, species %d: %.6f m/s\n", s + 1, v);
+        EXPECT_NEAR(terminalVelocity(DiFeliceDrag{}, diameter[s], density[s], rho_f, mu_f, g), v,
+                    1e-10);
+    }
 }
 
 TEST(Forces, PressureViscousBuoyancyAndVirtualMass) {

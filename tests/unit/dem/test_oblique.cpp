@@ -7,7 +7,8 @@
 //    of the same impact.
 //  - Sticking and micro-slip (smaller angles): the rebound depends on the tangential
 //    compliance (Maw, Barber & Fawcett 1981; Thornton et al. 2011) and has no closed form; the
-//    reference is the same model integrated with a 64 times shorter step (converged to < 0.1 %).
+//    reference is the same model integrated with a 64 times shorter step (converged to < 0.1 %):
+//    a check of the step, not of the law, whose sticking branch the kernel tests check alone.
 // Tolerance, from the issue: 3 %, of the rigid-body value (sliding) or of the incident
 // tangential speed (sticking, where the rebound tangential speed passes through zero).
 
@@ -50,7 +51,8 @@ TEST(DemOblique, GrossSlidingMatchesTheRigidBodyResult) {
     const Real mu = s.species[0].material.friction;
     std::printf("dt = %.3g s; %6s %11s %11s %8s %11s %11s %8s\n", s.time_step, "angle",
                 "tan(rebound)", "rigid body", "error", "omega R", "rigid body", "error");
-    for (Real angle : {45.0, 55.0, 65.0, 75.0, 85.0}) {
+    // From 35°: tan θ > 7/2 μ (1 + e) = 0.638 (32.5°) puts every angle in gross sliding.
+    for (Real angle : {35.0, 40.0, 45.0, 55.0, 65.0, 75.0, 85.0}) {
         const auto r = impact(s, angle, s.time_step);
         const Real theta = angle * pi / 180;
         const Real v_n1 = impact_speed * std::cos(theta);
@@ -76,6 +78,7 @@ TEST(DemOblique, StickingRangeMatchesTheConvergedModel) {
     const Real radius = s.species[0].radius();
     std::printf("%6s %12s %12s %8s %12s %12s %8s\n", "angle", "v_t2/v_t1", "converged", "diff",
                 "wR/v_t1", "converged", "diff");
+    // 35° and 40°, just past the transition, are also held to the rigid body above.
     for (Real angle : {5.0, 10.0, 20.0, 30.0, 35.0, 40.0}) {
         const auto r = impact(s, angle, s.time_step);
         const auto ref = impact(s, angle, s.time_step / 64);

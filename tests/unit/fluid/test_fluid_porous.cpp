@@ -119,6 +119,7 @@ TEST(FluidPorous, SharpPlugAndNoSlipWall) {
               << " Pa = " << sharp / ergunDrop(superficial, true) << " of Ergun";
     // Wall friction (a Brinkman layer in the plug, developing flow outside) only adds drag.
     EXPECT_GT(no_slip, smooth);
-    // The sharp plug loses at most about one cell of drop per edge (1.25 mm of 50 mm each).
-    EXPECT_NEAR(sharp / ergunDrop(superficial, true), 1.0, 2 * 1.25 / 50.0);
+    // The sharp plug loses at most about half a cell of drop per edge (the header's estimate:
+    // 0.625 mm of the 50 mm plug at each of its two edges).
+    EXPECT_NEAR(sharp / ergunDrop(superficial, true), 1.0, 2 * 0.625 / 50.0);
 }
