@@ -138,7 +138,7 @@ def hertz_wall_time(density, diameter, modulus, poisson, speed):
 def dem_points():
     ci = {("E/1000 = 0.3 GPa", 0.02): ("stable", 0.01),    # the documented 1 % at 2 %
           ("E/1000 = 0.3 GPa", 1.0): ("detected", None),
-          ("E = 300 GPa", 0.05): ("stable", 0.02),
+          ("E = 300 GPa", 0.05): ("stable", 0.02),      # STABILITY.md's 2 % to 0.05 T_H
           ("E = 300 GPa", 0.5): ("detected", None)}      # the impact guard (energy gain)
     for method, modulus in DEM_MODULI.items():
         t_h = hertz_wall_time(3690, 0.006, modulus, 0.21, 1.0)
@@ -245,10 +245,12 @@ def wen_yu_terminal(diameter, rho_p, rho_f, mu, g=G):
 
 
 def coupling_points():
-    ci = {("drag explicit", 2.0, 0.5): ("stable", 0.05),
+    # The stable points within 1 % of the terminal velocity, the bound of the one-way settling
+    # test (tests/unit/coupling_run/test_settling.cpp); measured 0.00, 0.16 and 0.09 %.
+    ci = {("drag explicit", 2.0, 0.5): ("stable", 0.01),
           ("drag explicit", 2.0, 2.5): ("detected", None),
-          ("drag semi-implicit", 2.0, 2.5): ("stable", 0.1),
-          ("vm explicit", 1.1, 1.0): ("stable", 0.1),
+          ("drag semi-implicit", 2.0, 2.5): ("stable", 0.01),
+          ("vm explicit", 1.1, 1.0): ("stable", 0.01),
           ("drag explicit", 1.1, 1.9): ("detected", None)}  # slowly decaying oscillation
     for name, (two_way, drag, vm, vm_treatment) in TREATMENTS.items():
         for density_ratio in DENSITY_RATIOS:

@@ -168,6 +168,9 @@ TEST(CouplingSettling, TwoWayTerminalVelocity) {
     EXPECT_NEAR(s.final_velocity, vt_one_way, 0.10 * vt_one_way);
     // Deposit and sample are transposes: the exchange balances to round-off.
     EXPECT_LT(s.max_momentum_imbalance, 1e-10);
+    // Continuity with the bead moving through the cells (∂ε/∂t of its deposit): every cell to
+    // 1e-10, the fluid tests' bound for a tightly solved pressure (measured 4e-13).
+    EXPECT_LT(s.max_mass_imbalance, 1e-10);
 }
 
 // A 0.5 mm bead in a liquid 100 times as viscous as water: Stokes response time

@@ -20,6 +20,30 @@
 namespace tubebed {
 namespace {
 
+// The two definitions on a bed whose answers are known exactly: a column of 40 touching
+// spheres (r = 1 mm, centres at 1, 3, …, 79 mm), the lower 20 of species 2, in a tube of
+// D = 10 mm, slabs of 0.5 mm. A: the top 5 % (two) tops average 79 mm; the lower species' top 5 %
+// (one) is 40 mm. Solid fraction: 40 spheres over π D²/4 · 79 mm. Bulk over 1–2 D: the window
+// [10, 20) mm holds spheres 6–10 whole, 5 spheres over 10 mm of tube. B: every slab of the
+// column holds at least a 0.5 mm cap (0.654 mm³) against half the bulk mean (0.524 mm³ a slab),
+// so the top is the first empty slab, centred at 80.25 mm, and the interface the first slab
+// above 40 mm, centred at 40.25 mm. Exact but for round-off (1e-12 m, 1e-12 relative).
+TEST(DemBedHeights, AColumnOfTouchingSpheresHasItsExactHeights) {
+    const Real r = 1e-3, d = 0.01;
+    std::vector<dem::BedSphere> column;
+    for (int k = 0; k < 40; ++k)
+        column.push_back({k < 20 ? 2 : 1, (2 * k + 1) * r, r});
+    const auto h = dem::bedHeights(column, d, 2, 0.5e-3);
+    const Real sphere = 4.0 / 3.0 * constants::pi * r * r * r;
+    const Real area = constants::pi * d * d / 4;
+    EXPECT_NEAR(h.top_a, 0.079, 1e-12);
+    EXPECT_NEAR(h.interface_a, 0.040, 1e-12);
+    EXPECT_NEAR(h.solid_fraction / (40 * sphere / (area * 0.079)), 1, 1e-12);
+    EXPECT_NEAR(h.bulk_fraction / (5 * sphere / (area * 0.010)), 1, 1e-12);
+    EXPECT_NEAR(h.top_b, 0.08025, 1e-12);
+    EXPECT_NEAR(h.interface_b, 0.04025, 1e-12);
+}
+
 TEST(DemPack, CaseIPourMatchesLiggghts) {
     const auto& c = testing::bedCase("I");
     const auto s = testing::packSettings(c, 1, 1.0, 1e-6);
