@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # The full stability map (tests/stability/STABILITY.md): every point of every series, one
-# single-rank run at a time (about 15 minutes on one core), then its map and table
+# single-rank run at a time (about 5 minutes on one core), then its map and table
 # (python3 -m postproc stability). An interrupted map resumes where it stopped.
 # Usage: jobs/stability.sh [OUT_DIR] [stability.py run options, e.g. --series dem_step]
 #        (default OUT_DIR runs/stability of the repository; the binary: TUBEBED_BIN, else build/bin/tubebed)

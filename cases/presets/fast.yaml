@@ -1,6 +1,6 @@
 # Preset `fast`: cheap settings from the speed-against-accuracy study (cases/preview/
 # SPEED-ACCURACY.md) whose bed heights after the inversion stay within 10 % of the experiment
-# on the study's case I at 0.164 m/s (z_top -2.4 %, z_int +6.7 %), and on 6 of the paper's 9
+# on the study's case I at 0.164 m/s (z_top -2.9 %, z_int +6.9 %), and on 6 of the paper's 9
 # runs (means -0.9 % and +6.2 %; the interface at 0.137 m/s stands high: cases/presets/README.md).
 # All nine finish and invert. On the study at the paper's settings (cases/paper/SPEED-ACCURACY.md)
 # it is 14× cheaper than them and the only point within 10 % (-1.8 %, +7.7 %). Case II's whole
@@ -10,11 +10,11 @@
 # Its keys, and why each:
 mesh:
   # 80 cells a layer (8 000 on the paper's tube, the preview's mesh; 4 500 moved the heights by
-  # +3 to +4 % in the study): merged into the case's inline spec; a case whose spec is a file
+  # +2.5 % and +1.3 % in the study): merged into the case's inline spec; a case whose spec is a file
   # takes these with the spec's defaults (the paper's 25.4 mm × 0.45 m tube).
   spec: {core_cells: 4, radial_cells: 4, axial_layers: 100}
 time:
-  fluid_dt: 2.0e-3  # 4 times the paper's (heights within 0.1-3.6 % of the study's base at it)
+  fluid_dt: 2.0e-3  # 4 times the paper's (heights within 0.8 % of the study's base at it)
   dem_dt: auto      # the longest DEM step the start-up check allows at the softened moduli
 dem:
   # Every Young's modulus / 1000: a DEM step of 1.87e-5 s, not 1e-6. At / 10 000 (4.65e-5 s)
