@@ -420,12 +420,21 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
                 "coupling.big_particle_porosity, or use the diffusion model");
     }
     // Measured (tests/stability): with 5 cells per cross-section every void fraction model put
-    // the pressure drop of a fluidized bed at 1.4–2.8 times its weight.
-    constexpr GlobalId fewest_section_cells = 20;
-    if (domain.mesh.cellsPerLayer() < fewest_section_cells)
-        logWarning() << "the mesh has " << domain.mesh.cellsPerLayer()
+    // the pressure drop of a fluidized bed at 1.4–7.6 times its weight, and no guard saw it;
+    // with 12, diffusion held it within 2 %. Below 12 a two-way run is refused, below 20 warned.
+    constexpr GlobalId fewest_section_cells = 12, advised_section_cells = 20;
+    const GlobalId section_cells = domain.mesh.cellsPerLayer();
+    if (two_way_ && section_cells < fewest_section_cells && !c.coupling.accept_coarse_mesh)
+        throw InputError(c.source_path + ": the mesh has " + std::to_string(section_cells) +
+                         " cells per cross-section (allowed for a two-way coupled run: at least " +
+                         std::to_string(fewest_section_cells) +
+                         "; with 5, every void fraction model put a fluidized bed's pressure drop "
+                         "at 1.4-7.6 times its weight); refine mesh.spec (core_cells, "
+                         "radial_cells) or set coupling.accept_coarse_mesh: true");
+    if (section_cells < advised_section_cells)
+        logWarning() << "the mesh has " << section_cells
                      << " cells per cross-section: a coupled bed needs more (with 5, the "
-                        "pressure drop of a fluidized bed came out 1.4-2.8 times its weight)";
+                        "pressure drop of a fluidized bed came out 1.4-7.6 times its weight)";
     const int depth = std::max(domain.halo.depth(), coupling::requiredHaloDepth(domain.mesh, vf));
     {
         ScopedTimer timer("setup.halo");

@@ -470,6 +470,10 @@ const Schema<Case>& caseSchema() {
         s.boolean("coupling.two_way", TUBEBED_MEMBER(coupling.two_way), true,
                   "Two-way coupling; false: one-way (the fluid sees neither the particles' volume "
                   "nor their forces).");
+        s.boolean("coupling.accept_coarse_mesh", TUBEBED_MEMBER(coupling.accept_coarse_mesh), false,
+                  "Run two-way on fewer than 12 cells per cross-section (stability studies): "
+                  "with 5, every void fraction model put a fluidized bed's pressure drop at "
+                  "1.4-7.6 times its weight, so such a run is refused unless this is set.");
         s.text("coupling.drag", TUBEBED_MEMBER(coupling.drag), "gidaspow",
                "Drag law: gidaspow (Ergun / Wen-Yu, as the paper) or di_felice.");
         s.boolean("coupling.newton_cap", TUBEBED_MEMBER(coupling.newton_cap), false,

@@ -135,6 +135,7 @@ struct DemConfig {
 // The CFD-DEM coupling (model names checked against the coupling module's registries).
 struct CouplingConfig {
     bool two_way = true;
+    bool accept_coarse_mesh = false; // two-way on fewer than 12 cells per cross-section
     std::string drag;
     bool newton_cap = false;
     std::string void_fraction;

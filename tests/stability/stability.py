@@ -67,6 +67,7 @@ G = 9.81
 GUARDS = (
     (r"collision the step cannot resolve", "impact guard"),
     (r"needs cells no larger than the particles' enlarged spheres", "mesh check"),
+    (r"cells per cross-section \(allowed for a two-way", "coarse-mesh check"),
     (r"explicit drag", "explicit drag"),
     (r"virtual mass", "virtual mass"),
     (r"centroid void fraction fell below its floor", "void fraction floor"),
@@ -79,7 +80,8 @@ GUARDS = (
 )
 
 # Input errors that are a method's start-up refusal of a scene (status 2), not a bad case.
-STARTUP_CHECKS = r"needs cells no larger than the particles' enlarged spheres"
+STARTUP_CHECKS = (r"needs cells no larger than the particles' enlarged spheres"
+                  r"|cells per cross-section \(allowed for a two-way")
 
 
 # ------------------------------------------------------------------------------- points
@@ -199,7 +201,8 @@ def void_points():
     ci = {("centroid", 0.5): ("detected", None),
           ("diffusion", 1.0): ("stable", 0.2),
           ("big_particle", 0.7): ("stable", 0.2),     # with clipping
-          ("big_particle", 2.0): ("detected", None)}  # the start-up mesh check
+          ("big_particle", 2.0): ("detected", None),  # the start-up mesh check
+          ("centroid", 2.0): ("detected", None)}      # 5 cells a section: the coarse-mesh check
     for model in VOID_MODELS:
         for ratio in CELL_RATIOS:
             expect = ci.get((model, ratio))
