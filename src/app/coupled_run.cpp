@@ -151,21 +151,6 @@ void viscousStressDivergence(const fields::LocalMesh& mesh, const fields::Vector
             stress_divergence[c] /= mesh.volume[c];
 }
 
-// Either may be skipped (a scene without virtual mass or viscous force needs neither).
-void fluidDerivatives(const fields::LocalMesh& mesh, const fields::VectorField& u,
-                      const fields::VectorField& u_old, Real dt, Real viscosity, bool slip_wall,
-                      bool with_material, bool with_stress, const std::vector<char>* mask,
-                      fields::VectorField& material, fields::VectorField& stress_divergence) {
-    const auto local = idx(mesh.numLocal());
-    material.assign(local, Vec3::Zero());
-    stress_divergence.assign(local, Vec3::Zero());
-    if (with_material)
-        materialAcceleration(mesh, u, u_old, dt, mask, material);
-    if (!with_stress)
-        return;
-    viscousStressDivergence(mesh, u, viscosity, slip_wall, mask, stress_divergence);
-}
-
 // ∂ε/∂t = ∇·J per owned cell from the solid superficial velocity J (m/s, per local cell, halo
 // current): linear face interpolation, no solid flux through the boundary, so Σ_c V_c ∂ε/∂t = 0
 // exactly.
@@ -225,6 +210,20 @@ private:
 };
 
 } // namespace
+
+void fluidDerivatives(const fields::LocalMesh& mesh, const fields::VectorField& u,
+                      const fields::VectorField& u_old, Real dt, Real viscosity, bool slip_wall,
+                      bool with_material, bool with_stress, const std::vector<char>* mask,
+                      fields::VectorField& material, fields::VectorField& stress_divergence) {
+    const auto local = idx(mesh.numLocal());
+    material.assign(local, Vec3::Zero());
+    stress_divergence.assign(local, Vec3::Zero());
+    if (with_material)
+        materialAcceleration(mesh, u, u_old, dt, mask, material);
+    if (!with_stress)
+        return;
+    viscousStressDivergence(mesh, u, viscosity, slip_wall, mask, stress_divergence);
+}
 
 int subStepsFor(const config::Case& c) {
     const Real ratio = c.time.fluid_dt / c.time.dem_dt;

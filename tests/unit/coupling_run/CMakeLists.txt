@@ -7,3 +7,5 @@ tubebed_test(test_coupling_fluidized SOURCES test_fluidized.cpp DEPENDS app RANK
 set_tests_properties(test_coupling_fluidized PROPERTIES TIMEOUT 900)
 tubebed_test(test_coupling_ergun SOURCES test_ergun.cpp DEPENDS app RANKS 1)
 set_tests_properties(test_coupling_ergun PROPERTIES TIMEOUT 600)
+tubebed_test(test_coupling_fluid_derivatives SOURCES test_fluid_derivatives.cpp DEPENDS app
+             RANKS 1)
