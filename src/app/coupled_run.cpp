@@ -79,16 +79,13 @@ void gaussGradient(const fields::LocalMesh& mesh, std::span<const Real> phi, boo
             gradient[c] /= mesh.volume[c];
 }
 
-// Per owned cell: ∂u/∂t + (u·∇)u (m/s², the fluid's material acceleration) and μ∇²u (N/m³, the
-// divergence of the viscous stress of an incompressible fluid; orthogonal part, walls as
-// no-slip unless slip, inlet and outlet zero gradient).
-void materialAcceleration(const fields::LocalMesh& mesh, const fields::VectorField& u,
-                          const fields::VectorField& u_old, Real dt, const std::vector<char>* mask,
-                          fields::VectorField& material) {
-    // The three components' Gauss gradients (zero-gradient boundaries) in one pass over the
-    // faces: the same sums, term for term, as three passes of gaussGradient.
+// The Gauss gradients of the three velocity components (zero-gradient boundaries) on the owned
+// cells a mask marks, gradient[3c + j] = ∇u_j at c, in one pass over the faces: the same sums,
+// term for term, as three passes of gaussGradient.
+void velocityGradients(const fields::LocalMesh& mesh, const fields::VectorField& u,
+                       const std::vector<char>* mask, std::vector<Vec3>& gradient) {
     const auto owned = idx(mesh.numOwned()), local = idx(mesh.numLocal());
-    std::vector<Vec3> gradient(3 * local, Vec3::Zero()); // gradient[3c + j] = ∇u_j at c
+    gradient.assign(3 * local, Vec3::Zero());
     for (std::size_t f = 0; f < mesh.numFaces(); ++f) {
         const auto o = idx(mesh.face_owner[f]), n = idx(mesh.face_neighbour[f]);
         if (skipFace(mask, o, n))
@@ -114,25 +111,48 @@ void materialAcceleration(const fields::LocalMesh& mesh, const fields::VectorFie
                 gradient[3 * c + j] += u[c][static_cast<int>(j)] * faces.area[b];
         }
     }
-    for (std::size_t c = 0; c < owned; ++c) {
+    for (std::size_t c = 0; c < owned; ++c)
+        if (!skipCell(mask, c))
+            for (std::size_t j = 0; j < 3; ++j)
+                gradient[3 * c + j] /= mesh.volume[c];
+}
+
+// Per owned cell: ∂u/∂t + (u·∇)u (m/s², the fluid's material acceleration), from the velocity
+// gradients.
+void materialAcceleration(const fields::LocalMesh& mesh, const fields::VectorField& u,
+                          const fields::VectorField& u_old, Real dt, const std::vector<char>* mask,
+                          const std::vector<Vec3>& gradient, fields::VectorField& material) {
+    for (std::size_t c = 0; c < idx(mesh.numOwned()); ++c) {
         if (skipCell(mask, c))
             continue;
         Vec3 convection;
         for (std::size_t j = 0; j < 3; ++j)
-            convection[static_cast<int>(j)] = u[c].dot(gradient[3 * c + j] / mesh.volume[c]);
+            convection[static_cast<int>(j)] = u[c].dot(gradient[3 * c + j]);
         material[c] = (u[c] - u_old[c]) / dt + convection;
     }
 }
 
+// Per owned cell: μ∇²u (N/m³, the divergence of the viscous stress of an incompressible fluid;
+// walls as no-slip unless slip, inlet and outlet zero gradient). Each face's gradient as the
+// fluid's momentum equation takes it: the orthogonal part from the two cells' values and the
+// non-orthogonal part k·∇u from the interpolated cell gradients (halo cells' current), without
+// which the O-grid's core, whose faces stay non-orthogonal at every resolution, was 12 % off.
 void viscousStressDivergence(const fields::LocalMesh& mesh, const fields::VectorField& u,
                              Real viscosity, bool slip_wall, const std::vector<char>* mask,
+                             const std::vector<Vec3>& gradient,
                              fields::VectorField& stress_divergence) {
     const auto owned = idx(mesh.numOwned());
     for (std::size_t f = 0; f < mesh.numFaces(); ++f) {
         const auto o = idx(mesh.face_owner[f]), n = idx(mesh.face_neighbour[f]);
         if (skipFace(mask, o, n))
             continue;
-        const Vec3 flux = viscosity * mesh.face_delta[f] * (u[n] - u[o]);
+        const Real w = mesh.face_weight[f];
+        const Vec3& k = mesh.face_correction[f];
+        Vec3 non_orthogonal;
+        for (std::size_t j = 0; j < 3; ++j)
+            non_orthogonal[static_cast<int>(j)] =
+                k.dot(w * gradient[3 * o + j] + (1 - w) * gradient[3 * n + j]);
+        const Vec3 flux = viscosity * (mesh.face_delta[f] * (u[n] - u[o]) + non_orthogonal);
         if (o < owned)
             stress_divergence[o] += flux;
         if (n < owned)
@@ -218,11 +238,18 @@ void fluidDerivatives(const fields::LocalMesh& mesh, const fields::VectorField& 
     const auto local = idx(mesh.numLocal());
     material.assign(local, Vec3::Zero());
     stress_divergence.assign(local, Vec3::Zero());
-    if (with_material)
-        materialAcceleration(mesh, u, u_old, dt, mask, material);
-    if (!with_stress)
+    if (!with_material && !with_stress)
         return;
-    viscousStressDivergence(mesh, u, viscosity, slip_wall, mask, stress_divergence);
+    // ∇·τ's non-orthogonal part reads the gradients of both cells of every face it takes, halo
+    // cells' too: then every owned cell's, exchanged. A masked cell's own sums are the same.
+    std::vector<Vec3> gradient;
+    velocityGradients(mesh, u, with_stress ? nullptr : mask, gradient);
+    if (with_stress)
+        fields::exchange(mesh, std::span<Real>(gradient.data()->data(), 9 * local), 9);
+    if (with_material)
+        materialAcceleration(mesh, u, u_old, dt, mask, gradient, material);
+    if (with_stress)
+        viscousStressDivergence(mesh, u, viscosity, slip_wall, mask, gradient, stress_divergence);
 }
 
 int subStepsFor(const config::Case& c) {

@@ -41,8 +41,9 @@ namespace tubebed::app {
 
 // Per owned cell the fluid's material acceleration ∂u/∂t + (u·∇)u (m/s², Gauss gradients with
 // zero-gradient boundaries) and μ∇²u (N/m³, the viscous stress divergence of an incompressible
-// fluid: orthogonal part, walls no-slip unless slip_wall), which the virtual-mass and viscous
-// forces sample; either may be skipped. mask: the cells wanted (numLocal entries), or all.
+// fluid, with the faces' non-orthogonal part; walls no-slip unless slip_wall), which the
+// virtual-mass and viscous forces sample; either may be skipped. mask: the cells wanted
+// (numLocal entries), or all. Collective when with_stress (a halo exchange).
 void fluidDerivatives(const fields::LocalMesh& mesh, const fields::VectorField& u,
                       const fields::VectorField& u_old, Real dt, Real viscosity, bool slip_wall,
                       bool with_material, bool with_stress, const std::vector<char>* mask,

@@ -2,14 +2,12 @@
 // the paper's kind of tube mesh, against fields whose derivatives are known exactly:
 //  - Poiseuille flow u_z = U (1 − r²/R²): μ∇²u = −4 μ U/R² ẑ everywhere;
 //  - a steady strain u = (a x, −a y, 0) advanced from u − Δt c: Du/Dt = c + a² (x, y, 0).
-// Checked on the O-grid's core (away from the ring, the wall and the ends) at two resolutions:
-//  - Du/Dt (Gauss gradients) converges at second order: the core's cells are smooth but not
-//    quite square, so it is not exact;
-//  - μ∇²u is the face gradient's orthogonal part only. The core's curved grid lines keep its
-//    faces non-orthogonal at every resolution, and the missing part k·∇u costs up to 12 % there
-//    without converging (printed). With k·∇u added from the exact gradient, the code's
-//    orthogonal part must converge at second order: that checks the part the code computes;
-//  - the tube's volume mean of μ∇²u (the wall's one-sided gradient) converges at first order.
+// Checked on the O-grid's core (away from the ring, the wall and the ends) at two resolutions.
+// The core's cells are smooth but not square, and its grid lines curve at every resolution, so
+// neither operator is exact there: both must converge at second order. Without the faces'
+// non-orthogonal part, μ∇²u was 12 % off on the core and did not converge (printed: the
+// orthogonal part alone, from the test's own sums). The tube's volume mean of μ∇²u (the wall's
+// one-sided gradient) converges at first order.
 
 #include "app/coupled_run.hpp"
 #include "mesh/ogrid.hpp"
@@ -28,9 +26,9 @@ constexpr Real diameter = 0.0254, length = 0.05;
 
 struct Errors {
     Real core_laplacian = 0; // max relative error of μ∇²u_z, cells of the core away from the ends
-    Real core_corrected = 0; // the same with k·∇u of the exact gradient added on every face
-    Real core_material = 0;  // max |Du/Dt − exact| over max |exact|, same cells
-    Real mean_laplacian = 0; // relative error of the volume mean of μ∇²u_z, all cells
+    Real core_orthogonal = 0; // the same of the orthogonal part alone
+    Real core_material = 0;   // max |Du/Dt − exact| over max |exact|, same cells
+    Real mean_laplacian = 0;  // relative error of the volume mean of μ∇²u_z, all cells
 };
 
 Errors derivativesOn(int core_cells, int radial_cells, int layers) {
@@ -66,15 +64,15 @@ Errors derivativesOn(int core_cells, int radial_cells, int layers) {
     app::fluidDerivatives(local, strain_now, strain_before, dt, mu, false, true, false, nullptr,
                           material, unused_laplacian);
     const Real exact_laplacian = -4 * mu * speed / (radius * radius);
-    // The non-orthogonal part μ k·∇u of each face from the exact gradient −2 U (x, y)/R².
-    std::vector<Real> correction(n, 0.0);
+    // The orthogonal part alone: μ∇²u less each face's μ k·∇u, with the exact gradient.
+    std::vector<Real> non_orthogonal(n, 0.0);
     for (std::size_t f = 0; f < local.numFaces(); ++f) {
         const Vec3& xf = local.face_centre[f];
         const Vec3 gradient(-2 * speed * xf.x() / (radius * radius),
                             -2 * speed * xf.y() / (radius * radius), 0);
         const Real part = mu * local.face_correction[f].dot(gradient);
-        correction[static_cast<std::size_t>(local.face_owner[f])] += part;
-        correction[static_cast<std::size_t>(local.face_neighbour[f])] -= part;
+        non_orthogonal[static_cast<std::size_t>(local.face_owner[f])] += part;
+        non_orthogonal[static_cast<std::size_t>(local.face_neighbour[f])] -= part;
     }
     // The core: the square block of core_cells² cells of half-width about R/2 on the axis; its
     // inner part, one cell in from the ring, and one layer in from the ends.
@@ -92,8 +90,8 @@ Errors derivativesOn(int core_cells, int radial_cells, int layers) {
             continue;
         e.core_laplacian =
             std::max(e.core_laplacian, std::abs(laplacian[c].z() / exact_laplacian - 1));
-        const Real corrected = laplacian[c].z() + correction[c] / local.volume[c];
-        e.core_corrected = std::max(e.core_corrected, std::abs(corrected / exact_laplacian - 1));
+        const Real orthogonal = laplacian[c].z() - non_orthogonal[c] / local.volume[c];
+        e.core_orthogonal = std::max(e.core_orthogonal, std::abs(orthogonal / exact_laplacian - 1));
 
         const Vec3 exact_material = acceleration + strain * strain * Vec3(x.x(), x.y(), 0);
         largest_material = std::max(largest_material, exact_material.norm());
@@ -107,18 +105,18 @@ Errors derivativesOn(int core_cells, int radial_cells, int layers) {
 TEST(FluidDerivatives, ConvergeToTheExactOnesOfPoiseuilleFlowAndAStrain) {
     const Errors coarse = derivativesOn(8, 8, 20);
     const Errors fine = derivativesOn(16, 16, 40);
-    std::printf("core, coarse / fine: Du/Dt %.2e / %.2e; mu lap u %.3f / %.3f (orthogonal part "
-                "only), %.2e / %.2e with k.grad u; tube mean of mu lap u %.3f / %.3f\n",
+    std::printf("core, coarse / fine: Du/Dt %.2e / %.2e; mu lap u %.2e / %.2e (its orthogonal "
+                "part alone %.3f / %.3f); tube mean of mu lap u %.3f / %.3f\n",
                 coarse.core_material, fine.core_material, coarse.core_laplacian,
-                fine.core_laplacian, coarse.core_corrected, fine.core_corrected,
+                fine.core_laplacian, coarse.core_orthogonal, fine.core_orthogonal,
                 coarse.mean_laplacian, fine.mean_laplacian);
     // Second order falls fourfold when the cells halve; the bounds leave room for the higher
-    // terms at these resolutions (measured 3.0 and 4.0).
+    // terms at these resolutions.
     EXPECT_LT(coarse.core_material, 1e-4);
     EXPECT_LT(fine.core_material, coarse.core_material / 2.5);
-    EXPECT_LT(coarse.core_corrected, 1e-2);
-    EXPECT_LT(fine.core_corrected, coarse.core_corrected / 3);
-    // First order halves (measured 2.0).
+    EXPECT_LT(coarse.core_laplacian, 1e-2);
+    EXPECT_LT(fine.core_laplacian, coarse.core_laplacian / 2.5);
+    // First order halves.
     EXPECT_LT(fine.mean_laplacian, coarse.mean_laplacian / 1.7);
 }
 
