@@ -33,13 +33,11 @@ struct Errors {
 
 Errors derivativesOn(int core_cells, int radial_cells, int layers) {
     const parallel::Communicator comm;
-    mesh::OGridSpec spec;
-    spec.diameter = diameter;
-    spec.length = length;
-    spec.core_cells = core_cells;
-    spec.radial_cells = radial_cells;
-    spec.axial_layers = layers;
-    const mesh::Mesh mesh = mesh::buildOGrid(spec);
+    const mesh::Mesh mesh = mesh::buildOGrid({.diameter = diameter,
+                                              .length = length,
+                                              .core_cells = core_cells,
+                                              .radial_cells = radial_cells,
+                                              .axial_layers = layers});
     parallel::CsrGraph graph;
     graph.offsets = mesh.adjacencyOffsets();
     graph.adjacency = mesh.adjacency();
