@@ -3,6 +3,7 @@
 tubebed_test(test_fluid_poiseuille SOURCES test_fluid_poiseuille.cpp DEPENDS fluid mesh RANKS 1)
 tubebed_test(test_fluid_porous SOURCES test_fluid_porous.cpp DEPENDS fluid mesh RANKS 1)
 tubebed_test(test_fluid_epswave SOURCES test_fluid_epswave.cpp DEPENDS fluid mesh RANKS 1)
+tubebed_test(test_fluid_convection SOURCES test_fluid_convection.cpp DEPENDS fluid mesh RANKS 1)
 tubebed_test(test_fluid_partition SOURCES test_fluid_partition.cpp DEPENDS fluid mesh RANKS 2)
 
 # The benchmark and comparison driver (jobs/bench/fluid.sh); not a test.
