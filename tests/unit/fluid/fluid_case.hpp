@@ -44,6 +44,20 @@ struct FluidCase {
     std::size_t owned() const { return static_cast<std::size_t>(local->numOwned()); }
 };
 
+// A slip-wall tube at the inflow Ū, with the pressure and momentum solved far below the
+// truncation errors the tests measure (the 1-D validations: no wall layer, exact references).
+inline fluid::FluidSettings slipWallSettings(Real inlet_velocity, Real dt) {
+    fluid::FluidSettings settings;
+    settings.inlet_velocity = inlet_velocity;
+    settings.slip_wall = true;
+    settings.dt = dt;
+    settings.pressure_absolute_tolerance = 1e-14;
+    settings.pressure_relative_tolerance = 1e-12;
+    settings.pressure_final_relative_tolerance = 1e-12;
+    settings.momentum_absolute_tolerance = 1e-12;
+    return settings;
+}
+
 // Diameter of the O-grid whose inscribed wall polygon (4·core_cells sides) has the area of
 // the circle of diameter `diameter`.
 inline Real equalAreaDiameter(Real diameter, int core_cells) {

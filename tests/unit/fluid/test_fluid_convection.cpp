@@ -32,22 +32,14 @@ struct PulseResult {
 };
 
 PulseResult carry(fluid::ConvectionScheme scheme, int steps, Real dt) {
-    mesh::OGridSpec spec;
-    spec.diameter = 2 * radius;
-    spec.length = 0.15;
-    spec.core_cells = 4;
-    spec.radial_cells = 4;
-    spec.axial_layers = 100;
-    fluid::FluidSettings settings;
-    settings.inlet_velocity = speed;
-    settings.slip_wall = true;
-    settings.dt = dt;
+    fluid::FluidSettings settings = fluidcase::slipWallSettings(speed, dt);
     settings.convection = scheme;
-    settings.pressure_absolute_tolerance = 1e-14;
-    settings.pressure_relative_tolerance = 1e-12;
-    settings.pressure_final_relative_tolerance = 1e-12;
-    settings.momentum_absolute_tolerance = 1e-14;
-    fluidcase::FluidCase c(spec, settings);
+    fluidcase::FluidCase c({.diameter = 2 * radius,
+                            .length = 0.15,
+                            .core_cells = 4,
+                            .radial_cells = 4,
+                            .axial_layers = 100},
+                           settings);
     const auto local = static_cast<std::size_t>(c.local->numLocal());
     fields::VectorField u(local);
     for (std::size_t i = 0; i < local; ++i) {

@@ -24,14 +24,7 @@ TEST(FluidEpsWave, ContinuityAndExactVelocity) {
     spec.core_cells = 4;
     spec.radial_cells = 4;
     spec.axial_layers = 100;
-    fluid::FluidSettings settings;
-    settings.inlet_velocity = superficial;
-    settings.slip_wall = true;
-    settings.dt = 5e-3;
-    settings.pressure_absolute_tolerance = 1e-14;
-    settings.pressure_relative_tolerance = 1e-12;
-    settings.pressure_final_relative_tolerance = 1e-12;
-    settings.momentum_absolute_tolerance = 1e-12;
+    const fluid::FluidSettings settings = fluidcase::slipWallSettings(superficial, 5e-3);
     fluidcase::FluidCase c(spec, settings);
     const std::size_t local = static_cast<std::size_t>(c.local->numLocal());
     fields::ScalarField eps(local, 1.0);
