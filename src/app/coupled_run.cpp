@@ -171,27 +171,6 @@ void viscousStressDivergence(const fields::LocalMesh& mesh, const fields::Vector
             stress_divergence[c] /= mesh.volume[c];
 }
 
-// ∂ε/∂t = ∇·J per owned cell from the solid superficial velocity J (m/s, per local cell, halo
-// current): linear face interpolation, no solid flux through the boundary, so Σ_c V_c ∂ε/∂t = 0
-// exactly.
-void solidFluxDivergence(const fields::LocalMesh& mesh, std::span<const Vec3> solid_velocity,
-                         std::span<Real> rate) {
-    const auto owned = idx(mesh.numOwned());
-    std::fill(rate.begin(), rate.begin() + static_cast<std::ptrdiff_t>(owned), 0.0);
-    for (std::size_t f = 0; f < mesh.numFaces(); ++f) {
-        const auto o = idx(mesh.face_owner[f]), n = idx(mesh.face_neighbour[f]);
-        const Real w = mesh.face_weight[f];
-        const Real flux =
-            (w * solid_velocity[o] + (1 - w) * solid_velocity[n]).dot(mesh.face_area[f]);
-        if (o < owned)
-            rate[o] += flux;
-        if (n < owned)
-            rate[n] -= flux;
-    }
-    for (std::size_t c = 0; c < owned; ++c)
-        rate[c] /= mesh.volume[c];
-}
-
 // Monitor rows, written by rank 0 only.
 class MonitorFile {
 public:
@@ -230,6 +209,39 @@ private:
 };
 
 } // namespace
+
+void voidFractionRateFromFlux(const fields::LocalMesh& mesh, coupling::VoidFraction& void_fraction,
+                              const particles::ParticleStore& store, std::vector<Vec3>& solid_flux,
+                              std::span<Real> rate) {
+    const std::size_t n = store.numOwned();
+    std::vector<Vec3> volume_flux(n);
+    for (std::size_t i = 0; i < n; ++i) {
+        const Real r = store.radius[i];
+        volume_flux[i] = 4.0 / 3.0 * constants::pi * r * r * r * store.velocity[i];
+    }
+    solid_flux.resize(idx(mesh.numLocal()));
+    void_fraction.depositUnfiltered(volume_flux, solid_flux);
+    for (std::size_t c = 0; c < solid_flux.size(); ++c)
+        solid_flux[c] /= mesh.volume[c];
+    // The volume each cell gains per second, with linear face interpolation and no solid flux
+    // through the boundary (so Σ_c V_c ∂ε/∂t = 0 exactly), then the filter that makes ε: the
+    // rate of the ε the fluid sees. Filtering J before the divergence instead left a wall cell
+    // gaining what the filtered J carried through the wall (tests/unit/coupling_run).
+    std::vector<Real> gained(idx(mesh.numLocal()), 0.0);
+    const auto owned = idx(mesh.numOwned());
+    for (std::size_t f = 0; f < mesh.numFaces(); ++f) {
+        const auto o = idx(mesh.face_owner[f]), nb = idx(mesh.face_neighbour[f]);
+        const Real w = mesh.face_weight[f];
+        const Real flux = (w * solid_flux[o] + (1 - w) * solid_flux[nb]).dot(mesh.face_area[f]);
+        if (o < owned)
+            gained[o] += flux;
+        if (nb < owned)
+            gained[nb] -= flux;
+    }
+    void_fraction.smoothNearDeposit(gained);
+    for (std::size_t c = 0; c < owned; ++c)
+        rate[c] = gained[c] / mesh.volume[c];
+}
 
 void fluidDerivatives(const fields::LocalMesh& mesh, const fields::VectorField& u,
                       const fields::VectorField& u_old, Real dt, Real viscosity, bool slip_wall,
@@ -781,16 +793,8 @@ void CoupledLoop::couple(CouplingStepReport& report) {
             std::copy(eps_.begin(), eps_.begin() + local_->numOwned(),
                       fluid_->voidFraction().begin());
             if (flux_rate_) {
-                std::vector<Vec3> flux(n);
-                for (std::size_t i = 0; i < n; ++i) {
-                    const Real r = store_.radius[i];
-                    flux[i] = 4.0 / 3.0 * constants::pi * r * r * r * store_.velocity[i];
-                }
-                solid_velocity_.assign(idx(local_->numLocal()), Vec3::Zero());
-                void_fraction_->deposit(flux, solid_velocity_);
-                for (std::size_t c = 0; c < solid_velocity_.size(); ++c)
-                    solid_velocity_[c] /= local_->volume[c];
-                solidFluxDivergence(*local_, solid_velocity_, fluid_->voidFractionRate());
+                voidFractionRateFromFlux(*local_, *void_fraction_, store_, solid_velocity_,
+                                         fluid_->voidFractionRate());
                 fluid_->useVoidFractionRate(true);
             }
         }

@@ -33,6 +33,7 @@
 
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <unordered_map>
 #include <vector>
@@ -48,6 +49,15 @@ void fluidDerivatives(const fields::LocalMesh& mesh, const fields::VectorField& 
                       const fields::VectorField& u_old, Real dt, Real viscosity, bool slip_wall,
                       bool with_material, bool with_stress, const std::vector<char>* mask,
                       fields::VectorField& material, fields::VectorField& stress_divergence);
+
+// ∂ε/∂t per owned cell in the `flux` form of coupling.void_fraction_rate: ∇·J, J the solid
+// superficial velocity (Σ_i V_i v_i of the owned particles deposited with the void fraction's
+// weights over the cell volume, unfiltered; into solid_flux, numLocal entries, halo refreshed),
+// with linear face interpolation and no flux through the boundary, then filtered as ε is. After
+// void_fraction.compute() on the same store. Collective.
+void voidFractionRateFromFlux(const fields::LocalMesh& mesh, coupling::VoidFraction& void_fraction,
+                              const particles::ParticleStore& store, std::vector<Vec3>& solid_flux,
+                              std::span<Real> rate);
 
 // The fluid settings a case asks for.
 fluid::FluidSettings fluidSettingsFor(const config::Case& simulation_case);
@@ -169,7 +179,7 @@ private:
     coupling::ForceSettings force_settings_;
     bool two_way_ = true;
     bool flux_rate_ = true; // ∂ε/∂t as the divergence of the solid flux (else ε differences)
-    std::vector<Vec3> solid_velocity_; // deposited solid superficial velocity per local cell
+    std::vector<Vec3> solid_velocity_; // voidFractionRateFromFlux's J per local cell (scratch)
     bool semi_implicit_drag_ = false;  // −β v_p implicit in every DEM sub-step
     bool implicit_added_mass_ = true;  // false: the paper form, added mass explicit (lagged)
     Real fluid_dt_ = 0;

@@ -488,9 +488,12 @@ const Schema<Case>& caseSchema() {
                "2 lets packed plugs look fluidized to the drag and the beds rise as plugs; 1 "
                "fluidizes them (jobs/expansion-study).");
         s.text("coupling.void_fraction_rate", TUBEBED_MEMBER(coupling.void_fraction_rate), "flux",
-               "The d(eps)/dt of continuity: flux, the divergence of the deposited solid volume "
-               "flux (smooth in time); difference, (eps - eps_old)/dt of the deposited eps, whose "
-               "jumps as particle volume crosses cell faces make pressure spikes.");
+               "The d(eps)/dt of continuity: flux, the divergence of the particles' volume flux "
+               "(deposited with the void fraction's weights), filtered as eps is: smooth in "
+               "time, and over a bead's travel the change of eps to 2-5 % cell by cell "
+               "(test_coupling_voidfraction_rate); difference, (eps - eps_old)/dt of the "
+               "deposited eps, whose jumps as particle volume crosses cell faces make pressure "
+               "spikes.");
         s.real("coupling.void_fraction_floor", TUBEBED_MEMBER(coupling.void_fraction_floor), 0.1,
                openBelow(0, 1), "-", "Void fraction below which a cell is reported.");
         s.real("coupling.big_particle_porosity", TUBEBED_MEMBER(coupling.big_particle_porosity),

@@ -286,7 +286,9 @@ void VoidFraction::computeWeights(const particles::ParticleStore& store,
             first = std::min(first, layer);
             last = std::max(last, layer);
         }
-        smoother_->setActiveLayers(comm_.min(first), comm_.max(last));
+        active_first_ = comm_.min(first);
+        active_last_ = comm_.max(last);
+        smoother_->setActiveLayers(active_first_, active_last_);
     }
     report.wall_overhang_volume = comm_.sum(located.wall_overhang_volume);
     report.outside_tube_volume = comm_.sum(located.outside_tube_volume);
@@ -389,6 +391,37 @@ void VoidFraction::depositInterleaved(std::span<const Real> per_particle, std::s
         smoother_->smoothDeposit(cells, components);
     else
         cells_->halo().exchange(cells, components);
+}
+
+void VoidFraction::depositUnfiltered(std::span<const Vec3> per_particle,
+                                     std::span<Vec3> cell_values) const {
+    if (per_particle.size() != weights_.numParticles() ||
+        cell_values.size() != static_cast<std::size_t>(cells_->numLocal()))
+        throw InternalError("void fraction deposit: sizes do not match the last compute()");
+    std::fill(cell_values.begin(), cell_values.end(), Vec3::Zero());
+    for (std::size_t i = 0; i < weights_.numParticles(); ++i) {
+        const auto cell = weights_.cellsOf(i);
+        const auto weight = weights_.weightsOf(i);
+        for (std::size_t m = 0; m < cell.size(); ++m)
+            cell_values[static_cast<std::size_t>(cell[m])] += weight[m] * per_particle[i];
+    }
+    const std::span<Real> flat_values(cell_values.data()->data(), 3 * cell_values.size());
+    cells_->halo().sumToOwners(flat_values, 3);
+    cells_->halo().exchange(flat_values, 3);
+}
+
+void VoidFraction::smoothNearDeposit(std::span<Real> cell_values) {
+    if (cell_values.size() != static_cast<std::size_t>(cells_->numLocal()))
+        throw InternalError("void fraction smoothing: the field is not one value per local cell");
+    if (!smoother_) {
+        cells_->halo().exchange(cell_values, 1);
+        return;
+    }
+    if (smoother_->isSeparable())
+        smoother_->setActiveLayers(active_first_ - 1, active_last_ + 1);
+    smoother_->smoothDeposit(cell_values, 1);
+    if (smoother_->isSeparable())
+        smoother_->setActiveLayers(active_first_, active_last_);
 }
 
 bool VoidFraction::sampleInputMask(std::vector<char>& mask) const {

@@ -195,6 +195,12 @@ public:
     // compute(). Collective.
     void deposit(std::span<const Real> per_particle, std::span<Real> cell_values) const;
     void deposit(std::span<const Vec3> per_particle, std::span<Vec3> cell_values) const;
+    // The same sums without the filter (halo refreshed).
+    void depositUnfiltered(std::span<const Vec3> per_particle, std::span<Vec3> cell_values) const;
+    // The filter of deposit() applied to amounts that lie in the cells of the last compute()'s
+    // weights or their face neighbours (owned entries read; on return the owned entries hold
+    // the filtered amounts, the halo refreshed). Collective.
+    void smoothNearDeposit(std::span<Real> cell_values);
     // Σ_c w_ic (Gᵀφ)_c per owned particle; cell_field: numLocal entries, owned ones read.
     void sample(std::span<const Real> cell_field, std::span<Real> per_particle) const;
     void sample(std::span<const Vec3> cell_field, std::span<Vec3> per_particle) const;
@@ -224,6 +230,7 @@ private:
     mutable std::vector<Real> scratch_;
     std::vector<std::uint32_t> stamp_; // per global cell, flood-fill visits
     std::uint32_t generation_ = 0;
+    int active_first_ = 0, active_last_ = -1; // the layers holding weights (separable filter)
 };
 
 } // namespace tubebed::coupling

@@ -9,3 +9,5 @@ tubebed_test(test_coupling_ergun SOURCES test_ergun.cpp DEPENDS app RANKS 1)
 set_tests_properties(test_coupling_ergun PROPERTIES TIMEOUT 600)
 tubebed_test(test_coupling_fluid_derivatives SOURCES test_fluid_derivatives.cpp DEPENDS app
              RANKS 1)
+tubebed_test(test_coupling_voidfraction_rate SOURCES test_voidfraction_rate.cpp DEPENDS app
+             RANKS 2)
