@@ -10,9 +10,7 @@
 // one-sided gradient) converges at first order.
 
 #include "app/coupled_run.hpp"
-#include "mesh/ogrid.hpp"
-#include "parallel/halo.hpp"
-#include "parallel/partition.hpp"
+#include "slab_tube.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -33,18 +31,12 @@ struct Errors {
 
 Errors derivativesOn(int core_cells, int radial_cells, int layers) {
     const parallel::Communicator comm;
-    const mesh::Mesh mesh = mesh::buildOGrid({.diameter = diameter,
-                                              .length = length,
-                                              .core_cells = core_cells,
-                                              .radial_cells = radial_cells,
-                                              .axial_layers = layers});
-    parallel::CsrGraph graph;
-    graph.offsets = mesh.adjacencyOffsets();
-    graph.adjacency = mesh.adjacency();
-    const parallel::Partition partition = parallel::partitionSlabs(
-        mesh.numLayers(), static_cast<int>(mesh.cellsPerLayer()), comm.size());
-    const parallel::HaloPlan plan = parallel::HaloPlan::build(comm, graph, partition, 1);
-    const fields::LocalMesh local(mesh, partition, plan, comm);
+    const tests::SlabTube tube(comm, {.diameter = diameter,
+                                      .length = length,
+                                      .core_cells = core_cells,
+                                      .radial_cells = radial_cells,
+                                      .axial_layers = layers});
+    const fields::LocalMesh& local = tube.local;
     const auto n = static_cast<std::size_t>(local.numLocal());
     const Real radius = diameter / 2, mu = 1e-3, speed = 0.2, strain = 3.0, dt = 1e-3;
     const Vec3 acceleration(0.4, -0.2, 0.7);

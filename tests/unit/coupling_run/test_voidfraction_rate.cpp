@@ -12,10 +12,7 @@
 // 7-10 % of their rise, as in a bed, which is what the wall cells are sensitive to.
 
 #include "app/coupled_run.hpp"
-#include "coupling/void_fraction.hpp"
-#include "mesh/ogrid.hpp"
-#include "parallel/halo.hpp"
-#include "parallel/partition.hpp"
+#include "slab_tube.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -52,23 +49,20 @@ struct Errors {
 
 Errors flowThrough(int core_cells, int radial_cells, int layers, int samples) {
     const parallel::Communicator comm;
-    const mesh::Mesh mesh = mesh::buildOGrid({.diameter = diameter,
-                                              .length = length,
-                                              .core_cells = core_cells,
-                                              .radial_cells = radial_cells,
-                                              .axial_layers = layers});
     coupling::VoidFractionSettings settings; // diffusion over one diameter: the default
     settings.reference_diameter = 6e-3;
     settings.max_particle_radius = 3e-3;
-    parallel::CsrGraph graph;
-    graph.offsets = mesh.adjacencyOffsets();
-    graph.adjacency = mesh.adjacency();
-    const parallel::Partition partition = parallel::partitionSlabs(
-        mesh.numLayers(), static_cast<int>(mesh.cellsPerLayer()), comm.size());
-    const parallel::HaloPlan plan = parallel::HaloPlan::build(
-        comm, graph, partition, coupling::requiredHaloDepth(mesh, settings));
-    const fields::LocalMesh local(mesh, partition, plan, comm);
-    const coupling::CouplingCells cells(mesh, plan);
+    const tests::SlabTube tube(comm,
+                               {.diameter = diameter,
+                                .length = length,
+                                .core_cells = core_cells,
+                                .radial_cells = radial_cells,
+                                .axial_layers = layers},
+                               &settings);
+    const mesh::Mesh& mesh = tube.mesh;
+    const parallel::Partition& partition = tube.partition;
+    const fields::LocalMesh& local = tube.local;
+    const coupling::CouplingCells cells(mesh, tube.plan);
     coupling::VoidFraction void_fraction(cells, comm, settings);
     const auto num_local = static_cast<std::size_t>(local.numLocal());
     const auto owned = static_cast<std::size_t>(local.numOwned());
