@@ -473,6 +473,30 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
         logWarning() << "the mesh has " << section_cells
                      << " cells per cross-section: a coupled bed needs more (with 5, the "
                         "pressure drop of a fluidized bed came out 1.4-7.6 times its weight)";
+    if (two_way_ && vf.model == coupling::VoidFractionModelKind::centroid) {
+        // Each bead's whole volume jumps from cell to cell as its centre crosses a face. Measured
+        // (tests/stability): on cells of about one diameter a fluidized bed's mean pressure drop
+        // came out 0.63 and 3.8 times its weight on two builds, silently; on two diameters
+        // (5 cells a section) 0.87 and 7.6 times.
+        constexpr Real fewest_diameters = 2;
+        Real total_volume = 0;
+        for (const Real volume : domain.mesh.cellVolumes())
+            total_volume += volume;
+        const Real cell_size =
+            std::cbrt(total_volume / static_cast<Real>(domain.mesh.cellVolumes().size()));
+        const Real diameters = cell_size / c.largestParticleDiameter();
+        if (diameters < fewest_diameters)
+            throw InputError(c.source_path +
+                             ": coupling.void_fraction = 'centroid' in a two-way coupled run "
+                             "needs cells of at least " +
+                             std::to_string(fewest_diameters) +
+                             " diameters of the largest particle; the mesh's mean cell is " +
+                             std::to_string(diameters) +
+                             " (on cells of about one diameter a fluidized bed's pressure drop "
+                             "came out 0.6-3.8 times its weight); use coupling.void_fraction: "
+                             "diffusion (the default), which holds on cells smaller than the "
+                             "beads");
+    }
     const int depth = std::max(domain.halo.depth(), coupling::requiredHaloDepth(domain.mesh, vf));
     {
         ScopedTimer timer("setup.halo");

@@ -480,7 +480,9 @@ const Schema<Case>& caseSchema() {
                   "Gidaspow: cap C_d at 0.44 for Re >= 1000 (textbook Wen-Yu); false: uncapped "
                   "(as CFDEM and the paper).");
         s.text("coupling.void_fraction", TUBEBED_MEMBER(coupling.void_fraction), "diffusion",
-               "Void fraction model: diffusion, big_particle or centroid.");
+               "Void fraction model: diffusion, big_particle (cells no larger than its "
+               "enlarged spheres) or centroid (two-way: cells of at least 2 diameters of the "
+               "largest particle); both are refused at start-up outside those ranges.");
         s.real("coupling.bandwidth", TUBEBED_MEMBER(coupling.bandwidth), 1.0, greaterThan(0),
                "diameters",
                "Bandwidth b of the diffusion void fraction, in diameters of the largest species "

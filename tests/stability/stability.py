@@ -68,6 +68,7 @@ GUARDS = (
     (r"collision the step cannot resolve", "impact guard"),
     (r"needs cells no larger than the particles' enlarged spheres", "mesh check"),
     (r"cells per cross-section \(allowed for a two-way", "coarse-mesh check"),
+    (r"'centroid' in a two-way coupled run needs cells", "centroid cell-size check"),
     (r"explicit drag", "explicit drag"),
     (r"virtual mass", "virtual mass"),
     (r"centroid void fraction fell below its floor", "void fraction floor"),
@@ -81,7 +82,8 @@ GUARDS = (
 
 # Input errors that are a method's start-up refusal of a scene (status 2), not a bad case.
 STARTUP_CHECKS = (r"needs cells no larger than the particles' enlarged spheres"
-                  r"|cells per cross-section \(allowed for a two-way")
+                  r"|cells per cross-section \(allowed for a two-way"
+                  r"|'centroid' in a two-way coupled run needs cells")
 
 
 # ------------------------------------------------------------------------------- points
@@ -198,7 +200,8 @@ def bed_mesh(ratio):
 def void_points():
     # The bed is short and unsteady: its error moves with any round-off (diffusion 6 % and
     # 1.9 %, big_particle 4 % and 9.4 % measured on two builds), so 20 % and not less.
-    ci = {("centroid", 0.5): ("detected", None),
+    ci = {("centroid", 0.5): ("detected", None),      # the centroid cell-size check
+          ("centroid", 1.0): ("detected", None),      # the same, where it ran silently
           ("diffusion", 1.0): ("stable", 0.2),
           ("big_particle", 0.7): ("stable", 0.2),     # with clipping
           ("big_particle", 2.0): ("detected", None),  # the start-up mesh check
