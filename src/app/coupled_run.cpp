@@ -490,12 +490,13 @@ CoupledLoop::CoupledLoop(const config::Case& c, const Domain& domain,
                              ": coupling.void_fraction = 'centroid' in a two-way coupled run "
                              "needs cells of at least " +
                              std::to_string(fewest_diameters) +
-                             " diameters of the largest particle; the mesh's mean cell is " +
+                             " diameters of the largest particle; the mesh's mean cell (the "
+                             "cube root of its volume) is " +
                              std::to_string(diameters) +
-                             " (on cells of about one diameter a fluidized bed's pressure drop "
-                             "came out 0.6-3.8 times its weight); use coupling.void_fraction: "
-                             "diffusion (the default), which holds on cells smaller than the "
-                             "beads");
+                             " diameters (on cells of about one diameter a fluidized bed's "
+                             "pressure drop came out 0.6-3.8 times its weight); use "
+                             "coupling.void_fraction: diffusion (the default), which holds on "
+                             "cells smaller than the beads");
     }
     const int depth = std::max(domain.halo.depth(), coupling::requiredHaloDepth(domain.mesh, vf));
     {
