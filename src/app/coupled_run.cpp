@@ -211,15 +211,14 @@ private:
 } // namespace
 
 void voidFractionRateFromFlux(const fields::LocalMesh& mesh, coupling::VoidFraction& void_fraction,
-                              const particles::ParticleStore& store, std::vector<Vec3>& solid_flux,
-                              std::span<Real> rate) {
+                              const particles::ParticleStore& store, std::span<Real> rate) {
     const std::size_t n = store.numOwned();
     std::vector<Vec3> volume_flux(n);
     for (std::size_t i = 0; i < n; ++i) {
         const Real r = store.radius[i];
         volume_flux[i] = 4.0 / 3.0 * constants::pi * r * r * r * store.velocity[i];
     }
-    solid_flux.resize(idx(mesh.numLocal()));
+    std::vector<Vec3> solid_flux(idx(mesh.numLocal())); // J, m/s
     void_fraction.depositUnfiltered(volume_flux, solid_flux);
     for (std::size_t c = 0; c < solid_flux.size(); ++c)
         solid_flux[c] /= mesh.volume[c];
@@ -818,7 +817,7 @@ void CoupledLoop::couple(CouplingStepReport& report) {
             std::copy(eps_.begin(), eps_.begin() + local_->numOwned(),
                       fluid_->voidFraction().begin());
             if (flux_rate_) {
-                voidFractionRateFromFlux(*local_, *void_fraction_, store_, solid_velocity_,
+                voidFractionRateFromFlux(*local_, *void_fraction_, store_,
                                          fluid_->voidFractionRate());
                 fluid_->useVoidFractionRate(true);
             }

@@ -52,12 +52,11 @@ void fluidDerivatives(const fields::LocalMesh& mesh, const fields::VectorField& 
 
 // ∂ε/∂t per owned cell in the `flux` form of coupling.void_fraction_rate: ∇·J, J the solid
 // superficial velocity (Σ_i V_i v_i of the owned particles deposited with the void fraction's
-// weights over the cell volume, unfiltered; into solid_flux, numLocal entries, halo refreshed),
-// with linear face interpolation and no flux through the boundary, then filtered as ε is. After
-// void_fraction.compute() on the same store. Collective.
+// weights over the cell volume, unfiltered), with linear face interpolation and no flux through
+// the boundary, then filtered as ε is. After void_fraction.compute() on the same store.
+// Collective.
 void voidFractionRateFromFlux(const fields::LocalMesh& mesh, coupling::VoidFraction& void_fraction,
-                              const particles::ParticleStore& store, std::vector<Vec3>& solid_flux,
-                              std::span<Real> rate);
+                              const particles::ParticleStore& store, std::span<Real> rate);
 
 // The fluid settings a case asks for.
 fluid::FluidSettings fluidSettingsFor(const config::Case& simulation_case);
@@ -179,9 +178,8 @@ private:
     coupling::ForceSettings force_settings_;
     bool two_way_ = true;
     bool flux_rate_ = true; // ∂ε/∂t as the divergence of the solid flux (else ε differences)
-    std::vector<Vec3> solid_velocity_; // voidFractionRateFromFlux's J per local cell (scratch)
-    bool semi_implicit_drag_ = false;  // −β v_p implicit in every DEM sub-step
-    bool implicit_added_mass_ = true;  // false: the paper form, added mass explicit (lagged)
+    bool semi_implicit_drag_ = false; // −β v_p implicit in every DEM sub-step
+    bool implicit_added_mass_ = true; // false: the paper form, added mass explicit (lagged)
     Real fluid_dt_ = 0;
     Real inlet_velocity_ = 0;
     bool frozen_ = false;

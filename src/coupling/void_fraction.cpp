@@ -371,8 +371,8 @@ VoidFractionReport VoidFraction::compute(const particles::ParticleStore& store, 
     return report;
 }
 
-void VoidFraction::depositInterleaved(std::span<const Real> per_particle, std::span<Real> cells,
-                                      int components) const {
+void VoidFraction::depositRaw(std::span<const Real> per_particle, std::span<Real> cells,
+                              int components) const {
     const auto k = static_cast<std::size_t>(components);
     if (per_particle.size() != weights_.numParticles() * k ||
         cells.size() != static_cast<std::size_t>(cells_->numLocal()) * k)
@@ -387,27 +387,15 @@ void VoidFraction::depositInterleaved(std::span<const Real> per_particle, std::s
                     weight[m] * per_particle[i * k + j];
     }
     cells_->halo().sumToOwners(cells, components);
+}
+
+void VoidFraction::depositInterleaved(std::span<const Real> per_particle, std::span<Real> cells,
+                                      int components) const {
+    depositRaw(per_particle, cells, components);
     if (smoother_)
         smoother_->smoothDeposit(cells, components);
     else
         cells_->halo().exchange(cells, components);
-}
-
-void VoidFraction::depositUnfiltered(std::span<const Vec3> per_particle,
-                                     std::span<Vec3> cell_values) const {
-    if (per_particle.size() != weights_.numParticles() ||
-        cell_values.size() != static_cast<std::size_t>(cells_->numLocal()))
-        throw InternalError("void fraction deposit: sizes do not match the last compute()");
-    std::fill(cell_values.begin(), cell_values.end(), Vec3::Zero());
-    for (std::size_t i = 0; i < weights_.numParticles(); ++i) {
-        const auto cell = weights_.cellsOf(i);
-        const auto weight = weights_.weightsOf(i);
-        for (std::size_t m = 0; m < cell.size(); ++m)
-            cell_values[static_cast<std::size_t>(cell[m])] += weight[m] * per_particle[i];
-    }
-    const std::span<Real> flat_values(cell_values.data()->data(), 3 * cell_values.size());
-    cells_->halo().sumToOwners(flat_values, 3);
-    cells_->halo().exchange(flat_values, 3);
 }
 
 void VoidFraction::smoothNearDeposit(std::span<Real> cell_values) {
@@ -474,6 +462,11 @@ void VoidFraction::deposit(std::span<const Real> per_particle, std::span<Real> c
 }
 void VoidFraction::deposit(std::span<const Vec3> per_particle, std::span<Vec3> cell_values) const {
     depositInterleaved(flat(per_particle), flat(cell_values), 3);
+}
+void VoidFraction::depositUnfiltered(std::span<const Vec3> per_particle,
+                                     std::span<Vec3> cell_values) const {
+    depositRaw(flat(per_particle), flat(cell_values), 3);
+    cells_->halo().exchange(flat(cell_values), 3);
 }
 void VoidFraction::sample(std::span<const Real> cell_field, std::span<Real> per_particle) const {
     sampleInterleaved(cell_field, per_particle, 1, true);

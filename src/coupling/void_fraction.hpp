@@ -220,6 +220,10 @@ public:
 private:
     void computeWeights(const particles::ParticleStore& store, const ParticlePieces& located,
                         VoidFractionReport& report);
+    // Σ_i q_i w_ic into the local cells, halo contributions summed to their owners (owned
+    // entries complete, halo entries not refreshed).
+    void depositRaw(std::span<const Real> per_particle, std::span<Real> cells,
+                    int components) const;
 
     const CouplingCells* cells_;
     parallel::Communicator comm_;

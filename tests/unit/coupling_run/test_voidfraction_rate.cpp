@@ -87,7 +87,6 @@ Errors flowThrough(int core_cells, int radial_cells, int layers, int samples) {
         }
     };
     std::vector<Real> eps(num_local), eps_start(num_local), rate(num_local), integral(owned, 0.0);
-    std::vector<Vec3> solid_flux;
     placeAt(0);
     void_fraction.compute(store, eps);
     eps_start = eps;
@@ -95,7 +94,7 @@ Errors flowThrough(int core_cells, int radial_cells, int layers, int samples) {
     for (int k = 0; k < samples; ++k) {
         placeAt((k + 0.5) * dt);
         void_fraction.compute(store, eps);
-        app::voidFractionRateFromFlux(local, void_fraction, store, solid_flux, rate);
+        app::voidFractionRateFromFlux(local, void_fraction, store, rate);
         for (std::size_t c = 0; c < owned; ++c)
             integral[c] += rate[c] * dt;
     }
